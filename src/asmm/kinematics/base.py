@@ -1,0 +1,58 @@
+"""What every chain offers, whether its equations are known or not.
+
+A chain has ``n_dof`` joints with limits ``lower`` and ``upper`` [rad] and a
+batched forward map ``forward(q) -> end points``.  Only chains whose
+equations are known also have ``jacobian(q)`` (``has_jacobian`` is True).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import as_points, check_int, check_rng
+
+__all__ = ["ChainBase"]
+
+
+class ChainBase:
+    """Shared helpers for chains; subclasses define ``n_dof``, ``lower``, ``upper``, ``forward``."""
+
+    n_dof: int
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def _q(self, q) -> tuple[np.ndarray, bool]:
+        return as_points(q, "q", self.n_dof)
+
+    def clip(self, q) -> np.ndarray:
+        """``q`` clipped to the joint limits.
+
+        Parameters
+        ----------
+        q : array_like of shape (n_dof,) or (n, n_dof)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray of the same shape [rad]
+        """
+        qa, single = self._q(q)
+        out = np.clip(qa, self.lower, self.upper)
+        return out[0] if single else out
+
+    def random_configurations(self, n: int, rng=None) -> np.ndarray:
+        """Configurations drawn uniformly within the joint limits.
+
+        Parameters
+        ----------
+        n : int
+            How many.
+        rng : numpy.random.Generator, int or None
+            Source of randomness.
+
+        Returns
+        -------
+        ndarray of shape (n, n_dof) [rad]
+        """
+        n = check_int(n, "n", minimum=0)
+        return check_rng(rng).uniform(self.lower, self.upper, size=(n, self.n_dof))

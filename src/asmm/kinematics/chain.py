@@ -1,0 +1,240 @@
+"""Serial chains of revolute joints (paper section 3).
+
+A chain maps a state ``q`` (joint angles, the *state space*) to the position of
+its end point (the *sensory space*): the forward map ``M`` of the paper.  Joint
+``i`` sits at ``offset_i`` in the frame of joint ``i - 1`` and turns about its
+unit ``axis_i``::
+
+    T_world_joint[i] = T_world_joint[i-1] @ Trans(offset_i) @ Rot(axis_i, q_i)
+    end_point        = T_world_joint[-1] @ tool_offset
+
+Every function is batched: ``q`` may be one configuration of shape
+``(n_dof,)`` or many of shape ``(n, n_dof)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._validation import as_float_array
+from ..errors import InvalidInputError
+from .base import ChainBase
+
+__all__ = ["KinematicChain", "rotation_matrices"]
+
+
+def rotation_matrices(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rotation matrices about unit ``axes`` by ``angles`` (Rodrigues' formula).
+
+    Parameters
+    ----------
+    axes : ndarray of shape (..., 3)
+        Unit rotation axes (assumed normalised).
+    angles : ndarray of shape (...)
+        Angles [rad].
+
+    Returns
+    -------
+    ndarray of shape (..., 3, 3)
+    """
+    x, y, z = axes[..., 0], axes[..., 1], axes[..., 2]
+    c, s = np.cos(angles), np.sin(angles)
+    t = 1.0 - c
+    r = np.empty(np.broadcast(x, angles).shape + (3, 3))
+    r[..., 0, 0] = t * x * x + c
+    r[..., 0, 1] = t * x * y - s * z
+    r[..., 0, 2] = t * x * z + s * y
+    r[..., 1, 0] = t * x * y + s * z
+    r[..., 1, 1] = t * y * y + c
+    r[..., 1, 2] = t * y * z - s * x
+    r[..., 2, 0] = t * x * z - s * y
+    r[..., 2, 1] = t * y * z + s * x
+    r[..., 2, 2] = t * z * z + c
+    return r
+
+
+@dataclass(frozen=True, eq=False)
+class KinematicChain(ChainBase):
+    """A serial chain of revolute joints with joint limits.
+
+    Parameters
+    ----------
+    axes : array_like of shape (n_dof, 3)
+        Rotation axis of each joint in its parent frame (normalised here).
+    offsets : array_like of shape (n_dof, 3)
+        Position of each joint in the frame of the previous joint [m]; the
+        first is relative to the base.
+    lower, upper : array_like of shape (n_dof,)
+        Joint limits [rad], ``lower < upper``.
+    tool_offset : array_like of shape (3,)
+        The end point in the frame of the last joint [m].
+    base : array_like of shape (4, 4), optional
+        ``T_world_base``, the homogeneous transform of the base; identity by default.
+    joint_names : sequence of str, optional
+        One name per joint.
+    name : str
+        A name for the chain.
+
+    Raises
+    ------
+    InvalidInputError
+        If shapes disagree, an axis is zero, a limit is not finite or ``lower >= upper``.
+
+    Examples
+    --------
+    >>> chain = KinematicChain(axes=[[0, 0, 1], [0, 0, 1]],
+    ...                        offsets=[[0, 0, 0], [1, 0, 0]],
+    ...                        lower=[-3, -3], upper=[3, 3], tool_offset=[1, 0, 0])
+    >>> chain.forward([0.0, 0.0]).round(6).tolist()
+    [2.0, 0.0, 0.0]
+    """
+
+    axes: np.ndarray
+    offsets: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    tool_offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    base: np.ndarray = field(default_factory=lambda: np.eye(4))
+    joint_names: tuple = ()
+    name: str = "chain"
+
+    def __post_init__(self):
+        axes = as_float_array(self.axes, "axes", ndim=2)
+        n = axes.shape[0]
+        if n < 1 or axes.shape[1] != 3:
+            raise InvalidInputError(f"axes must have shape (n_dof, 3) with n_dof >= 1, got {axes.shape}")
+        norms = np.linalg.norm(axes, axis=1)
+        if np.any(norms < 1e-12):
+            raise InvalidInputError(f"axes must be non-zero vectors, got a zero axis at joint {int(np.argmin(norms))}")
+        offsets = as_float_array(self.offsets, "offsets", shape=(n, 3))
+        lower = as_float_array(self.lower, "lower", shape=(n,))
+        upper = as_float_array(self.upper, "upper", shape=(n,))
+        if np.any(lower >= upper):
+            bad = int(np.argmax(lower >= upper))
+            raise InvalidInputError(
+                f"lower must be < upper for every joint, got lower={lower[bad]} >= upper={upper[bad]} at joint {bad}"
+            )
+        tool = as_float_array(self.tool_offset, "tool_offset", shape=(3,))
+        base = as_float_array(self.base, "base", shape=(4, 4))
+        names = tuple(self.joint_names) if self.joint_names else tuple(f"joint{i}" for i in range(n))
+        if len(names) != n:
+            raise InvalidInputError(f"joint_names must have {n} entries, got {len(names)}")
+        for attr, value in (
+            ("axes", axes / norms[:, None]),
+            ("offsets", offsets),
+            ("lower", lower),
+            ("upper", upper),
+            ("tool_offset", tool),
+            ("base", base),
+            ("joint_names", names),
+        ):
+            value = value if isinstance(value, tuple) else value.copy()
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+            object.__setattr__(self, attr, value)
+
+    @property
+    def n_dof(self) -> int:
+        """Number of joints (degrees of freedom)."""
+        return self.axes.shape[0]
+
+    @property
+    def has_jacobian(self) -> bool:
+        """True: the analytic Jacobian is known (GSMM can drive this chain)."""
+        return True
+
+    def _frames(self, q: np.ndarray) -> np.ndarray:
+        """Joint frames for ``q`` of shape (n, n_dof): returns (n, n_dof, 4, 4). Assumes checked input."""
+        n = q.shape[0]
+        rot = rotation_matrices(self.axes[None, :, :], q)  # (n, n_dof, 3, 3)
+        frames = np.empty((n, self.n_dof, 4, 4))
+        R = np.broadcast_to(self.base[:3, :3], (n, 3, 3))
+        p = np.broadcast_to(self.base[:3, 3], (n, 3))
+        for i in range(self.n_dof):
+            p = p + R @ self.offsets[i]
+            R = R @ rot[:, i]
+            frames[:, i, :3, :3] = R
+            frames[:, i, :3, 3] = p
+        frames[:, :, 3, :3] = 0.0
+        frames[:, :, 3, 3] = 1.0
+        return frames
+
+    def frames(self, q) -> np.ndarray:
+        """Homogeneous transforms ``T_world_joint`` of every joint, after its rotation.
+
+        Parameters
+        ----------
+        q : array_like of shape (n_dof,) or (n, n_dof)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray of shape (n_dof, 4, 4) or (n, n_dof, 4, 4)
+            Positions in metres.
+        """
+        qa, single = self._q(q)
+        frames = self._frames(qa)
+        return frames[0] if single else frames
+
+    def _end_points(self, frames: np.ndarray) -> np.ndarray:
+        last = frames[:, -1]
+        return last[:, :3, 3] + last[:, :3, :3] @ self.tool_offset
+
+    def forward(self, q) -> np.ndarray:
+        """End point ``M(q)`` of the chain.
+
+        Parameters
+        ----------
+        q : array_like of shape (n_dof,) or (n, n_dof)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray of shape (3,) or (n, 3)
+            End-point positions in the world frame [m].
+        """
+        qa, single = self._q(q)
+        ends = self._end_points(self._frames(qa))
+        return ends[0] if single else ends
+
+    def joint_positions(self, q) -> np.ndarray:
+        """Positions of every joint followed by the end point.
+
+        Returns
+        -------
+        ndarray of shape (n_dof + 1, 3) or (n, n_dof + 1, 3)  [m]
+        """
+        qa, single = self._q(q)
+        frames = self._frames(qa)
+        pts = np.concatenate([frames[:, :, :3, 3], self._end_points(frames)[:, None]], axis=1)
+        return pts[0] if single else pts
+
+    def jacobian(self, q) -> np.ndarray:
+        """Analytic Jacobian ``dM/dq`` of the end point.
+
+        Column ``i`` is ``axis_world_i x (end_point - joint_position_i)``.
+
+        Parameters
+        ----------
+        q : array_like of shape (n_dof,) or (n, n_dof)
+            Joint angles [rad].
+
+        Returns
+        -------
+        ndarray of shape (3, n_dof) or (n, 3, n_dof)
+            [m/rad].
+        """
+        qa, single = self._q(q)
+        jac, _ = self._jacobian_and_end(qa)
+        return jac[0] if single else jac
+
+    def _jacobian_and_end(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Jacobian (n, 3, n_dof) and end point (n, 3) for checked ``q`` of shape (n, n_dof)."""
+        frames = self._frames(q)
+        end = self._end_points(frames)
+        axes_world = np.einsum("nijk,ik->nij", frames[:, :, :3, :3], self.axes)  # (n, n_dof, 3)
+        lever = end[:, None, :] - frames[:, :, :3, 3]
+        jac = np.cross(axes_world, lever).transpose(0, 2, 1)
+        return jac, end

@@ -1,0 +1,157 @@
+"""Ready-made chains: the 7-DOF human arm of the paper (section 6.2, figure 4).
+
+Segment lengths are fractions of body height ``H`` from the anthropometric
+table of Drillis & Contini (1966) as reproduced in D. A. Winter,
+*Biomechanics and Motor Control of Human Movement*, 4th ed., Wiley 2009,
+figure 4.1: upper arm 0.186 H, forearm 0.146 H, hand 0.108 H, shoulder
+height 0.818 H, shoulder width (biacromial) 0.259 H.
+
+Joint ranges are the average adult active ranges of motion of the American
+Academy of Orthopaedic Surgeons, *Joint Motion: Method of Measuring and
+Recording* (1965), as tabulated in Greene & Heckman, *The Clinical
+Measurement of Joint Motion*, AAOS 1994:
+
+==========================  =============================  ==============
+joint                       motion (positive direction)    range [deg]
+==========================  =============================  ==============
+shoulder_flexion            flexion / extension            -60 .. 180
+shoulder_abduction          abduction / adduction          -30 .. 180
+shoulder_rotation           internal / external rotation   -90 .. 70
+elbow_flexion               flexion                          0 .. 150
+forearm_pronation           pronation / supination         -80 .. 80
+wrist_flexion               flexion / extension            -70 .. 80
+wrist_deviation             radial / ulnar deviation       -30 .. 20
+==========================  =============================  ==============
+
+World frame: ``x`` to the character's right, ``y`` forward, ``z`` up, the
+origin on the floor between the feet.  At ``q = 0`` the arm hangs along the
+body with the palm facing the thigh and the thumb forward.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validation import check_positive
+from ..errors import InvalidInputError
+from .chain import KinematicChain
+
+__all__ = ["human_arm", "ARM_JOINT_NAMES", "ARM_RANGES_DEG", "mirror_chain"]
+
+#: Joint names of the arm preset, from the shoulder to the wrist.
+ARM_JOINT_NAMES = (
+    "shoulder_flexion",
+    "shoulder_abduction",
+    "shoulder_rotation",
+    "elbow_flexion",
+    "forearm_pronation",
+    "wrist_flexion",
+    "wrist_deviation",
+)
+
+#: (lower, upper) range of motion of each arm joint [deg] (AAOS 1965).
+ARM_RANGES_DEG = (
+    (-60.0, 180.0),
+    (-30.0, 180.0),
+    (-90.0, 70.0),
+    (0.0, 150.0),
+    (-80.0, 80.0),
+    (-70.0, 80.0),
+    (-30.0, 20.0),
+)
+
+UPPER_ARM_FRACTION = 0.186
+FOREARM_FRACTION = 0.146
+HAND_FRACTION = 0.108
+SHOULDER_HEIGHT_FRACTION = 0.818
+SHOULDER_WIDTH_FRACTION = 0.259
+
+_MIRROR = np.diag([-1.0, 1.0, 1.0])
+
+
+def mirror_chain(chain: KinematicChain, name: str) -> KinematicChain:
+    """The mirror image of ``chain`` through the sagittal plane ``x = 0``.
+
+    A reflection reverses the sense of rotations, so each axis ``a`` becomes
+    ``-S a`` with ``S = diag(-1, 1, 1)``: the same joint angle then gives the
+    mirrored posture, and the joint limits are unchanged.
+    """
+    base = chain.base.copy()
+    base[:3, :3] = _MIRROR @ base[:3, :3] @ _MIRROR
+    base[:3, 3] = _MIRROR @ base[:3, 3]
+    return KinematicChain(
+        axes=-(chain.axes @ _MIRROR),
+        offsets=chain.offsets @ _MIRROR,
+        lower=chain.lower,
+        upper=chain.upper,
+        tool_offset=_MIRROR @ chain.tool_offset,
+        base=base,
+        joint_names=chain.joint_names,
+        name=name,
+    )
+
+
+def human_arm(height: float = 1.75, side: str = "right") -> KinematicChain:
+    """The 7-DOF human arm: shoulder 3, elbow 1, forearm 1, wrist 2.
+
+    Parameters
+    ----------
+    height : float
+        Body height H [m]; segment lengths and the shoulder position scale with it.
+    side : {"right", "left"}
+        Which arm; the left one is the mirror image of the right one.
+
+    Returns
+    -------
+    KinematicChain
+        Its end point is the tip of the hand (0.108 H beyond the wrist).
+
+    Raises
+    ------
+    InvalidInputError
+        If ``height`` is not positive or ``side`` is unknown.
+
+    Examples
+    --------
+    >>> arm = human_arm()
+    >>> arm.n_dof
+    7
+    >>> round(float(np.linalg.norm(arm.forward(np.zeros(7)) - arm.base[:3, 3])), 4)
+    0.7651
+    """
+    height = check_positive(height, "height")
+    if side not in ("right", "left"):
+        raise InvalidInputError(f"side must be 'right' or 'left', got {side!r}")
+    upper_arm = UPPER_ARM_FRACTION * height
+    forearm = FOREARM_FRACTION * height
+    hand = HAND_FRACTION * height
+    base = np.eye(4)
+    base[:3, 3] = [SHOULDER_WIDTH_FRACTION * height / 2.0, 0.0, SHOULDER_HEIGHT_FRACTION * height]
+    limits = np.radians(np.array(ARM_RANGES_DEG))
+    right = KinematicChain(
+        axes=[
+            [1.0, 0.0, 0.0],  # flexion brings the arm forward
+            [0.0, -1.0, 0.0],  # abduction lifts it sideways, away from the body
+            [0.0, 0.0, 1.0],  # internal rotation about the humerus
+            [1.0, 0.0, 0.0],  # elbow flexion
+            [0.0, 0.0, 1.0],  # pronation about the forearm
+            [0.0, 1.0, 0.0],  # wrist flexion, toward the palm
+            [1.0, 0.0, 0.0],  # radial deviation, toward the thumb
+        ],
+        offsets=[
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, -upper_arm],
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, -forearm],
+            [0.0, 0.0, 0.0],
+        ],
+        lower=limits[:, 0],
+        upper=limits[:, 1],
+        tool_offset=[0.0, 0.0, -hand],
+        base=base,
+        joint_names=ARM_JOINT_NAMES,
+        name="right_arm",
+    )
+    return right if side == "right" else mirror_chain(right, "left_arm")

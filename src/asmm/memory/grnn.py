@@ -1,0 +1,219 @@
+"""The GRNN memory: a General Regression Neural Network over kd-tree neighbours.
+
+Paper sections 5.2 and 5.4.  Each stored sample is a *neuron* ``(x_i, y_i)``;
+the estimate at ``x`` is the kernel-weighted mean of the outputs of the
+``k`` nearest neurons under the diagonal metric ``W`` (equations 3 and 4, see
+:mod:`asmm.memory.kernel`).  Neighbours are found exactly with a kd-tree
+(:mod:`asmm.memory.neighbours`), and new neurons are inserted without
+rebuilding the tree for every sample.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from .kernel import nadaraya_watson
+from .neighbours import NeighbourIndex
+
+__all__ = ["GRNNRegressor"]
+
+
+class GRNNRegressor(RegressorMixin, BaseEstimator):
+    """Nadaraya-Watson regression over the k nearest stored samples.
+
+    Parameters
+    ----------
+    n_neighbors : int, default=40
+        Number ``k`` of nearest samples in each estimate (the paper uses at least 40).
+        While fewer samples are stored, every stored sample is used.
+    feature_weights : array_like of shape (n_features,), optional
+        Diagonal of the metric ``W`` of equation 4 (all ones by default).
+        Weights must be >= 0 and not all zero.
+    bandwidth : float, default=1.0
+        Relative bandwidth ``h``: the local scale is ``s(x) = h**2 * D_k(x)``
+        with ``D_k(x)`` the squared weighted distance to the k-th neighbour, so
+        ``s`` grows where samples are sparse.
+    leaf_size : int, default=16
+        Leaf size of the kd-tree.
+    rebuild_fraction : float, default=0.05
+        After :meth:`partial_fit`, samples not yet in the tree are searched by
+        brute force until they exceed this fraction of the indexed ones; then
+        the tree is rebuilt.
+
+    Attributes
+    ----------
+    n_features_in_ : int
+    n_samples_fit_ : int
+        Number of stored samples (neurons).
+    feature_weights_ : ndarray of shape (n_features,)
+        The diagonal of ``W`` in use.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> X = rng.uniform(-1, 1, size=(500, 2))
+    >>> y = X[:, 0] + 2 * X[:, 1]
+    >>> model = GRNNRegressor(n_neighbors=10).fit(X, y)
+    >>> bool(abs(model.predict([[0.2, 0.1]])[0] - 0.4) < 0.1)
+    True
+    """
+
+    def __init__(self, n_neighbors=40, feature_weights=None, bandwidth=1.0, leaf_size=16, rebuild_fraction=0.05):
+        self.n_neighbors = n_neighbors
+        self.feature_weights = feature_weights
+        self.bandwidth = bandwidth
+        self.leaf_size = leaf_size
+        self.rebuild_fraction = rebuild_fraction
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.multi_output = True
+        return tags
+
+    # ------------------------------------------------------------------ checks
+    def _check_params(self, n_features):
+        k = self.n_neighbors
+        if isinstance(k, bool) or not isinstance(k, numbers.Integral) or k < 1:
+            raise ValueError(f"n_neighbors must be an integer >= 1, got {k!r}")
+        h = self.bandwidth
+        if isinstance(h, bool) or not isinstance(h, numbers.Real) or not np.isfinite(h) or h <= 0:
+            raise ValueError(f"bandwidth must be a finite number > 0, got {h!r}")
+        leaf = self.leaf_size
+        if isinstance(leaf, bool) or not isinstance(leaf, numbers.Integral) or leaf < 1:
+            raise ValueError(f"leaf_size must be an integer >= 1, got {leaf!r}")
+        frac = self.rebuild_fraction
+        if isinstance(frac, bool) or not isinstance(frac, numbers.Real) or not (0 <= frac < np.inf):
+            raise ValueError(f"rebuild_fraction must be a finite number >= 0, got {frac!r}")
+        if self.feature_weights is None:
+            weights = np.ones(n_features)
+        else:
+            try:
+                weights = np.asarray(self.feature_weights, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"feature_weights must be an array of numbers, got {self.feature_weights!r}") from None
+            if weights.shape != (n_features,):
+                raise ValueError(f"feature_weights must have shape ({n_features},), got {weights.shape}")
+            if not np.all(np.isfinite(weights)) or np.any(weights < 0) or not np.any(weights > 0):
+                raise ValueError("feature_weights must be finite, >= 0 and not all zero")
+        return weights
+
+    # ------------------------------------------------------------------ fitting
+    def fit(self, X, y):
+        """Forget every stored sample and store ``(X, y)``.
+
+        Parameters
+        ----------
+        X : array_like of shape (n_samples, n_features)
+        y : array_like of shape (n_samples,) or (n_samples, n_outputs)
+
+        Returns
+        -------
+        self
+
+        Raises
+        ------
+        ValueError
+            On non-finite or mis-shaped input or bad hyperparameters.
+        """
+        for attr in ("n_features_in_", "n_samples_fit_", "feature_weights_", "_index", "_y", "_y_1d", "_sqrt_w"):
+            self.__dict__.pop(attr, None)
+        return self._add(X, y, reset=True)
+
+    def partial_fit(self, X, y):
+        """Store more samples, keeping those already stored (incremental learning).
+
+        Parameters
+        ----------
+        X : array_like of shape (n_samples, n_features)
+        y : array_like of shape (n_samples,) or (n_samples, n_outputs)
+
+        Returns
+        -------
+        self
+        """
+        return self._add(X, y, reset=not hasattr(self, "_index"))
+
+    def _add(self, X, y, reset):
+        X, y = validate_data(self, X, y, reset=reset, multi_output=True, y_numeric=True, dtype=np.float64)
+        y_1d = y.ndim == 1
+        y2 = y.reshape(-1, 1) if y_1d else y
+        if reset:
+            weights = self._check_params(X.shape[1])
+            self.feature_weights_ = weights
+            self._sqrt_w = np.sqrt(weights)
+            self._index = NeighbourIndex(X.shape[1], leaf_size=self.leaf_size, rebuild_fraction=self.rebuild_fraction)
+            self._y = np.empty((0, y2.shape[1]))
+            self._y_1d = y_1d
+        elif y2.shape[1] != self._y.shape[1]:
+            raise ValueError(f"y must have {self._y.shape[1]} output(s) like the stored samples, got {y2.shape[1]}")
+        self._index.add(X * self._sqrt_w)
+        self._y = np.concatenate([self._y, y2]) if self._y.shape[0] else y2.copy()
+        self.n_samples_fit_ = len(self._index)
+        return self
+
+    # ------------------------------------------------------------------ queries
+    def _check_X(self, X) -> np.ndarray:
+        """Fast path for float64 ndarrays; anything else goes through scikit-learn's checks."""
+        if "_index" not in self.__dict__:
+            check_is_fitted(self, "_index")
+        if (
+            type(X) is np.ndarray
+            and X.dtype == np.float64
+            and X.ndim == 2
+            and X.shape[1] == self.n_features_in_
+            and X.shape[0] > 0
+            and not hasattr(self, "feature_names_in_")
+            and np.isfinite(X).all()
+        ):
+            return X
+        return validate_data(self, X, reset=False, dtype=np.float64)
+
+    def kneighbors(self, X):
+        """The ``n_neighbors`` nearest stored samples under the metric ``W``.
+
+        Parameters
+        ----------
+        X : array_like of shape (n_queries, n_features)
+
+        Returns
+        -------
+        sq_dist : ndarray of shape (n_queries, min(n_neighbors, n_samples_fit_))
+            Squared weighted distances ``(x - x_i) W (x - x_i)^T``, ascending.
+        index : ndarray of shape (n_queries, n_neighbors)
+            Row numbers of the samples in the order they were stored.
+        """
+        X = self._check_X(X)
+        return self._index.query(X * self._sqrt_w, min(self.n_neighbors, self.n_samples_fit_))
+
+    def predict(self, X):
+        """Kernel estimate at each query point (equations 3 and 4).
+
+        Parameters
+        ----------
+        X : array_like of shape (n_queries, n_features)
+
+        Returns
+        -------
+        ndarray of shape (n_queries,) or (n_queries, n_outputs)
+            Always finite for finite input.
+        """
+        sq, idx = self.kneighbors(X)
+        out = nadaraya_watson(sq, self._y[idx], self.bandwidth)
+        return out[:, 0] if self._y_1d else out
+
+    @property
+    def stored_X_(self) -> np.ndarray:
+        """The stored inputs in their original units, shape (n_samples_fit_, n_features)."""
+        check_is_fitted(self, "_index")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self._sqrt_w > 0, self._index.points / np.where(self._sqrt_w > 0, self._sqrt_w, 1), 0.0)
+
+    @property
+    def stored_y_(self) -> np.ndarray:
+        """The stored outputs, shape (n_samples_fit_, n_outputs)."""
+        check_is_fitted(self, "_index")
+        return self._y
