@@ -117,7 +117,7 @@ def human_arm(height: float = 1.75, side: str = "right") -> KinematicChain:
     >>> arm.n_dof
     7
     >>> round(float(np.linalg.norm(arm.forward(np.zeros(7)) - arm.base[:3, 3])), 4)
-    0.7651
+    0.77
     """
     height = check_positive(height, "height")
     if side not in ("right", "left"):

@@ -33,7 +33,7 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
     feature_weights : array_like of shape (n_features,), optional
         Diagonal of the metric ``W`` of equation 4 (all ones by default).
         Weights must be >= 0 and not all zero.
-    bandwidth : float, default=1.0
+    bandwidth : float, default=0.5
         Relative bandwidth ``h``: the local scale is ``s(x) = h**2 * D_k(x)``
         with ``D_k(x)`` the squared weighted distance to the k-th neighbour, so
         ``s`` grows where samples are sparse.
@@ -62,7 +62,7 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
     True
     """
 
-    def __init__(self, n_neighbors=40, feature_weights=None, bandwidth=1.0, leaf_size=16, rebuild_fraction=0.05):
+    def __init__(self, n_neighbors=40, feature_weights=None, bandwidth=0.5, leaf_size=16, rebuild_fraction=0.05):
         self.n_neighbors = n_neighbors
         self.feature_weights = feature_weights
         self.bandwidth = bandwidth

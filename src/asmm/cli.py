@@ -1,0 +1,242 @@
+"""The ``asmm`` command: argument parsing only; each command calls one library function."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import shlex
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import ASMMError
+
+__all__ = ["main", "build_parser"]
+
+
+# ---------------------------------------------------------------------- argument types
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer seed, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer seed, got {value}")
+    return value
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not np.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _nonnegative(text: str) -> float:
+    value = _finite(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}")
+    return value
+
+
+def _sizes(text: str) -> tuple:
+    try:
+        sizes = tuple(int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers like 1000,5000,85000, got {text!r}") from None
+    if any(n < 1 for n in sizes) or list(sizes) != sorted(set(sizes)):
+        raise argparse.ArgumentTypeError(f"expected distinct ascending positive sizes, got {text!r}")
+    return sizes
+
+
+# ---------------------------------------------------------------------- progress
+class _Progress:
+    """A tqdm bar on a terminal, nothing in a pipe."""
+
+    def __init__(self, description: str, unit: str):
+        self.bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=0, desc=description, unit=unit, file=sys.stderr, dynamic_ncols=True)
+
+    def __call__(self, done, total, label=None):
+        if self.bar is None:
+            return
+        self.bar.total = total
+        self.bar.n = done
+        if label:
+            self.bar.set_postfix_str(label, refresh=False)
+        self.bar.refresh()
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+# ---------------------------------------------------------------------- commands
+def _cmd_learn(args) -> int:
+    from .control import LearningSettings, learn_asmm_map
+    from .kinematics import human_arm
+
+    settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors)
+    out = Path(args.out)
+    if out.parent and not out.parent.is_dir():
+        raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
+    progress = _Progress("learning", "samples")
+    try:
+        learned = learn_asmm_map(human_arm(args.height), settings, rng=args.seed, progress=progress)
+    finally:
+        progress.close()
+    path = learned.save(out)
+    print(f"learned {learned.n_samples} samples from {learned.settings['n_candidates']} candidates; wrote {path}")
+    return 0
+
+
+def _cmd_reach(args) -> int:
+    from .control import ASMM, GSMM, ASMMMap, LoopParameters
+    from .kinematics import human_arm
+
+    arm = human_arm(args.height)
+    params = LoopParameters(tolerance=args.tolerance, max_steps=args.max_steps)
+    if args.gsmm:
+        loop = GSMM(arm, params)
+        name = "GSMM"
+    else:
+        learned = ASMMMap.load(args.model)
+        if learned.n_dof != arm.n_dof or not (np.allclose(learned.lower, arm.lower) and np.allclose(learned.upper, arm.upper)):
+            raise ASMMError(f"--model must be a map learned for the arm preset, got one for {learned.chain_name!r} with other joint limits")
+        loop = ASMM(arm, learned, params)
+        name = f"ASMM (N={learned.n_samples})"
+    if args.start is not None:
+        q0 = np.radians(np.asarray(args.start, dtype=float))
+    else:
+        q0 = arm.random_configurations(1, args.seed)[0]
+    result = loop.reach(np.asarray(args.target, dtype=float), q0)
+    word = "reached" if result.reached else f"not reached ({result.status})"
+    print(f"{name}: {word} after {result.steps} steps ({result.steps * result.dt:.2f} s); residual distance {result.residual:.4f} m")
+    if args.out:
+        _write_trajectory(Path(args.out), arm, result)
+        print(f"wrote {args.out}")
+    return 0 if result.reached else 1
+
+
+def _write_trajectory(path: Path, arm, result) -> None:
+    from .experiments.reproduce import write_text_atomic
+    import io
+
+    ends = arm.forward(result.q)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["step", "time_s", *[f"{n}_rad" for n in arm.joint_names], "x_m", "y_m", "z_m", "distance_m"])
+    for i in range(result.steps + 1):
+        writer.writerow([i, f"{i * result.dt:.4f}", *(f"{v:.9g}" for v in result.q[i]), *(f"{v:.9g}" for v in ends[i]), f"{result.distance[i]:.9g}"])
+    write_text_atomic(path, buffer.getvalue())
+
+
+def _cmd_reproduce(args) -> int:
+    from dataclasses import replace
+
+    from .control import LearningSettings, LoopParameters
+    from .experiments import QUICK, ReproduceSettings, reproduce
+
+    base = dict(QUICK) if args.quick else {}
+    for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
+        if value is not None:
+            base[key] = value
+    learning = LearningSettings(n_samples=max(base.get("sizes", (85000,))))
+    if args.direction_weight is not None:
+        learning = replace(learning, direction_weight=args.direction_weight)
+    loop = LoopParameters() if args.tolerance is None else LoopParameters(tolerance=args.tolerance)
+    settings = ReproduceSettings(**base, learning=learning, loop=loop)
+    progress = _Progress("reproduce", "tasks")
+    command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm reproduce"
+    try:
+        paths = reproduce(settings, args.out, workers=args.workers, progress=progress, command=command)
+    finally:
+        progress.close()
+    print(f"wrote {len(paths)} files to {args.out}:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``asmm`` command."""
+    parser = argparse.ArgumentParser(
+        prog="asmm",
+        description="Expressive gesture animation with learned sensory-motor models (GSMM, ASMM).",
+    )
+    parser.add_argument("--version", action="version", version=f"asmm {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("learn", help="learn an ASMM map of the arm preset and save it")
+    p.add_argument("--samples", type=_positive_int, required=True, help="number N of samples to store")
+    p.add_argument("--out", required=True, help="file to write (.npz)")
+    p.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
+    p.add_argument("--neighbors", type=_positive_int, default=40, help="GRNN neighbours k (default 40)")
+    p.add_argument("--height", type=_finite, default=1.75, help="body height [m] (default 1.75)")
+    p.set_defaults(func=_cmd_learn)
+
+    p = sub.add_parser("reach", help="one reach of the arm towards a target")
+    p.add_argument("--target", type=_finite, nargs=3, required=True, metavar=("X", "Y", "Z"), help="target [m]")
+    group = p.add_mutually_exclusive_group(required=True)
+    group.add_argument("--model", help="a map written by 'asmm learn' (ASMM)")
+    group.add_argument("--gsmm", action="store_true", help="use the true gradient (GSMM)")
+    p.add_argument("--start", type=_finite, nargs=7, metavar="DEG", help="initial joint angles [deg] (default: random)")
+    p.add_argument("--seed", type=_seed, default=0, help="seed of the random start (default 0)")
+    p.add_argument("--tolerance", type=_nonnegative, default=0.05, help="reached below this distance [m] (default 0.05)")
+    p.add_argument("--max-steps", type=_positive_int, default=400, help="longest reach [steps] (default 400)")
+    p.add_argument("--height", type=_finite, default=1.75, help="body height [m] (default 1.75)")
+    p.add_argument("--out", help="write the trajectory to this CSV file")
+    p.set_defaults(func=_cmd_reach)
+
+    p = sub.add_parser("reproduce", help="the experiments of paper section 6.3: results, figures and report")
+    p.add_argument("--quick", action="store_true", help="a reduced protocol for smoke tests")
+    p.add_argument("--runs", type=_positive_int, help="learning runs (default 5)")
+    p.add_argument("--targets", type=_positive_int, help="targets per run (default 250)")
+    p.add_argument("--sizes", type=_sizes, help="comma-separated N values (default 16 sizes, 1000 to 85000)")
+    p.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1, help="processes (default: all cores)")
+    p.add_argument("--seed", type=_seed, help="random seed (default 0)")
+    p.add_argument("--tolerance", type=_nonnegative, help="reached below this distance [m] (default 0.05)")
+    p.add_argument("--direction-weight", type=_nonnegative, help="weight of da in W (default 2)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.set_defaults(func=_cmd_reproduce)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the command; returns the exit status (2 on bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ASMMError as exc:
+        print(f"asmm {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"asmm {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"asmm {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

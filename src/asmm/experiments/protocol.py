@@ -1,0 +1,361 @@
+"""The protocol of paper section 6.3, regenerated (figures 6 to 9).
+
+For each of ``runs`` learning runs, an ASMM map of the arm is grown to the
+largest size of the sweep; since the memory only grows, its first ``N``
+samples are the map learned up to ``N``, so one run serves every size.  Each
+run draws ``n_targets`` random targets (end points of random configurations,
+so every target is reachable) and initial configurations; the ASMM loop with
+the map cut at each ``N``, and GSMM with the true gradient, reach for the
+same targets from the same starts.  A target is reached when the end point
+comes within ``loop.tolerance`` metres.
+
+Work is split into independent tasks (learning runs, evaluations, the W
+sweep, the successive-target trials) whose random streams are derived from
+the seed alone, so results are identical whether they run in one process or
+in ``workers`` processes.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+import platform
+from dataclasses import asdict, dataclass, field, replace
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from .. import __version__
+from .._validation import check_int
+from ..control import ASMM, GSMM, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
+from ..errors import InvalidInputError
+from ..kinematics import human_arm
+
+__all__ = ["ReproduceSettings", "QUICK", "run_protocol", "draw_trials", "ProtocolResult"]
+
+DEFAULT_SIZES = (1000, 2000, 3000, 5000, 7000, 9000, 12000, 15000, 20000, 30000, 40000, 50000, 60000, 70000, 80000, 85000)
+
+
+@dataclass(frozen=True)
+class ReproduceSettings:
+    """Every parameter of the protocol; written into ``results.json``.
+
+    Parameters
+    ----------
+    runs : int
+        Learning runs (paper: 5).
+    n_targets : int
+        Random targets and initial conditions per run (paper: 250).
+    sizes : tuple of int
+        Numbers of learning samples N evaluated, ascending (paper: 1,000 to 85,000).
+    seed : int
+        Seed of every random stream.
+    height : float
+        Body height of the arm preset [m].
+    learning : LearningSettings
+        Learning settings; ``n_samples`` is set to ``max(sizes)``.
+    loop : LoopParameters
+        The sensory-motor loop shared by ASMM and GSMM.
+    w_sweep : tuple of float
+        Weights of ``da`` in ``W`` for the sensitivity table.
+    w_sweep_samples : int
+        Map size N learned for each weight of the sweep (run 0's targets).
+    fig9_tries : int
+        Seeded tries of three successive targets for figure 9.
+    """
+
+    runs: int = 5
+    n_targets: int = 250
+    sizes: tuple = DEFAULT_SIZES
+    seed: int = 0
+    height: float = 1.75
+    learning: LearningSettings = field(default_factory=LearningSettings)
+    loop: LoopParameters = field(default_factory=LoopParameters)
+    w_sweep: tuple = (0.005, 0.05, 0.5, 2.0, 8.0)
+    w_sweep_samples: int = 20000
+    fig9_tries: int = 100
+
+    def __post_init__(self):
+        check_int(self.runs, "runs", minimum=1)
+        check_int(self.n_targets, "targets", minimum=1)
+        check_int(self.seed, "seed", minimum=0)
+        check_int(self.fig9_tries, "fig9_tries", minimum=0)
+        sizes = tuple(self.sizes)
+        if not sizes:
+            raise InvalidInputError("sizes must list at least one number of samples, got none")
+        for n in sizes:
+            check_int(n, "sizes", minimum=1)
+        if list(sizes) != sorted(set(sizes)):
+            raise InvalidInputError(f"sizes must be distinct and ascending, got {list(sizes)}")
+        if sizes[0] < self.learning.n_neighbors:
+            raise InvalidInputError(
+                f"sizes must be >= n_neighbors={self.learning.n_neighbors}, got {sizes[0]}"
+            )
+        object.__setattr__(self, "sizes", sizes)
+        object.__setattr__(self, "w_sweep", tuple(float(w) for w in self.w_sweep))
+        if self.learning.n_samples != sizes[-1]:
+            object.__setattr__(self, "learning", replace(self.learning, n_samples=sizes[-1]))
+        check_int(self.w_sweep_samples, "w_sweep_samples", minimum=self.learning.n_neighbors)
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["sizes"] = list(self.sizes)
+        d["w_sweep"] = list(self.w_sweep)
+        return d
+
+
+#: The reduced protocol of ``asmm reproduce --quick`` (a smoke test, seconds).
+QUICK = dict(runs=2, n_targets=40, sizes=(500, 1000, 2000), w_sweep=(0.005, 2.0), w_sweep_samples=1000, fig9_tries=10)
+
+
+def _stream(settings: ReproduceSettings, *key: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence([settings.seed, *key]))
+
+
+def draw_trials(chain, n: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Random reachable targets and initial conditions.
+
+    Returns
+    -------
+    targets : ndarray of shape (n, 3)
+        End points of configurations drawn uniformly within the limits [m].
+    q0 : ndarray of shape (n, n_dof)
+        Initial configurations drawn uniformly within the limits [rad].
+    """
+    q_target = chain.random_configurations(n, rng)
+    q0 = chain.random_configurations(n, rng)
+    return chain.forward(q_target), q0
+
+
+def _summary(result) -> dict:
+    reached = result.reached
+    steps = result.steps[reached]
+    residual = result.residual[~reached]
+    return {
+        "n_targets": int(reached.size),
+        "error_rate": float(1.0 - reached.mean()),
+        "mean_time_to_target": float(steps.mean()) if steps.size else None,
+        "mean_residual_distance": float(residual.mean()) if residual.size else None,
+    }
+
+
+# ---------------------------------------------------------------------- tasks
+# Each task is a pure function of its arguments, run with one BLAS/OpenMP
+# thread so that its floating-point results do not depend on where it runs.
+
+def _task_learn(settings: ReproduceSettings, run: int, learning: LearningSettings, key: int):
+    with threadpool_limits(1):
+        arm = human_arm(settings.height)
+        m = learn_asmm_map(arm, learning, rng=_stream(settings, key, run))
+        return m.inputs, m.outputs, m.settings
+
+
+def _task_eval_asmm(settings: ReproduceSettings, run: int, inputs, outputs, map_settings, sizes):
+    with threadpool_limits(1):
+        arm = human_arm(settings.height)
+        targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, run))
+        m = ASMMMap(inputs, outputs, arm.lower, arm.upper, map_settings, arm.name)
+        records = []
+        for n in sizes:
+            result = ASMM(arm, m.regressor(n), settings.loop).reach_batch(targets, q0)
+            records.append({"controller": "asmm", "n_samples": int(n), "run": run, **_summary(result)})
+        return records
+
+
+def _task_eval_gsmm(settings: ReproduceSettings, run: int):
+    with threadpool_limits(1):
+        arm = human_arm(settings.height)
+        targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, run))
+        result = GSMM(arm, settings.loop).reach_batch(targets, q0)
+        return [{"controller": "gsmm", "n_samples": 0, "run": run, **_summary(result)}]
+
+
+def _task_eval_sweep(settings: ReproduceSettings, weight: float, inputs, outputs, map_settings):
+    with threadpool_limits(1):
+        arm = human_arm(settings.height)
+        targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, 0))
+        m = ASMMMap(inputs, outputs, arm.lower, arm.upper, map_settings, arm.name)
+        result = ASMM(arm, m.regressor(), settings.loop).reach_batch(targets, q0)
+        return {"direction_weight": weight, "n_samples": int(inputs.shape[0]), **_summary(result)}
+
+
+def _successive(loop, starts: np.ndarray, goals: np.ndarray):
+    """Reach goals (n, 3 targets, 3) one after the other; the next starts where the last ended, from rest."""
+    q = starts
+    reached = np.ones(starts.shape[0], dtype=bool)
+    all_reached = []
+    curves = []
+    for j in range(goals.shape[1]):
+        result = loop.reach_batch(goals[:, j], q)
+        all_reached.append(result.reached)
+        curves.append(result)
+        q = result.q_final
+        reached &= result.reached
+    return np.stack(all_reached, axis=1), curves
+
+
+def _task_fig9(settings: ReproduceSettings, inputs, outputs, map_settings):
+    with threadpool_limits(1):
+        arm = human_arm(settings.height)
+        rng = _stream(settings, 2)
+        n = settings.fig9_tries
+        starts = arm.random_configurations(n, rng)
+        goals = arm.forward(arm.random_configurations(3 * n, rng)).reshape(n, 3, 3)
+        m = ASMMMap(inputs, outputs, arm.lower, arm.upper, map_settings, arm.name)
+        r_asmm, c_asmm = _successive(ASMM(arm, m.regressor(), settings.loop), starts, goals)
+        r_gsmm, c_gsmm = _successive(GSMM(arm, settings.loop), starts, goals)
+        asmm_only = np.flatnonzero(r_asmm.all(1) & ~r_gsmm.all(1))
+        gsmm_only = np.flatnonzero(r_gsmm.all(1) & ~r_asmm.all(1))
+        # the case drawn: the first try in which ASMM reaches all three targets while GSMM
+        # misses the third one after reaching the first two (the paper's case), else any
+        # try that only ASMM completes, else try 0
+        paper_like = [i for i in asmm_only if r_gsmm[i, 0] and r_gsmm[i, 1] and not r_gsmm[i, 2]]
+        chosen = int(paper_like[0]) if paper_like else int(asmm_only[0]) if asmm_only.size else 0
+
+        def curve(curves):
+            parts = [c.distance[chosen, : c.steps[chosen] + 1] ** 2 for c in curves]
+            return [p.tolist() for p in parts]
+
+        return {
+            "tries": n,
+            "asmm_all_gsmm_not": int(asmm_only.size),
+            "gsmm_all_asmm_not": int(gsmm_only.size),
+            "both_all": int((r_asmm.all(1) & r_gsmm.all(1)).sum()),
+            "neither_all": int((~r_asmm.all(1) & ~r_gsmm.all(1)).sum()),
+            "chosen": chosen,
+            "chosen_rule": "paper-like" if paper_like else ("asmm-only" if asmm_only.size else "first try"),
+            "asmm_reached": r_asmm[chosen].tolist(),
+            "gsmm_reached": r_gsmm[chosen].tolist(),
+            "E_asmm": curve(c_asmm),
+            "E_gsmm": curve(c_gsmm),
+            "dt": settings.loop.dt,
+        }
+
+
+# ---------------------------------------------------------------------- driver
+@dataclass(frozen=True)
+class ProtocolResult:
+    """What :func:`run_protocol` measured.
+
+    Attributes
+    ----------
+    settings : dict
+        Every parameter, the seed and the versions.
+    records : list of dict
+        One per (controller, n_samples, run), with the keys of ``results.json``.
+    w_sweep : list of dict
+        Error rate against the weight of ``da`` in ``W``.
+    fig9 : dict or None
+        The successive-target experiment.
+    """
+
+    settings: dict
+    records: list
+    w_sweep: list
+    fig9: dict | None
+
+    def to_json(self) -> dict:
+        return {"settings": self.settings, "records": self.records, "w_sweep": self.w_sweep, "fig9": self.fig9}
+
+
+class _SerialExecutor:
+    """The interface of an executor, running each task at once in this process."""
+
+    def submit(self, fn, *args):
+        future = cf.Future()
+        try:
+            future.set_result(fn(*args))
+        except BaseException as exc:  # handed to the caller through the future
+            future.set_exception(exc)
+        return future
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -> ProtocolResult:
+    """Run the whole protocol.
+
+    Parameters
+    ----------
+    settings : ReproduceSettings
+    workers : int
+        Processes to run tasks in (1: this process). The results do not depend on it.
+    progress : callable, optional
+        Called as ``progress(done, total, label)`` as tasks finish.
+
+    Returns
+    -------
+    ProtocolResult
+    """
+    workers = check_int(workers, "workers", minimum=1)
+    s = settings
+    n_eval_chunks = 2 if s.runs * 2 <= 4 * workers or len(s.sizes) > 1 else 1
+    chunks = [s.sizes[i::n_eval_chunks] for i in range(n_eval_chunks)] if len(s.sizes) > 1 else [s.sizes]
+    sweep = [w for w in s.w_sweep]
+    total = s.runs * (1 + len(chunks) + 1) + 2 * len(sweep) + (1 if s.fig9_tries else 0)
+    done = 0
+    records, sweep_rows, fig9 = [], [], None
+
+    def tick(label):
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, total, label)
+
+    executor = _SerialExecutor() if workers == 1 else cf.ProcessPoolExecutor(max_workers=workers)
+    with executor as pool:
+        pending = {}
+        for run in range(s.runs):
+            pending[pool.submit(_task_learn, s, run, s.learning, 0)] = ("learn", run)
+            pending[pool.submit(_task_eval_gsmm, s, run)] = ("gsmm", run)
+        for i, w in enumerate(sweep):
+            learning = replace(s.learning, n_samples=s.w_sweep_samples, direction_weight=w)
+            pending[pool.submit(_task_learn, s, i, learning, 3)] = ("learn_sweep", w)
+        while pending:
+            finished, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+            for future in finished:
+                kind, key = pending.pop(future)
+                value = future.result()
+                if kind == "learn":
+                    inputs, outputs, map_settings = value
+                    for chunk in chunks:
+                        pending[pool.submit(_task_eval_asmm, s, key, inputs, outputs, map_settings, chunk)] = ("asmm", key)
+                    if key == 0 and s.fig9_tries:
+                        pending[pool.submit(_task_fig9, s, inputs, outputs, map_settings)] = ("fig9", 0)
+                    tick(f"learned run {key}")
+                elif kind == "learn_sweep":
+                    inputs, outputs, map_settings = value
+                    pending[pool.submit(_task_eval_sweep, s, key, inputs, outputs, map_settings)] = ("sweep", key)
+                    tick(f"learned W sweep {key:g}")
+                elif kind in ("asmm", "gsmm"):
+                    records.extend(value)
+                    tick(f"evaluated {kind} run {key}")
+                elif kind == "sweep":
+                    sweep_rows.append(value)
+                    tick(f"evaluated W sweep {key:g}")
+                else:
+                    fig9 = value
+                    tick("successive targets")
+    records.sort(key=lambda r: (r["controller"], r["n_samples"], r["run"]))
+    sweep_rows.sort(key=lambda r: r["direction_weight"])
+    meta = s.as_dict()
+    meta["versions"] = _versions()
+    return ProtocolResult(settings=meta, records=records, w_sweep=sweep_rows, fig9=fig9)
+
+
+def _versions() -> dict:
+    import scipy
+    import sklearn
+
+    return {
+        "asmm": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "scikit-learn": sklearn.__version__,
+        "machine": f"{platform.machine()}, {os.cpu_count()} cpus",
+    }

@@ -1,0 +1,60 @@
+"""Run the protocol and write ``results.json``, the figures and ``report.md`` into a folder."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from ..errors import InvalidInputError
+from .figures import write_figures
+from .protocol import ReproduceSettings, run_protocol
+from .report import render_report
+
+__all__ = ["reproduce", "write_text_atomic"]
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=None, command: str = "asmm reproduce") -> list[Path]:
+    """Run the protocol of section 6.3 and write every output file.
+
+    Parameters
+    ----------
+    settings : ReproduceSettings
+    out_dir : path
+        Folder for the outputs; created if missing.
+    workers : int
+        Processes to use; the results do not depend on it.
+    progress : callable, optional
+        ``progress(done, total, label)``.
+    command : str
+        The command line, quoted in the report.
+
+    Returns
+    -------
+    list of Path
+        ``results.json``, the four figures and ``report.md``.
+    """
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InvalidInputError(f"out must be a directory, got the file {str(out_dir)!r}")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result = run_protocol(settings, workers=workers, progress=progress).to_json()
+    results_path = out_dir / "results.json"
+    write_text_atomic(results_path, json.dumps(result, indent=1, allow_nan=False) + "\n")
+    figures = write_figures(result, out_dir)
+    report_path = out_dir / "report.md"
+    write_text_atomic(report_path, render_report(result, command))
+    return [results_path, *figures, report_path]

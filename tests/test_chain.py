@@ -1,0 +1,98 @@
+import numpy as np
+import pytest
+
+from asmm import BlackBoxChain, InvalidInputError, KinematicChain, human_arm
+from asmm.kinematics import mirror_chain
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+@pytest.mark.parametrize("seed", range(5))
+def test_jacobian_matches_finite_differences(side, seed):
+    arm = human_arm(side=side)
+    q = arm.random_configurations(4, seed)
+    jac = arm.jacobian(q)
+    h = 1e-6
+    for i in range(arm.n_dof):
+        dq = np.zeros(arm.n_dof)
+        dq[i] = h
+        fd = (arm.forward(q + dq) - arm.forward(q - dq)) / (2 * h)
+        np.testing.assert_allclose(jac[:, :, i], fd, atol=1e-8)
+
+
+def test_forward_is_batched_and_single():
+    arm = human_arm()
+    q = arm.random_configurations(6, 0)
+    batch = arm.forward(q)
+    assert batch.shape == (6, 3)
+    np.testing.assert_allclose(arm.forward(q[2]), batch[2])
+    frames = arm.frames(q)
+    assert frames.shape == (6, 7, 4, 4)
+    pts = arm.joint_positions(q)
+    np.testing.assert_allclose(pts[:, -1], batch)
+    # rotation parts are orthonormal
+    R = frames[..., :3, :3]
+    np.testing.assert_allclose(R @ np.swapaxes(R, -1, -2), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
+
+
+def test_arm_segment_lengths_follow_height():
+    arm = human_arm(height=2.0)
+    pts = arm.joint_positions(np.zeros(7))
+    shoulder, elbow, wrist, tip = pts[0], pts[3], pts[5], pts[7]
+    assert np.linalg.norm(elbow - shoulder) == pytest.approx(0.186 * 2.0)
+    assert np.linalg.norm(wrist - elbow) == pytest.approx(0.146 * 2.0)
+    assert np.linalg.norm(tip - wrist) == pytest.approx(0.108 * 2.0)
+    assert shoulder[2] == pytest.approx(0.818 * 2.0)
+
+
+def test_flexion_brings_the_arm_forward():
+    arm = human_arm()
+    q = np.zeros(7)
+    q[0] = np.pi / 2
+    tip = arm.forward(q) - arm.base[:3, 3]
+    assert tip[1] == pytest.approx(0.44 * 1.75)  # pointing forward, full arm length
+    q = np.zeros(7)
+    q[1] = np.pi / 2  # abduction: sideways, to the right for the right arm
+    assert (arm.forward(q) - arm.base[:3, 3])[0] > 0.7
+
+
+def test_left_arm_is_the_mirror_image():
+    right, left = human_arm(side="right"), human_arm(side="left")
+    q = right.random_configurations(10, 1)
+    np.testing.assert_allclose(left.forward(q), right.forward(q) * [-1, 1, 1], atol=1e-12)
+    np.testing.assert_allclose(left.lower, right.lower)
+    back = mirror_chain(left, "again")
+    np.testing.assert_allclose(back.forward(q), right.forward(q), atol=1e-12)
+
+
+def test_chain_rejects_bad_definitions():
+    with pytest.raises(InvalidInputError, match="lower must be < upper"):
+        KinematicChain(axes=[[0, 0, 1]], offsets=[[0, 0, 0]], lower=[1.0], upper=[0.0])
+    with pytest.raises(InvalidInputError, match="offsets must have shape"):
+        KinematicChain(axes=[[0, 0, 1]], offsets=[[0, 0]], lower=[0.0], upper=[1.0])
+    with pytest.raises(InvalidInputError, match="non-zero"):
+        KinematicChain(axes=[[0, 0, 0]], offsets=[[0, 0, 0]], lower=[0.0], upper=[1.0])
+
+
+def test_forward_rejects_bad_q():
+    arm = human_arm()
+    with pytest.raises(InvalidInputError, match=r"q must have shape \(7,\) or \(n, 7\), got \(3,\)"):
+        arm.forward([0.0, 0.0, 0.0])
+    with pytest.raises(InvalidInputError, match="finite"):
+        arm.forward(np.full(7, np.nan))
+    with pytest.raises(InvalidInputError, match="side"):
+        human_arm(side="middle")
+
+
+def _planar(q):
+    c = np.cumsum(q, axis=1)
+    return np.stack([np.cos(c).sum(1), np.sin(c).sum(1), np.zeros(len(q))], axis=1)
+
+
+def test_black_box_chain():
+    chain = BlackBoxChain(_planar, lower=[-2, -2, -2], upper=[2, 2, 2])
+    assert chain.n_dof == 3 and not chain.has_jacobian
+    np.testing.assert_allclose(chain.forward([0, 0, 0]), [3, 0, 0])
+    with pytest.raises(InvalidInputError, match=r"shape \(n, 3\)"):
+        BlackBoxChain(lambda q: q, lower=[-1, -1], upper=[1, 1])
+    with pytest.raises(InvalidInputError, match="callable"):
+        BlackBoxChain(3, lower=[-1], upper=[1])

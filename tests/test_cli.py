@@ -1,0 +1,89 @@
+import json
+
+import numpy as np
+import pytest
+
+from asmm.cli import main
+
+
+@pytest.fixture(scope="module")
+def model_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("model") / "arm.npz"
+    assert main(["learn", "--samples", "2000", "--out", str(path), "--seed", "1"]) == 0
+    return path
+
+
+def test_learn_and_reach(model_file, tmp_path, capsys):
+    out = tmp_path / "traj.csv"
+    status = main(["reach", "--target", "0.3", "0.35", "1.2", "--model", str(model_file), "--seed", "2", "--out", str(out)])
+    text = capsys.readouterr().out
+    assert "ASMM (N=2000)" in text and "residual distance" in text
+    assert status in (0, 1)
+    rows = out.read_text().splitlines()
+    assert rows[0].startswith("step,time_s,shoulder_flexion_rad")
+    assert len(rows) >= 2
+
+
+def test_reach_with_gsmm(capsys):
+    assert main(["reach", "--target", "0.3", "0.35", "1.2", "--gsmm", "--start", "10", "10", "0", "30", "0", "0", "0"]) == 0
+    assert "GSMM: reached" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["reach", "--target", "nan", "0", "1", "--gsmm"], "finite number"),
+        (["reach", "--target", "inf", "0", "1", "--gsmm"], "finite number"),
+        (["reach", "--target", "0", "1", "--gsmm"], "expected 3 arguments"),
+        (["reach", "--target", "0", "0", "1", "--gsmm", "--tolerance", "-0.1"], "expected a number >= 0"),
+        (["reach", "--target", "0", "0", "1", "--gsmm", "--start", "1", "2"], "expected 7 arguments"),
+        (["learn", "--samples", "10", "--out", "x.npz"], "n_samples must be >= n_neighbors=40, got 10"),
+        (["learn", "--samples", "many", "--out", "x.npz"], "expected a positive integer"),
+        (["reproduce", "--out", "d", "--workers", "0"], "expected a positive integer"),
+        (["reproduce", "--out", "d", "--sizes", "5000,1000"], "distinct ascending"),
+        (["reproduce", "--out", "d", "--sizes", "10,100"], "sizes must be >= n_neighbors=40"),
+        (["reproduce", "--out", "d", "--seed", "-3"], "non-negative integer seed"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)
+def test_bad_input_exits_2_with_a_message(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    try:
+        status = main(argv)
+    except SystemExit as exc:  # argparse's own errors
+        status = exc.code
+    err = capsys.readouterr().err
+    assert status == 2
+    assert message in err
+    assert "Traceback" not in err
+
+
+def test_missing_and_corrupt_model(tmp_path, capsys):
+    assert main(["reach", "--target", "0", "0.3", "1.2", "--model", str(tmp_path / "none.npz")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"PK\x03\x04 not really a zip")
+    assert main(["reach", "--target", "0", "0.3", "1.2", "--model", str(bad)]) == 2
+    assert "truncated or not an asmm map" in capsys.readouterr().err
+
+
+def test_reproduce_quick_writes_every_file(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["reproduce", "--quick", "--workers", "1", "--out", str(out)]) == 0
+    names = {p.name for p in out.iterdir()}
+    assert names == {
+        "results.json",
+        "fig6_error_rate.png",
+        "fig7_time_to_target.png",
+        "fig8_residual_distance.png",
+        "fig9_successive_targets.png",
+        "report.md",
+    }
+    result = json.loads((out / "results.json").read_text())
+    keys = {"controller", "n_samples", "run", "n_targets", "error_rate", "mean_time_to_target", "mean_residual_distance"}
+    assert all(set(r) == keys for r in result["records"])
+    assert {r["controller"] for r in result["records"]} == {"asmm", "gsmm"}
+    assert all(0.0 <= r["error_rate"] <= 1.0 for r in result["records"])
+    assert all(r["n_samples"] == 0 for r in result["records"] if r["controller"] == "gsmm")
+    assert "12.5 %" in (out / "report.md").read_text()
+    assert (out / "fig6_error_rate.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,0 +1,80 @@
+import numpy as np
+import pytest
+from sklearn.utils.estimator_checks import check_estimator
+
+from asmm.memory import GRNNRegressor, nadaraya_watson
+
+
+def brute_force_grnn(X, Y, queries, k, weights, bandwidth):
+    """Equations 3-4 written out with plain numpy, for reference."""
+    out = []
+    for x in queries:
+        d2 = ((X - x) ** 2 * weights).sum(axis=1)
+        nearest = np.argsort(d2, kind="stable")[:k]
+        s = bandwidth**2 * d2[nearest].max()
+        kern = np.exp(-d2[nearest] / s)
+        out.append((kern[:, None] * Y[nearest]).sum(0) / kern.sum())
+    return np.array(out)
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("k", [1, 5, 40])
+def test_matches_brute_force(seed, k):
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(-1, 1, size=(700, 6))
+    Y = rng.normal(size=(700, 3))
+    w = rng.uniform(0.2, 3.0, size=6)
+    model = GRNNRegressor(n_neighbors=k, feature_weights=w, bandwidth=0.7).fit(X, Y)
+    Q = rng.uniform(-1, 1, size=(50, 6))
+    if k == 1:  # a single neighbour has weight 1
+        expected = Y[np.argmin((((X[None] - Q[:, None]) ** 2) * w).sum(-1), axis=1)]
+    else:
+        expected = brute_force_grnn(X, Y, Q, k, w, 0.7)
+    np.testing.assert_allclose(model.predict(Q), expected, rtol=1e-9, atol=1e-12)
+
+
+def test_partial_fit_equals_fit():
+    rng = np.random.default_rng(4)
+    X, Y = rng.normal(size=(2000, 4)), rng.normal(size=(2000, 2))
+    whole = GRNNRegressor(n_neighbors=30).fit(X, Y)
+    grown = GRNNRegressor(n_neighbors=30)
+    for start in range(0, 2000, 137):
+        grown.partial_fit(X[start : start + 137], Y[start : start + 137])
+    Q = rng.normal(size=(100, 4))
+    np.testing.assert_allclose(grown.predict(Q), whole.predict(Q), rtol=1e-12)
+    assert grown.n_samples_fit_ == 2000
+
+
+def test_far_queries_stay_finite():
+    """Where every plain kernel weight would underflow, the shifted form still answers."""
+    rng = np.random.default_rng(0)
+    X, y = rng.normal(size=(300, 3)), rng.normal(size=300)
+    model = GRNNRegressor(n_neighbors=40, bandwidth=0.01).fit(X, y)
+    far = np.full((1, 3), 1e6)
+    assert np.exp(-((X - far) ** 2).sum(1).min() / 1e-3) == 0.0  # a fixed scale would underflow
+    pred = model.predict(far)
+    assert np.isfinite(pred).all()
+    assert y.min() <= pred[0] <= y.max()
+
+
+def test_kernel_weights_are_bounded():
+    d2 = np.array([[1e300, 2e300]])
+    out = nadaraya_watson(d2 / 1e10, np.array([[[1.0], [3.0]]]), 0.5)
+    assert np.isfinite(out).all() and 1.0 <= out[0, 0] <= 3.0
+
+
+def test_sklearn_estimator_checks():
+    check_estimator(GRNNRegressor())
+
+
+def test_bad_hyperparameters_and_input():
+    X = np.zeros((50, 2))
+    with pytest.raises(ValueError, match="n_neighbors must be an integer >= 1"):
+        GRNNRegressor(n_neighbors=0).fit(X, np.zeros(50))
+    with pytest.raises(ValueError, match=r"feature_weights must have shape \(2,\)"):
+        GRNNRegressor(feature_weights=[1, 2, 3]).fit(X, np.zeros(50))
+    model = GRNNRegressor().fit(np.random.default_rng(0).normal(size=(50, 2)), np.zeros(50))
+    with pytest.raises(ValueError, match="NaN"):
+        model.predict([[np.nan, 0.0]])
+    with pytest.raises(ValueError, match="features"):
+        model.predict([[0.0, 0.0, 0.0]])

@@ -1,0 +1,68 @@
+import numpy as np
+import pytest
+
+from asmm import BlackBoxChain, InvalidInputError, human_arm
+from asmm.control import ASMM, GSMM, LearningSettings, learn_asmm_map
+from asmm.experiments import draw_trials
+
+
+def test_batching_does_not_change_what_is_learned():
+    """Batches are resolved as if candidates came one at a time."""
+    arm = human_arm()
+    # a large epsilon so that acceptance depends on the estimates
+    common = dict(n_samples=300, n_neighbors=10, epsilon=1.1)
+    many = learn_asmm_map(arm, LearningSettings(batch_size=4000, **common), rng=3)
+    # replay the same candidate stream one candidate at a time
+    from asmm.control.learning import draw_candidates
+    from asmm.memory import GRNNRegressor
+
+    rng = np.random.default_rng(3)
+    x, d = draw_candidates(arm, 4000, 0.01, rng)
+    w = LearningSettings(**common).feature_weights(7)
+    stored_x, stored_d = list(x[:10]), list(d[:10])
+    for xi, di in zip(x[10:], d[10:]):
+        if len(stored_x) == 300:
+            break
+        est = GRNNRegressor(n_neighbors=10, feature_weights=w, bandwidth=1.0).fit(np.array(stored_x), np.array(stored_d)).predict(xi[None])[0]
+        if np.linalg.norm(est - di) > 1.1:
+            stored_x.append(xi)
+            stored_d.append(di)
+    np.testing.assert_allclose(many.inputs, np.array(stored_x), rtol=0, atol=0)
+    assert many.settings["n_candidates"] > 300  # some candidates were rejected
+
+
+def test_asmm_learned_on_a_small_map_reaches_most_targets():
+    arm = human_arm()
+    learned = learn_asmm_map(arm, LearningSettings(n_samples=6000), rng=0)
+    targets, q0 = draw_trials(arm, 60, np.random.default_rng(1))
+    result = ASMM(arm, learned).reach_batch(targets, q0)
+    assert result.reached.mean() >= 0.75
+
+
+def test_asmm_drives_a_black_box_chain():
+    """A 3-joint planar arm known only through its forward callable."""
+
+    def forward(q):
+        c = np.cumsum(q, axis=1)
+        return np.stack([np.cos(c).sum(1), np.sin(c).sum(1), np.zeros(len(q))], axis=1)
+
+    chain = BlackBoxChain(forward, lower=[-2.5] * 3, upper=[2.5] * 3)
+    learned = learn_asmm_map(chain, LearningSettings(n_samples=4000, direction_weight=1.0), rng=0)
+    rng = np.random.default_rng(2)
+    targets, q0 = draw_trials(chain, 40, rng)
+    result = ASMM(chain, learned).reach_batch(targets, q0)
+    # the same arm with its equations known, driven by the true gradient, as a yardstick
+    from asmm import KinematicChain
+
+    known = KinematicChain(axes=[[0, 0, 1]] * 3, offsets=[[0, 0, 0], [1, 0, 0], [1, 0, 0]], lower=[-2.5] * 3, upper=[2.5] * 3, tool_offset=[1, 0, 0])
+    np.testing.assert_allclose(known.forward(q0), forward(q0), atol=1e-12)
+    reference = GSMM(known).reach_batch(targets, q0)
+    assert result.reached.mean() >= 0.6
+    assert result.reached.mean() >= reference.reached.mean() - 0.15
+
+
+def test_settings_are_checked():
+    with pytest.raises(InvalidInputError, match="n_samples must be >= n_neighbors=40, got 10"):
+        LearningSettings(n_samples=10)
+    with pytest.raises(InvalidInputError, match="epsilon must be >= 0"):
+        LearningSettings(epsilon=-1.0)
