@@ -63,6 +63,7 @@ import numpy as np
 from asmm import __version__ as ASMM_VERSION
 from asmm import human_arm
 from asmm.control import ASMM, GSMM, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
+from asmm.experiments import draw_trials
 
 # ---------------------------------------------------------------- constants
 N_TARGETS = 250  # trials (default of --targets)
@@ -386,9 +387,7 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     arm = human_arm()
     rng = np.random.default_rng(args.seed)
-    q_target = arm.random_configurations(args.targets, rng)
-    q0 = arm.random_configurations(args.targets, rng)
-    targets = arm.forward(q_target)
+    targets, q0 = draw_trials(arm, args.targets, rng)
     q_check = arm.random_configurations(FK_CHECK_CONFIGS, rng)  # drawn after the trials, which it leaves unchanged
 
     rows, skipped = [], {}

@@ -66,3 +66,10 @@ def test_settings_are_checked():
         LearningSettings(n_samples=10)
     with pytest.raises(InvalidInputError, match="epsilon must be >= 0"):
         LearningSettings(epsilon=-1.0)
+
+
+def test_asmm_refuses_a_map_learned_within_other_limits():
+    learned = learn_asmm_map(human_arm(), LearningSettings(n_samples=100), rng=0)
+    other = BlackBoxChain(human_arm().forward, lower=human_arm().lower, upper=human_arm().upper + 0.1)
+    with pytest.raises(InvalidInputError, match="learned within other limits"):
+        ASMM(other, learned)

@@ -7,35 +7,36 @@ import csv
 import os
 import shlex
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
+from ._io import atomic_write
 from .errors import ASMMError
 
 __all__ = ["main", "build_parser"]
 
 
 # ---------------------------------------------------------------------- argument types
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
+def _int_at_least(minimum: int, what: str):
+    """An argparse type for integers >= ``minimum``, described as ``what`` in errors."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return value
+
+    return parse
 
 
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer seed, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer seed, got {value}")
-    return value
+_positive_int = _int_at_least(1, "a positive integer")
+_seed = _int_at_least(0, "a non-negative integer seed")
 
 
 def _finite(text: str) -> float:
@@ -97,7 +98,7 @@ def _cmd_learn(args) -> int:
 
     settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors)
     out = Path(args.out)
-    if out.parent and not out.parent.is_dir():
+    if not out.parent.is_dir():  # checked before the learning, not only at the save
         raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
     progress = _Progress("learning", "samples")
     try:
@@ -120,8 +121,6 @@ def _cmd_reach(args) -> int:
         name = "GSMM"
     else:
         learned = ASMMMap.load(args.model)
-        if learned.n_dof != arm.n_dof or not (np.allclose(learned.lower, arm.lower) and np.allclose(learned.upper, arm.upper)):
-            raise ASMMError(f"--model must be a map learned for the arm preset, got one for {learned.chain_name!r} with other joint limits")
         loop = ASMM(arm, learned, params)
         name = f"ASMM (N={learned.n_samples})"
     if args.start is not None:
@@ -138,21 +137,17 @@ def _cmd_reach(args) -> int:
 
 
 def _write_trajectory(path: Path, arm, result) -> None:
-    from .experiments.reproduce import write_text_atomic
-    import io
-
     ends = arm.forward(result.q)
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["step", "time_s", *[f"{n}_rad" for n in arm.joint_names], "x_m", "y_m", "z_m", "distance_m"])
-    for i in range(result.steps + 1):
-        writer.writerow([i, f"{i * result.dt:.4f}", *(f"{v:.9g}" for v in result.q[i]), *(f"{v:.9g}" for v in ends[i]), f"{result.distance[i]:.9g}"])
-    write_text_atomic(path, buffer.getvalue())
+    with atomic_write(path) as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(["step", "time_s", *[f"{n}_rad" for n in arm.joint_names], "x_m", "y_m", "z_m", "distance_m"])
+        for i in range(result.steps + 1):
+            writer.writerow(
+                [i, f"{i * result.dt:.4f}", *(f"{v:.9g}" for v in result.q[i]), *(f"{v:.9g}" for v in ends[i]), f"{result.distance[i]:.9g}"]
+            )
 
 
 def _cmd_reproduce(args) -> int:
-    from dataclasses import replace
-
     from .control import LearningSettings, LoopParameters
     from .experiments import QUICK, ReproduceSettings, reproduce
 
@@ -160,7 +155,7 @@ def _cmd_reproduce(args) -> int:
     for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
         if value is not None:
             base[key] = value
-    learning = LearningSettings(n_samples=max(base.get("sizes", (85000,))))
+    learning = LearningSettings()  # n_samples follows the largest size
     if args.direction_weight is not None:
         learning = replace(learning, direction_weight=args.direction_weight)
     loop = LoopParameters() if args.tolerance is None else LoopParameters(tolerance=args.tolerance)

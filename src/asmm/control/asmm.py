@@ -36,6 +36,11 @@ class ASMM(SensoryMotorLoop):
         if isinstance(model, ASMMMap):
             if model.n_dof != chain.n_dof:
                 raise InvalidInputError(f"model must be learned for {chain.n_dof} joints, got a map of {model.n_dof}")
+            if not (np.allclose(model.lower, chain.lower) and np.allclose(model.upper, chain.upper)):
+                raise InvalidInputError(
+                    f"model must be learned within the joint limits of {getattr(chain, 'name', 'the chain')!r}, "
+                    f"got a map of {model.chain_name!r} learned within other limits"
+                )
             model = model.regressor()
         if not isinstance(model, GRNNRegressor) or not hasattr(model, "n_features_in_"):
             raise InvalidInputError(f"model must be an ASMMMap or a fitted GRNNRegressor, got {model!r}")

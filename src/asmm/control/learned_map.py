@@ -27,14 +27,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .._io import atomic_write
 from ..errors import InvalidInputError, ModelFileError
 from ..memory import GRNNRegressor
 
@@ -142,19 +141,8 @@ class ASMMMap:
             "asmm_version": __version__,
             "sha256": _digest(arrays),
         }
-        directory = path.parent if str(path.parent) else Path(".")
-        if not directory.is_dir():
-            raise InvalidInputError(f"out must be in an existing directory, got {str(directory)!r}")
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-        try:
-            with os.fdopen(fd, "wb") as handle:
-                np.savez_compressed(handle, metadata=np.array(json.dumps(meta)), **arrays)
-                handle.flush()
-                os.fsync(handle.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_write(path, "wb") as handle:
+            np.savez_compressed(handle, metadata=np.array(json.dumps(meta)), **arrays)
         return path
 
     @classmethod

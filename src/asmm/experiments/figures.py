@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .._io import atomic_write  # noqa: E402
+
 __all__ = ["write_figures", "aggregate"]
 
 _METRICS = {
@@ -46,10 +48,11 @@ def aggregate(records: list, metric: str) -> tuple[np.ndarray, np.ndarray, np.nd
 
 
 def _save(fig, path: Path):
-    tmp = path.with_name(f".{path.name}.tmp")
-    fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
-    tmp.replace(path)
+    try:
+        with atomic_write(path, "wb") as handle:
+            fig.savefig(handle, dpi=120, format="png")
+    finally:
+        plt.close(fig)
 
 
 def write_figures(result: dict, out_dir) -> list[Path]:

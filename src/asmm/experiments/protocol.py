@@ -182,7 +182,6 @@ def _task_eval_sweep(settings: ReproduceSettings, weight: float, inputs, outputs
 def _successive(loop, starts: np.ndarray, goals: np.ndarray):
     """Reach goals (n, 3 targets, 3) one after the other; the next starts where the last ended, from rest."""
     q = starts
-    reached = np.ones(starts.shape[0], dtype=bool)
     all_reached = []
     curves = []
     for j in range(goals.shape[1]):
@@ -190,7 +189,6 @@ def _successive(loop, starts: np.ndarray, goals: np.ndarray):
         all_reached.append(result.reached)
         curves.append(result)
         q = result.q_final
-        reached &= result.reached
     return np.stack(all_reached, axis=1), curves
 
 
@@ -293,10 +291,9 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -
     """
     workers = check_int(workers, "workers", minimum=1)
     s = settings
-    n_eval_chunks = 2 if s.runs * 2 <= 4 * workers or len(s.sizes) > 1 else 1
-    chunks = [s.sizes[i::n_eval_chunks] for i in range(n_eval_chunks)] if len(s.sizes) > 1 else [s.sizes]
-    sweep = [w for w in s.w_sweep]
-    total = s.runs * (1 + len(chunks) + 1) + 2 * len(sweep) + (1 if s.fig9_tries else 0)
+    # each run's evaluations in two tasks of alternate sizes, so that the workers stay busy
+    chunks = [s.sizes[0::2], s.sizes[1::2]] if len(s.sizes) > 1 else [s.sizes]
+    total = s.runs * (1 + len(chunks) + 1) + 2 * len(s.w_sweep) + (1 if s.fig9_tries else 0)
     done = 0
     records, sweep_rows, fig9 = [], [], None
 
@@ -312,7 +309,7 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -
         for run in range(s.runs):
             pending[pool.submit(_task_learn, s, run, s.learning, 0)] = ("learn", run)
             pending[pool.submit(_task_eval_gsmm, s, run)] = ("gsmm", run)
-        for i, w in enumerate(sweep):
+        for i, w in enumerate(s.w_sweep):
             learning = replace(s.learning, n_samples=s.w_sweep_samples, direction_weight=w)
             pending[pool.submit(_task_learn, s, i, learning, 3)] = ("learn_sweep", w)
         while pending:

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kinematics.presets import FOREARM_FRACTION, HAND_FRACTION, UPPER_ARM_FRACTION
 from .figures import aggregate
+
+ARM_LENGTH_FRACTION = UPPER_ARM_FRACTION + FOREARM_FRACTION + HAND_FRACTION
 
 __all__ = ["render_report"]
 
@@ -22,8 +25,8 @@ def render_report(result: dict, command: str) -> str:
     s = result["settings"]
     records = result["records"]
     sizes, e_lo, e_mean, e_hi, e_g = aggregate(records, "error_rate")
-    _, t_lo, t_mean, t_hi, t_g = aggregate(records, "mean_time_to_target")
-    _, r_lo, r_mean, r_hi, r_g = aggregate(records, "mean_residual_distance")
+    _, _, t_mean, _, t_g = aggregate(records, "mean_time_to_target")
+    _, _, r_mean, _, r_g = aggregate(records, "mean_residual_distance")
     loop, learning = s["loop"], s["learning"]
     lines = [
         "# ASMM experiments (paper section 6.3), regenerated",
@@ -36,8 +39,8 @@ def render_report(result: dict, command: str) -> str:
         f"- {s['runs']} learning runs; in each, {s['n_targets']} random targets (end points of random "
         "configurations within the joint limits, so every target is reachable) and random initial "
         "configurations; the same targets and starts for ASMM at every N and for GSMM.",
-        f"- Arm: the 7-DOF human arm preset for a body height of {s['height']} m (reach from the shoulder "
-        "to the tip of the hand about 0.77 m).",
+        f"- Arm: the 7-DOF human arm preset for a body height of {s['height']} m (from the shoulder "
+        f"to the tip of the hand {ARM_LENGTH_FRACTION * s['height']:.3f} m).",
         f"- A target is reached when the end point is within **{loop['tolerance']} m** of it; a trial ends "
         f"unreached when the best distance has not improved by {loop['stall_distance']} m for "
         f"{loop['stall_steps']} iterations, or after {loop['max_steps']} iterations.",
@@ -128,11 +131,10 @@ def _discussion(e_mean, e_g, sizes, match, plateau, sweep, fig9) -> list:
             "of the same targets."
         )
     out.append(
-        "- GSMM's failures are local minima created by the joint limits: the projected gradient vanishes "
-        "with the end point still away from the target, so E decreases monotonically to a non-zero plateau. "
-        "ASMM's direction is an average of stored unit changes; it is biased and noisy, E is not monotone, "
-        "and the loop can leave such a plateau, which is the paper's conjecture, seen here in the "
-        "successive-target counts above."
+        "- Our reading of GSMM's failures: every target is reachable, so a stalled GSMM trial sits where "
+        "the gradient, projected onto the joint limits, vanishes with the end point still away from the "
+        "target. ASMM's direction is an average of stored unit changes, biased and noisy, so it need not "
+        "stop there; this is the paper's conjecture, and the successive-target counts above measure it."
     )
     if match is not None:
         out.append(

@@ -3,28 +3,15 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
+from .._io import atomic_write
 from ..errors import InvalidInputError
 from .figures import write_figures
 from .protocol import ReproduceSettings, run_protocol
 from .report import render_report
 
-__all__ = ["reproduce", "write_text_atomic"]
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+__all__ = ["reproduce"]
 
 
 def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=None, command: str = "asmm reproduce") -> list[Path]:
@@ -53,8 +40,10 @@ def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=N
     out_dir.mkdir(parents=True, exist_ok=True)
     result = run_protocol(settings, workers=workers, progress=progress).to_json()
     results_path = out_dir / "results.json"
-    write_text_atomic(results_path, json.dumps(result, indent=1, allow_nan=False) + "\n")
+    with atomic_write(results_path) as handle:
+        handle.write(json.dumps(result, indent=1, allow_nan=False) + "\n")
     figures = write_figures(result, out_dir)
     report_path = out_dir / "report.md"
-    write_text_atomic(report_path, render_report(result, command))
+    with atomic_write(report_path) as handle:
+        handle.write(render_report(result, command))
     return [results_path, *figures, report_path]

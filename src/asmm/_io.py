@@ -1,0 +1,46 @@
+"""Safe file output: every file asmm writes goes through :func:`atomic_write`."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+from .errors import InvalidInputError
+
+__all__ = ["atomic_write"]
+
+
+@contextlib.contextmanager
+def atomic_write(path, mode: str = "w"):
+    """Open a temporary file beside ``path``; on success rename it to ``path``.
+
+    If the block raises, the temporary file is removed and an existing
+    ``path`` is left as it was, so nothing is ever half-written.
+
+    Parameters
+    ----------
+    path : path-like
+        The file to write; its folder must exist.
+    mode : {"w", "wb"}
+        Text (UTF-8) or binary.
+
+    Raises
+    ------
+    InvalidInputError
+        If the folder of ``path`` does not exist.
+    """
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise InvalidInputError(f"output file must be in an existing directory, got {str(path)!r}")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as handle:
+            yield handle
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

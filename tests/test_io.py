@@ -1,0 +1,22 @@
+import pytest
+
+from asmm import InvalidInputError
+from asmm._io import atomic_write
+
+
+def test_atomic_write_replaces_only_on_success(tmp_path):
+    path = tmp_path / "f.txt"
+    with atomic_write(path) as handle:
+        handle.write("first")
+    with pytest.raises(RuntimeError):
+        with atomic_write(path) as handle:
+            handle.write("second, unfinished")
+            raise RuntimeError("interrupted")
+    assert path.read_text() == "first"
+    assert [p.name for p in tmp_path.iterdir()] == ["f.txt"]
+
+
+def test_atomic_write_needs_an_existing_folder(tmp_path):
+    with pytest.raises(InvalidInputError, match="existing directory"):
+        with atomic_write(tmp_path / "missing" / "f.bin", "wb"):
+            pass
