@@ -19,7 +19,7 @@ def test_index_matches_brute_force_while_growing(seed):
         np.testing.assert_array_equal(idx, ref_idx)
 
 
-def test_duplicated_points_fall_back_to_exact_search():
+def test_duplicated_points_give_exact_distances():
     data = np.repeat(np.eye(4), 200, axis=0)  # many exact ties
     index = NeighbourIndex(4)
     index.add(data)

@@ -37,7 +37,7 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         Relative bandwidth ``h``: the local scale is ``s(x) = h**2 * D_k(x)``
         with ``D_k(x)`` the squared weighted distance to the k-th neighbour, so
         ``s`` grows where samples are sparse.
-    leaf_size : int, default=16
+    leaf_size : int, default=32
         Leaf size of the kd-tree.
     rebuild_fraction : float, default=0.05
         After :meth:`partial_fit`, samples not yet in the tree are searched by
@@ -62,7 +62,7 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
     True
     """
 
-    def __init__(self, n_neighbors=40, feature_weights=None, bandwidth=0.5, leaf_size=16, rebuild_fraction=0.05):
+    def __init__(self, n_neighbors=40, feature_weights=None, bandwidth=0.5, leaf_size=32, rebuild_fraction=0.05):
         self.n_neighbors = n_neighbors
         self.feature_weights = feature_weights
         self.bandwidth = bandwidth
@@ -202,7 +202,7 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
             Always finite for finite input.
         """
         sq, idx = self.kneighbors(X)
-        out = nadaraya_watson(sq, self._y[idx], self.bandwidth)
+        out = nadaraya_watson(sq, self._y.take(idx, axis=0), self.bandwidth)
         return out[:, 0] if self._y_1d else out
 
     @property

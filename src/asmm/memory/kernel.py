@@ -50,6 +50,6 @@ def nadaraya_watson(sq_dist: np.ndarray, neighbour_y: np.ndarray, bandwidth: flo
     [[1.5379]]
     """
     scale = np.maximum(bandwidth * bandwidth * sq_dist[:, -1:], _TINY)  # (n, 1)
-    weights = np.exp(-(sq_dist - sq_dist[:, :1]) / scale)  # (n, k), in [exp(-1/h^2), 1]
-    total = weights.sum(axis=1, keepdims=True)
-    return np.matmul(weights[:, None, :], neighbour_y)[:, 0, :] / total
+    weights = np.exp((sq_dist[:, :1] - sq_dist) / scale)  # (n, k), in [exp(-1/h^2), 1]
+    weights /= weights.sum(axis=1, keepdims=True)
+    return np.matmul(weights[:, None, :], neighbour_y)[:, 0, :]

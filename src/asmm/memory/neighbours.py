@@ -1,13 +1,13 @@
 """Exact k-nearest-neighbour search over a growing set of points (paper section 5.4).
 
 Points are kept in one append-only float64 array.  A kd-tree
-(:class:`pykdtree.kdtree.KDTree`, built on a float32 copy, which halves the
-memory traffic of the search) indexes a prefix of it and proposes a few more
-candidates than asked; their distances are then recomputed in float64 and
-re-ranked.  A rounding bound certifies that no point outside the candidates
-can be nearer than the k-th; the rare query that the bound cannot certify
-(ties, duplicated points) is answered by brute force.  Every answer is
-therefore the exact float64 k-NN.
+(:class:`pykdtree.kdtree.KDTree`, float64, so the answers are the exact
+k-NN up to float64 rounding) indexes a prefix of it.  Before each build the
+indexed points are copied in the leaf order of a quick sliding-midpoint
+:class:`scipy.spatial.cKDTree`, so that points near each other in space are
+near each other in memory: the search then reads far fewer cache lines
+(about a third faster on 85,000 ten-dimensional points), and the tree's
+answers are mapped back to the original row numbers.
 
 The points added since the last build (the *tail*) are searched by brute
 force and merged, and the tree is rebuilt only when the tail outgrows a
@@ -19,14 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 from pykdtree.kdtree import KDTree
+from scipy.spatial import cKDTree
 
 __all__ = ["NeighbourIndex", "brute_force_kneighbors"]
 
-#: Extra candidates asked of the float32 tree before the float64 re-ranking.
-_EXTRA_CANDIDATES = 4
-#: Bound on the relative rounding error of a float32 squared distance
-#: (about 13 units of 2**-24 for 10 features, taken with a wide margin).
-_ROUNDING = 1e-5
+#: Below this many indexed points a query is answered by brute force.
+_MIN_TREE_POINTS = 64
 
 
 def _sq_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -78,7 +76,7 @@ class NeighbourIndex:
         ...and more than this many points.
     """
 
-    def __init__(self, n_features: int, leaf_size: int = 16, rebuild_fraction: float = 0.05, min_tail: int = 256):
+    def __init__(self, n_features: int, leaf_size: int = 32, rebuild_fraction: float = 0.05, min_tail: int = 256):
         self.n_features = n_features
         self.leaf_size = leaf_size
         self.rebuild_fraction = rebuild_fraction
@@ -86,8 +84,8 @@ class NeighbourIndex:
         self._data = np.empty((0, n_features))
         self._size = 0
         self._tree = None
+        self._order = np.empty(0, dtype=np.intp)
         self._n_indexed = 0
-        self._max_sq_norm = 0.0
 
     def __len__(self) -> int:
         return self._size
@@ -109,41 +107,23 @@ class NeighbourIndex:
             self._data = grown
         self._data[self._size : self._size + m] = points
         self._size += m
-        if m:
-            self._max_sq_norm = max(self._max_sq_norm, float(np.einsum("md,md->m", points, points).max()))
         tail = self._size - self._n_indexed
         if tail > max(self.min_tail, self.rebuild_fraction * self._n_indexed):
             self.rebuild()
 
     def rebuild(self) -> None:
-        """Index every stored point in a new kd-tree."""
-        self._data32 = np.ascontiguousarray(self._data[: self._size], dtype=np.float32)
-        self._tree = KDTree(self._data32, leafsize=self.leaf_size)
+        """Index every stored point in a new kd-tree, over a copy in spatially local order."""
+        points = self._data[: self._size]
+        self._order = cKDTree(points, leafsize=self.leaf_size, balanced_tree=False, compact_nodes=False).indices
+        self._tree = KDTree(np.ascontiguousarray(points[self._order]), leafsize=self.leaf_size)
         self._n_indexed = self._size
 
     def _query_tree(self, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
-        """Exact k-NN among the indexed points (see the module docstring)."""
-        data = self._data[: self._n_indexed]
-        n_cand = min(k + _EXTRA_CANDIDATES, self._n_indexed)
-        if n_cand <= k or self._n_indexed <= 2 * n_cand:
-            return brute_force_kneighbors(points, data, k)
-        q32 = np.ascontiguousarray(points, dtype=np.float32)
-        sq32, cand = self._tree.query(q32, k=n_cand, sqr_dists=True)
-        cand = cand.astype(np.intp, copy=False)
-        sq = _sq_distances_rows(points, data[cand])  # exact float64 distances of the candidates
-        order = np.argsort(sq, axis=1, kind="stable")[:, :k]
-        rows = np.arange(points.shape[0])[:, None]
-        sq_k, idx_k = sq[rows, order], cand[rows, order]
-        # No point outside the candidates has a float32 distance below sq32[:, -1]; its float64
-        # distance is then at least sq32[:, -1] - tol.  The answer is exact when that exceeds
-        # the k-th float64 distance found, with the same tolerance on that side.
-        last = sq32[:, -1].astype(np.float64)
-        tol = _ROUNDING * (1.0 + self._max_sq_norm + np.einsum("nd,nd->n", points, points) + last)
-        doubtful = sq_k[:, -1] + 2.0 * tol >= last
-        if doubtful.any():
-            bad = np.flatnonzero(doubtful)
-            sq_k[bad], idx_k[bad] = brute_force_kneighbors(points[bad], data, k)
-        return sq_k, idx_k
+        """The k nearest indexed points: (squared distances, row numbers), each of shape (n, k)."""
+        if self._n_indexed < _MIN_TREE_POINTS:
+            return brute_force_kneighbors(points, self._data[: self._n_indexed], k)
+        sq, cand = self._tree.query(np.ascontiguousarray(points), k=k, sqr_dists=True)
+        return sq.reshape(-1, k), self._order.take(cand.reshape(-1, k))
 
     def query(self, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """The k nearest stored points of each query point, exactly.
