@@ -20,7 +20,7 @@ def test_gsmm_reaches_easy_targets():
 def test_reach_from_rest_has_a_bell_shaped_speed_profile():
     """One prominent peak (find_peaks, prominence 5 % of the maximum), starting and ending slow."""
     arm = human_arm()
-    params = LoopParameters(tolerance=0.01, max_steps=800, stall_distance=1e-6, half_distance=0.2)
+    params = LoopParameters(tolerance=0.005, max_steps=800, stall_distance=1e-6)
     q_goal = np.radians([60, 20, 10, 70, 0, 10, 0])
     result = GSMM(arm, params).reach(arm.forward(q_goal), np.zeros(7))
     assert result.reached
@@ -39,12 +39,15 @@ def test_joint_limits_are_respected():
     assert np.all(q >= arm.lower - 1e-12) and np.all(q <= arm.upper + 1e-12)
 
 
-def test_gain_is_sigmoid_in_distance():
-    p = LoopParameters(max_speed=2.0, half_distance=0.1)
+def test_gain_is_sigmoid_in_distance_and_grows_with_the_go_signal():
+    p = LoopParameters(max_speed=2.0, stiffness=10.0, onset=0.5)
     d = np.linspace(0, 1, 101)
-    g = gain(d, p)
+    g = gain(d, 0.5, p)
     assert g[0] == 0 and np.all(np.diff(g) > 0) and g[-1] < 2.0
-    assert gain(0.1, p) == pytest.approx(1.0)
+    assert gain(1e-4, 0.5, p) == pytest.approx(5.0 * 1e-4, rel=1e-6)  # slope go(t) near the target
+    assert gain(0.3, 0.0, p) == 0.0  # a movement starts from rest
+    assert np.all(np.diff(gain(0.3, np.linspace(0, 5, 50), p)) > 0)
+    assert gain(100.0, 5.0, p) == pytest.approx(2.0)
 
 
 def test_gsmm_needs_a_jacobian():
@@ -61,3 +64,16 @@ def test_bad_reach_input():
         loop.reach([np.inf, 0, 0], np.zeros(7))
     with pytest.raises(InvalidInputError, match="tolerance must be >= 0"):
         LoopParameters(tolerance=-0.1)
+
+
+def test_motion_towards_a_near_limit_is_slowed_smoothly():
+    from asmm.control.loop import _limit_and_normalise
+
+    lower, upper = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    direction = np.array([[1.0, 1.0], [1.0, 1.0], [-1.0, 1.0]])
+    q = np.array([[0.0, 0.0], [0.95, 0.0], [0.95, 0.0]])  # row 1 is 0.05 rad from its upper limit
+    out = _limit_and_normalise(direction, q, lower, upper, margin=0.2)
+    np.testing.assert_allclose(out[0], [2**-0.5, 2**-0.5])
+    assert 0 < out[1, 0] < 0.25 * out[1, 1]  # heading into the near limit: slowed, not stopped
+    np.testing.assert_allclose(out[2], [-(2**-0.5), 2**-0.5])  # heading away: untouched
+    np.testing.assert_allclose(np.linalg.norm(out, axis=1), 1.0)

@@ -6,25 +6,31 @@ At every control step of length ``dt`` the loop observes the end point
 1. **Direction.**  A unit vector in joint space that should bring ``a``
    towards ``a_c``: the normalised negative gradient of
    ``E = |M(q) - a_c|^2`` for GSMM (equation 1), the learned map
-   ``f(q, da)`` for ASMM (equation 2).  Components that would push a joint
-   further into a limit it already touches are removed, and the rest is
-   normalised again: the loop moves *within the joint limits*.
-2. **Gain.**  The speed command is ``u = g(d) * direction`` [rad/s], with the
-   sigmoid-shaped gain of the distance ``d = sqrt(E)`` [m]::
+   ``f(q, da)`` for ASMM (equation 2).  The loop moves *within the joint
+   limits*: a component that drives a joint towards a limit is scaled by
+   ``smoothstep(room / limit_margin)``, ``room`` being the angle left to that
+   limit, so joints slow down smoothly before their stops instead of hitting
+   them; the result is normalised again.
+2. **Gain.**  The speed command is ``u = g(d, t) * direction`` [rad/s], with
+   ``d = sqrt(E)`` [m] and ``t`` the time since the target was given [s]::
 
-       g(d) = max_speed * d**2 / (d**2 + half_distance**2)
+       g(d, t) = max_speed * tanh(go(t) * d / max_speed)
+       go(t)   = stiffness * t**2 / (t**2 + onset**2)
 
-   ``g`` is nearly constant far from the target and falls steeply towards
-   zero as ``d`` goes to zero (a Hill function of order 2, sigmoid in ``d``),
-   which damps the approach and stops the loop from chattering.
+   ``g`` is sigmoid-shaped in the error: proportional to ``d`` near the
+   target (slope ``go(t)``, which damps the approach and stops the loop from
+   chattering) and saturating at ``max_speed`` far from it.  ``go`` is the
+   *GO signal* of Bullock and Grossberg's VITE model (Psychological Review
+   95(1), 1988): it grows from zero when a movement starts, so the hand
+   accelerates gradually and the end-point speed has a single bell-shaped
+   peak instead of starting at full speed.
 3. **Second-order filter.**  The joint velocity ``v`` follows ``u`` through a
    critically damped second-order low-pass filter, two equal first-order
    stages of time constant ``tau``::
 
        w += alpha (u - w);   v += alpha (w - v);   alpha = 1 - exp(-dt / tau)
 
-   so a reach from rest accelerates smoothly and the end-point speed has a
-   single, bell-shaped peak.
+   A larger ``tau`` gives smoother, more fluid and more lagging motion.
 4. **Integration within limits.**  ``q += v dt``, clipped to the joint
    limits; the filter states of a clipped joint are zeroed.
 
@@ -43,7 +49,7 @@ import numpy as np
 from .._validation import as_float_array, check_int, check_nonnegative, check_positive
 from ..errors import InvalidInputError
 
-__all__ = ["LoopParameters", "ReachResult", "BatchReachResult", "SensoryMotorLoop", "gain"]
+__all__ = ["LoopParameters", "ReachResult", "BatchReachResult", "SensoryMotorLoop", "gain", "go_signal"]
 
 REACHED, STALLED, MAX_STEPS = "reached", "stalled", "max_steps"
 
@@ -58,10 +64,15 @@ class LoopParameters:
         Control period [s].
     max_speed : float
         Saturation of the gain, the joint speed far from the target [rad/s].
-    half_distance : float
-        Distance at which the gain is half its maximum [m].
+    stiffness : float
+        Final value of the GO signal, the slope of the gain near the target [rad/s per m].
+    onset : float
+        Time for the GO signal to reach half its final value [s].
     tau : float
         Time constant of each stage of the second-order filter [s].
+    limit_margin : float
+        Angle before a joint limit over which motion towards it is slowed down [rad];
+        0 stops it only at the limit.
     tolerance : float
         A target is reached when the end point is nearer than this [m].
     max_steps : int
@@ -74,16 +85,19 @@ class LoopParameters:
 
     dt: float = 0.02
     max_speed: float = 3.0
-    half_distance: float = 0.1
-    tau: float = 0.05
+    stiffness: float = 16.0
+    onset: float = 1.0
+    tau: float = 0.02
+    limit_margin: float = 0.2
     tolerance: float = 0.05
     max_steps: int = 400
     stall_steps: int = 50
     stall_distance: float = 0.002
 
     def __post_init__(self):
-        for name in ("dt", "max_speed", "half_distance", "tau"):
+        for name in ("dt", "max_speed", "stiffness", "onset", "tau"):
             check_positive(getattr(self, name), name)
+        check_nonnegative(self.limit_margin, "limit_margin")
         check_nonnegative(self.tolerance, "tolerance")
         check_nonnegative(self.stall_distance, "stall_distance")
         check_int(self.max_steps, "max_steps", minimum=1)
@@ -102,22 +116,38 @@ class LoopParameters:
         return float(1.0 - np.exp(-self.dt / self.tau))
 
 
-def gain(distance, params: LoopParameters) -> np.ndarray:
-    """The sigmoid-shaped gain ``g(d) = max_speed d^2 / (d^2 + half_distance^2)`` [rad/s].
+def go_signal(elapsed, params: LoopParameters) -> np.ndarray:
+    """The GO signal ``stiffness t^2 / (t^2 + onset^2)`` [rad/s per m] at ``elapsed`` seconds.
+
+    Examples
+    --------
+    >>> float(go_signal(1.0, LoopParameters(stiffness=10.0, onset=1.0)))
+    5.0
+    """
+    t2 = np.square(elapsed)
+    return params.stiffness * t2 / (t2 + params.onset**2)
+
+
+def gain(distance, elapsed, params: LoopParameters) -> np.ndarray:
+    """The gain ``g(d, t) = max_speed tanh(go(t) d / max_speed)`` [rad/s].
 
     Parameters
     ----------
     distance : array_like
         Distances to the target [m], >= 0.
+    elapsed : array_like
+        Time since each target was given [s], >= 0 (broadcast with ``distance``).
     params : LoopParameters
 
     Examples
     --------
-    >>> float(gain(0.1, LoopParameters(max_speed=2.0, half_distance=0.1)))
-    1.0
+    >>> p = LoopParameters(max_speed=2.0, stiffness=10.0, onset=1.0)
+    >>> round(float(gain(0.01, 1.0, p)), 4)   # near the target: about go(t) * d
+    0.05
+    >>> round(float(gain(5.0, 1.0, p)), 4)    # far away: saturated
+    2.0
     """
-    d2 = np.square(distance)
-    return params.max_speed * d2 / (d2 + params.half_distance**2)
+    return params.max_speed * np.tanh(go_signal(elapsed, params) * np.asarray(distance) / params.max_speed)
 
 
 @dataclass(frozen=True)
@@ -274,12 +304,38 @@ class SensoryMotorLoop(abc.ABC):
         return self._run(targets, q0, record)
 
     # ------------------------------------------------------------------ kernel
+    def _advance(self, q, w, v, direction, speed):
+        """One control step (items 1, 3 and 4 of the module docstring) for checked rows.
+
+        Parameters
+        ----------
+        q, w, v : ndarray of shape (n, n_dof)
+            Joint angles [rad], first filter stage and joint velocity [rad/s].
+        direction : ndarray of shape (n, n_dof)
+            Raw direction (need not be normalised).
+        speed : ndarray of shape (n,)
+            Gain, the commanded joint speed [rad/s].
+
+        Returns
+        -------
+        q, w, v : new arrays of shape (n, n_dof)
+        """
+        p = self.params
+        lower, upper = self.chain.lower, self.chain.upper
+        u = speed[:, None] * _limit_and_normalise(direction, q, lower, upper, p.limit_margin)
+        alpha = p.alpha
+        w = w + alpha * (u - w)
+        v = v + alpha * (w - v)
+        q_new = q + v * p.dt
+        clipped = (q_new < lower) | (q_new > upper)
+        w[clipped] = 0.0
+        v[clipped] = 0.0
+        return np.clip(q_new, lower, upper), w, v
+
     def _run(self, targets: np.ndarray, q0: np.ndarray, record: bool) -> BatchReachResult:
         p = self.params
         n, dof = q0.shape
-        lower, upper = self.chain.lower, self.chain.upper
-        alpha = p.alpha
-        q = np.clip(q0, lower, upper)
+        q = np.clip(q0, self.chain.lower, self.chain.upper)
         w = np.zeros_like(q)  # first filter stage
         v = np.zeros_like(q)  # joint velocity [rad/s]
         distance = np.full((n, p.max_steps + 1), np.nan)
@@ -316,18 +372,7 @@ class SensoryMotorLoop(abc.ABC):
                 if not active.size:
                     break
             direction = self._direction(qa, a, targets[active], aux)
-            direction = _project_and_normalise(direction, qa, lower, upper)
-            u = gain(d, p)[:, None] * direction
-            wa = w[active]
-            va = v[active]
-            wa += alpha * (u - wa)
-            va += alpha * (wa - va)
-            q_new = qa + va * p.dt
-            clipped = (q_new < lower) | (q_new > upper)
-            q_new = np.clip(q_new, lower, upper)
-            wa[clipped] = 0.0
-            va[clipped] = 0.0
-            q[active], w[active], v[active] = q_new, wa, va
+            q[active], w[active], v[active] = self._advance(qa, w[active], v[active], direction, gain(d, t * p.dt, p))
         residual = distance[np.arange(n), steps]
         return BatchReachResult(
             reached=status == REACHED,
@@ -341,10 +386,18 @@ class SensoryMotorLoop(abc.ABC):
         )
 
 
-def _project_and_normalise(direction: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """Remove components pushing into an active joint limit, then scale rows to unit length (zero rows stay zero)."""
-    blocked = ((q <= lower) & (direction < 0)) | ((q >= upper) & (direction > 0))
-    direction = np.where(blocked, 0.0, direction)
+def _limit_and_normalise(direction: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray, margin: float) -> np.ndarray:
+    """Slow components heading into a near joint limit (smoothstep over ``margin``), then scale rows to unit length.
+
+    Zero rows stay zero.  With ``margin == 0`` a component is removed only when its joint is at the limit.
+    """
+    room = np.where(direction > 0, upper - q, q - lower)
+    if margin > 0:
+        x = np.clip(room / margin, 0.0, 1.0)
+        factor = x * x * (3.0 - 2.0 * x)
+    else:
+        factor = (room > 0).astype(np.float64)
+    direction = direction * factor
     norm = np.sqrt(np.einsum("ni,ni->n", direction, direction))
     safe = np.where(norm > 1e-12, norm, 1.0)
     return np.where((norm > 1e-12)[:, None], direction / safe[:, None], 0.0)

@@ -44,8 +44,10 @@ def render_report(result: dict, command: str) -> str:
         f"- A target is reached when the end point is within **{loop['tolerance']} m** of it; a trial ends "
         f"unreached when the best distance has not improved by {loop['stall_distance']} m for "
         f"{loop['stall_steps']} iterations, or after {loop['max_steps']} iterations.",
-        f"- Loop: dt = {loop['dt']} s, gain g(d) = {loop['max_speed']} rad/s * d^2 / (d^2 + "
-        f"{loop['half_distance']}^2), second-order filter with two stages of tau = {loop['tau']} s.",
+        f"- Loop: dt = {loop['dt']} s, gain g(d, t) = {loop['max_speed']} rad/s * tanh(go(t) d / "
+        f"{loop['max_speed']}) with the GO signal go(t) = {loop['stiffness']} t^2 / (t^2 + {loop['onset']}^2) "
+        f"rad/s per m, second-order filter with two stages of tau = {loop['tau']} s, joints slowed within "
+        f"{loop['limit_margin']} rad of their limits.",
         f"- GRNN: k = {learning['n_neighbors']} neighbours, relative bandwidth h = {learning['bandwidth']}, "
         f"W = diag({learning['joint_weight']} on each joint angle [rad], {learning['direction_weight']} on each "
         "coordinate of the unit direction da).",
