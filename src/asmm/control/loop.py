@@ -10,7 +10,8 @@ At every control step of length ``dt`` the loop observes the end point
    limits*: a component that drives a joint towards a limit is scaled by
    ``smoothstep(room / limit_margin)``, ``room`` being the angle left to that
    limit, so joints slow down smoothly before their stops instead of hitting
-   them; the result is normalised again.
+   them; the result is normalised again (by at most a factor 1/0.3, so that
+   a command heading almost entirely into limits fades out).
 2. **Gain.**  The speed command is ``u = g(d, t) * direction`` [rad/s], with
    ``d = sqrt(E)`` [m] and ``t`` the time since the target was given [s]::
 
@@ -49,7 +50,7 @@ import numpy as np
 from .._validation import as_float_array, check_int, check_nonnegative, check_positive
 from ..errors import InvalidInputError
 
-__all__ = ["LoopParameters", "ReachResult", "BatchReachResult", "SensoryMotorLoop", "gain", "go_signal"]
+__all__ = ["LoopParameters", "ReachResult", "BatchReachResult", "SensoryMotorLoop", "advance", "gain", "go_signal"]
 
 REACHED, STALLED, MAX_STEPS = "reached", "stalled", "max_steps"
 
@@ -109,6 +110,19 @@ class LoopParameters:
         if unknown:
             raise InvalidInputError(f"unknown loop parameter(s) {sorted(unknown)}, expected some of {[f.name for f in fields(self)]}")
         return LoopParameters(**{**asdict(self), **changes})
+
+    def time_scaled(self, factor: float) -> "LoopParameters":
+        """The same loop ``factor`` times faster: every rate times ``factor``, every time constant divided by it.
+
+        In continuous time the path is unchanged and only time is scaled.
+        """
+        factor = check_positive(factor, "factor")
+        return self.replace(
+            max_speed=self.max_speed * factor,
+            stiffness=self.stiffness * factor,
+            onset=self.onset / factor,
+            tau=self.tau / factor,
+        )
 
     @property
     def alpha(self) -> float:
@@ -304,34 +318,6 @@ class SensoryMotorLoop(abc.ABC):
         return self._run(targets, q0, record)
 
     # ------------------------------------------------------------------ kernel
-    def _advance(self, q, w, v, direction, speed):
-        """One control step (items 1, 3 and 4 of the module docstring) for checked rows.
-
-        Parameters
-        ----------
-        q, w, v : ndarray of shape (n, n_dof)
-            Joint angles [rad], first filter stage and joint velocity [rad/s].
-        direction : ndarray of shape (n, n_dof)
-            Raw direction (need not be normalised).
-        speed : ndarray of shape (n,)
-            Gain, the commanded joint speed [rad/s].
-
-        Returns
-        -------
-        q, w, v : new arrays of shape (n, n_dof)
-        """
-        p = self.params
-        lower, upper = self.chain.lower, self.chain.upper
-        u = speed[:, None] * _limit_and_normalise(direction, q, lower, upper, p.limit_margin)
-        alpha = p.alpha
-        w = w + alpha * (u - w)
-        v = v + alpha * (w - v)
-        q_new = q + v * p.dt
-        clipped = (q_new < lower) | (q_new > upper)
-        w[clipped] = 0.0
-        v[clipped] = 0.0
-        return np.clip(q_new, lower, upper), w, v
-
     def _run(self, targets: np.ndarray, q0: np.ndarray, record: bool) -> BatchReachResult:
         p = self.params
         n, dof = q0.shape
@@ -372,7 +358,9 @@ class SensoryMotorLoop(abc.ABC):
                 if not active.size:
                     break
             direction = self._direction(qa, a, targets[active], aux)
-            q[active], w[active], v[active] = self._advance(qa, w[active], v[active], direction, gain(d, t * p.dt, p))
+            q[active], w[active], v[active] = advance(
+                qa, w[active], v[active], direction, gain(d, t * p.dt, p), self.chain.lower, self.chain.upper, p
+            )
         residual = distance[np.arange(n), steps]
         return BatchReachResult(
             reached=status == REACHED,
@@ -386,10 +374,43 @@ class SensoryMotorLoop(abc.ABC):
         )
 
 
+def advance(q, w, v, direction, speed, lower, upper, params: LoopParameters):
+    """One control step (items 1, 3 and 4 of the module docstring), for checked rows.
+
+    Parameters
+    ----------
+    q, w, v : ndarray of shape (n, n_dof)
+        Joint angles [rad], first filter stage and joint velocity [rad/s].
+    direction : ndarray of shape (n, n_dof)
+        Raw direction (need not be normalised).
+    speed : ndarray of shape (n,)
+        Gain, the commanded joint speed [rad/s].
+    lower, upper : ndarray of shape (n_dof,)
+        Joint limits [rad].
+    params : LoopParameters
+
+    Returns
+    -------
+    q, w, v : new arrays of shape (n, n_dof)
+    """
+    u = speed[:, None] * _limit_and_normalise(direction, q, lower, upper, params.limit_margin)
+    alpha = params.alpha
+    w = w + alpha * (u - w)
+    v = v + alpha * (w - v)
+    q_new = q + v * params.dt
+    clipped = (q_new < lower) | (q_new > upper)
+    w[clipped] = 0.0
+    v[clipped] = 0.0
+    return np.clip(q_new, lower, upper), w, v
+
+
 def _limit_and_normalise(direction: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray, margin: float) -> np.ndarray:
     """Slow components heading into a near joint limit (smoothstep over ``margin``), then scale rows to unit length.
 
-    Zero rows stay zero.  With ``margin == 0`` a component is removed only when its joint is at the limit.
+    The rescaling to unit length is limited to a factor ``1 / _KEEP``: when
+    nearly all of the motion heads into limits, the command fades to zero
+    instead of pushing the blocked joints at full speed.  Zero rows stay zero.
+    With ``margin == 0`` a component is removed only when its joint is at the limit.
     """
     room = np.where(direction > 0, upper - q, q - lower)
     if margin > 0:
@@ -397,7 +418,13 @@ def _limit_and_normalise(direction: np.ndarray, q: np.ndarray, lower: np.ndarray
         factor = x * x * (3.0 - 2.0 * x)
     else:
         factor = (room > 0).astype(np.float64)
+    before = np.sqrt(np.einsum("ni,ni->n", direction, direction))
     direction = direction * factor
-    norm = np.sqrt(np.einsum("ni,ni->n", direction, direction))
+    after = np.sqrt(np.einsum("ni,ni->n", direction, direction))
+    norm = np.maximum(after, _KEEP * before)
     safe = np.where(norm > 1e-12, norm, 1.0)
     return np.where((norm > 1e-12)[:, None], direction / safe[:, None], 0.0)
+
+
+#: Least share of the direction's length that is rescaled to unit length (see ``_limit_and_normalise``).
+_KEEP = 0.3

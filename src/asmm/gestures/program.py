@@ -88,8 +88,8 @@ class Expressivity:
 #: Named expressivities.
 EXPRESSIVITY_PRESETS = {
     "neutral": Expressivity(),
-    "calm": Expressivity(speed=0.6, tension=0.25, fluidity=0.85),
-    "energetic": Expressivity(speed=1.6, tension=0.85, fluidity=0.15),
+    "calm": Expressivity(speed=0.7, tension=0.3, fluidity=0.7),
+    "energetic": Expressivity(speed=1.5, tension=0.75, fluidity=0.3),
 }
 
 
@@ -174,7 +174,7 @@ class Gesture:
     targets: tuple
     expressivity: Expressivity = field(default_factory=Expressivity)
     hold: float = 0.4
-    timeout: float = 4.0
+    timeout: float = 6.0
 
     def __post_init__(self):
         object.__setattr__(self, "targets", tuple(sorted(self.targets, key=lambda t: t.at)))

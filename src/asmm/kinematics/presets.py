@@ -36,7 +36,7 @@ from .._validation import check_positive
 from ..errors import InvalidInputError
 from .chain import KinematicChain
 
-__all__ = ["human_arm", "ARM_JOINT_NAMES", "ARM_RANGES_DEG", "mirror_chain"]
+__all__ = ["human_arm", "arm_wrist_chain", "ARM_JOINT_NAMES", "ARM_RANGES_DEG", "mirror_chain"]
 
 #: Joint names of the arm preset, from the shoulder to the wrist.
 ARM_JOINT_NAMES = (
@@ -155,3 +155,42 @@ def human_arm(height: float = 1.75, side: str = "right") -> KinematicChain:
         name="right_arm",
     )
     return right if side == "right" else mirror_chain(right, "left_arm")
+
+
+def arm_wrist_chain(arm: KinematicChain) -> KinematicChain:
+    """The first four joints of an arm preset, with the wrist centre as end point.
+
+    The forearm rotation turns about the forearm's own axis and the wrist
+    joints sit at the wrist centre, so the wrist position depends on the
+    shoulder and elbow angles only: this 4-DOF chain places the wrist, and the
+    last three joints of the arm are left to orient the hand.
+
+    Parameters
+    ----------
+    arm : KinematicChain
+        A chain made by :func:`human_arm`.
+
+    Returns
+    -------
+    KinematicChain
+        Named ``"<arm name>_wrist"``.
+
+    Examples
+    --------
+    >>> arm = human_arm()
+    >>> q = np.radians([30.0, 20.0, 10.0, 45.0, 50.0, 10.0, 5.0])
+    >>> bool(np.allclose(arm_wrist_chain(arm).forward(q[:4]), arm.frames(q)[5, :3, 3]))
+    True
+    """
+    if not isinstance(arm, KinematicChain) or arm.n_dof != 7:
+        raise InvalidInputError(f"arm must be a 7-joint KinematicChain from human_arm, got {arm!r}")
+    return KinematicChain(
+        axes=arm.axes[:4],
+        offsets=arm.offsets[:4],
+        lower=arm.lower[:4],
+        upper=arm.upper[:4],
+        tool_offset=arm.offsets[5],
+        base=arm.base,
+        joint_names=arm.joint_names[:4],
+        name=f"{arm.name}_wrist",
+    )

@@ -1,0 +1,80 @@
+"""Learned maps cached on disk: learned on first use, reused afterwards.
+
+The cache folder is, in this order of precedence: the ``cache_dir``
+argument, the environment variable ``ASMM_CACHE_DIR``,
+``$XDG_CACHE_HOME/asmm``, ``~/.cache/asmm``.  A map's file name carries a
+digest of everything it depends on (the chain's geometry and limits, the
+learning settings, the seed and the map format), so a changed chain or
+setting is learned anew instead of reusing a stale map.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ModelFileError
+from .learned_map import FORMAT_VERSION, ASMMMap
+from .learning import LearningSettings, learn_asmm_map
+
+__all__ = ["cache_dir", "cached_map", "map_cache_path"]
+
+
+def cache_dir(override=None) -> Path:
+    """The folder where learned maps are kept (see the module docstring); not created here."""
+    if override is not None:
+        return Path(override).expanduser()
+    env = os.environ.get("ASMM_CACHE_DIR")
+    if env:
+        return Path(env).expanduser()
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    base = Path(xdg).expanduser() if xdg else Path.home() / ".cache"
+    return base / "asmm"
+
+
+def map_cache_path(chain, settings: LearningSettings, seed: int, folder=None) -> Path:
+    """Where the map of ``chain`` learned with ``settings`` and ``seed`` is cached."""
+    parts = {
+        "format": FORMAT_VERSION,
+        "settings": settings.as_dict(),
+        "seed": int(seed),
+        "geometry": [np.asarray(getattr(chain, name)).round(12).tolist()
+                     for name in ("axes", "offsets", "lower", "upper", "tool_offset", "base")],
+    }
+    digest = hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()[:16]
+    return cache_dir(folder) / f"{chain.name}-N{settings.n_samples}-seed{seed}-{digest}.npz"
+
+
+def cached_map(chain, settings: LearningSettings, seed: int = 0, folder=None, progress=None) -> tuple[ASMMMap, bool]:
+    """Load the cached map of ``chain``, or learn it and cache it.
+
+    Parameters
+    ----------
+    chain : KinematicChain
+    settings : LearningSettings
+    seed : int
+    folder : path-like, optional
+        The cache folder (see :func:`cache_dir`); created when needed.
+    progress : callable, optional
+        Passed to :func:`~asmm.control.learning.learn_asmm_map` when learning.
+
+    Returns
+    -------
+    map : ASMMMap
+    learned : bool
+        True when the map had to be learned now.
+    """
+    path = map_cache_path(chain, settings, seed, folder)
+    if path.is_file():
+        try:
+            return ASMMMap.load(path), False
+        except ModelFileError:
+            pass  # a damaged cache entry is learned again and replaced
+    learned = learn_asmm_map(chain, settings, rng=seed, progress=progress)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    learned.save(path)
+    return learned, True

@@ -1,0 +1,279 @@
+"""The real-time scheduler (paper section 7, figure 10): motor programs drive one controller per chain.
+
+The scheduler runs in simulated real time at a fixed control rate (``dt``,
+50 Hz by default).  At every control step it hands over the targets whose
+time has come, advances every controller by one step and records the joint
+angles of every chain: the result is one :class:`~asmm.motion.Motion`.
+
+* Each arm has an :class:`~asmm.control.controllers.ArmController` (its wrist
+  driven by an ASMM map when one is given, by GSMM otherwise, and a palm
+  sub-loop); each finger an angle-driven
+  :class:`~asmm.control.controllers.AngleController`.
+* A target's :class:`~asmm.gestures.program.Expressivity` sets the loop
+  parameters of every sub-loop it drives.
+* **Synchronisation.**  When targets are handed over, the scheduler runs the
+  controllers concerned ahead on copies (a dry run of the internal model)
+  to predict when each sub-loop would arrive; the sub-loops of one target
+  (wrist, palm, fingers) and of targets sharing a ``sync`` label are then
+  slowed by :meth:`~asmm.control.loop.LoopParameters.time_scaled` with the
+  ratio of their predicted arrival to the latest one, so that they arrive
+  together.  A moving target is tracked, not synchronised.
+* **Co-articulation.**  A target is handed over at its time whatever the
+  state of the previous one, and the loop's filter carries the motion over.
+* A gesture ends when all its targets have been handed over and every
+  sub-loop concerned has *arrived* -- reached its target within tolerance, or
+  come to rest as near as it gets -- (or ``timeout`` has passed since the
+  last hand-over), and then ``hold`` seconds more; the next gesture starts
+  there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_positive
+from ..control.controllers import ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAMETERS, AngleController, ArmController
+from ..errors import InvalidInputError
+from ..kinematics.body import SIDES, Character
+from ..kinematics.hand import FINGER_NAMES
+from ..motion import Caption, Motion, TargetMark
+from .program import Gesture, HandTarget, MotorProgram
+from .targets import hand_shape
+
+__all__ = ["Scheduler", "PALM_NORMALS_LOCAL"]
+
+#: The palm normal of each hand in the frame of its last wrist joint.
+PALM_NORMALS_LOCAL = {"right": (-1.0, 0.0, 0.0), "left": (1.0, 0.0, 0.0)}
+
+
+@dataclass
+class _Unit:
+    """One sub-loop that received a target: for the dry run and synchronisation."""
+
+    chain: str
+    part: str  # "position", "palm" or "shape"
+    group: str
+    params: object
+    target: object
+    path_end: float = 0.0  # a moving target has arrived only once its path has ended [s]
+
+
+class Scheduler:
+    """Plays motor programs on a character.
+
+    Parameters
+    ----------
+    character : Character, optional
+    wrist_maps : dict of side to ASMMMap, optional
+        Learned maps of the wrist chains (``arm_wrist_chain``); a side without
+        a map is driven by GSMM.
+    dt : float
+        Control period [s].
+    """
+
+    def __init__(self, character: Character | None = None, wrist_maps: dict | None = None, dt: float = 0.02):
+        self.character = Character() if character is None else character
+        if not isinstance(self.character, Character):
+            raise InvalidInputError(f"character must be a Character, got {character!r}")
+        self.wrist_maps = dict(wrist_maps or {})
+        unknown = set(self.wrist_maps) - set(SIDES)
+        if unknown:
+            raise InvalidInputError(f"wrist_maps keys must be 'right' or 'left', got {sorted(unknown)}")
+        self.dt = check_positive(dt, "dt")
+
+    # ------------------------------------------------------------------ set-up
+    def controllers(self) -> dict:
+        """Fresh controllers at the rest pose (arms hanging, hands relaxed): chain name -> controller."""
+        out = {}
+        relaxed = hand_shape("relaxed")
+        for side in SIDES:
+            arm = self.character.arm(side)
+            out[arm.name] = ArmController(
+                arm,
+                self.wrist_maps.get(side),
+                PALM_NORMALS_LOCAL[side],
+                position_params=_with_dt(ARM_PARAMETERS, self.dt),
+                palm_params=_with_dt(PALM_PARAMETERS, self.dt),
+            )
+        for side in SIDES:
+            for finger, chain in zip(FINGER_NAMES, self.character.fingers(side)):
+                out[chain.name] = AngleController(
+                    chain, _with_dt(FINGER_PARAMETERS, self.dt), q0=relaxed[finger]
+                )
+        return out
+
+    # ------------------------------------------------------------------ run
+    def run(self, program: MotorProgram, progress=None) -> Motion:
+        """Play ``program`` from the rest pose.
+
+        Parameters
+        ----------
+        program : MotorProgram
+        progress : callable, optional
+            Called as ``progress(done_gestures, n_gestures)``.
+
+        Returns
+        -------
+        Motion
+        """
+        if not isinstance(program, MotorProgram):
+            raise InvalidInputError(f"program must be a MotorProgram, got {program!r}")
+        ctrl = self.controllers()
+        self._t = 0.0
+        self._times, self._q, self._errors = [], {n: [] for n in ctrl}, {n: [] for n in ctrl}
+        self._marks: list[dict] = []
+        captions = []
+        self._record(ctrl)
+        for i, gesture in enumerate(program.gestures):
+            start = self._t
+            self._play(gesture, ctrl)
+            captions.append(Caption(start, self._t, gesture.name))
+            if progress is not None:
+                progress(i + 1, len(program.gestures))
+        end = self._t
+        marks = tuple(
+            TargetMark(m["chain"], m["start"], m.get("end", end), m["position"], m["label"], m.get("reached_at"))
+            for m in self._marks
+        )
+        return Motion(
+            self.character,
+            np.array(self._times),
+            {n: np.array(v) for n, v in self._q.items()},
+            marks,
+            tuple(captions),
+            {n: np.array(v) for n, v in self._errors.items()},
+        )
+
+    def _record(self, ctrl) -> None:
+        self._times.append(self._t)
+        for name, c in ctrl.items():
+            self._q[name].append(c.q.copy())
+            self._errors[name].append(c.error())
+        for m in self._marks:
+            if "end" not in m and m.get("reached_at") is None and ctrl[m["chain"]].reached():
+                m["reached_at"] = self._t
+
+    def _step(self, ctrl) -> None:
+        for c in ctrl.values():
+            c.step()
+        self._t += self.dt
+        self._record(ctrl)
+
+    def _play(self, gesture: Gesture, ctrl) -> None:
+        start = self._t
+        pending = list(gesture.targets)
+        active_units: list[_Unit] = []
+        last_handover = start
+        eps = 1e-9
+        while True:
+            due = [t for t in pending if start + t.at <= self._t + eps]
+            if due:
+                pending = pending[len(due):]
+                units = self._hand_over(due, gesture, ctrl)
+                active_units = [u for u in active_units if (u.chain, u.part) not in {(v.chain, v.part) for v in units}]
+                active_units += units
+                last_handover = self._t
+            arrived = all(_unit_arrived(ctrl[u.chain], u) for u in active_units)
+            if not pending and (arrived or self._t - last_handover >= gesture.timeout):
+                break
+            self._step(ctrl)
+        hold_until = self._t + gesture.hold
+        while self._t < hold_until - eps:
+            self._step(ctrl)
+
+    def _hand_over(self, due: list, gesture: Gesture, ctrl) -> list:
+        """Give the due targets to their controllers, synchronised; returns the sub-loops concerned."""
+        units = []
+        for index, target in enumerate(due):
+            group = target.sync if target.sync is not None else f"target-{id(target)}"
+            arm_name = f"{target.side}_arm"
+            arm = ctrl[arm_name]
+            pos_params, palm_params = arm.neutral_params
+            if target.position is not None or target.path is not None:
+                goal = target.position if target.path is None else target.position_at
+                units.append(_Unit(arm_name, "position", "track" if target.moving else group,
+                                   gesture.expressivity.apply(pos_params), goal,
+                                   float(target.path[-1, 0]) if target.path is not None else 0.0))
+                self._open_mark(arm_name, target)
+            if target.palm is not None:
+                units.append(_Unit(arm_name, "palm", group, gesture.expressivity.apply(palm_params), target.palm))
+            if target.shape is not None:
+                for finger in FINGER_NAMES:
+                    name = f"{target.side}_{finger}"
+                    params = gesture.expressivity.apply(ctrl[name].neutral_params)
+                    units.append(_Unit(name, "shape", group, params, target.shape[finger]))
+        for unit in units:
+            _apply(ctrl[unit.chain], unit, unit.params)
+        self._synchronise(units, ctrl, gesture.timeout)
+        return units
+
+    def _synchronise(self, units: list, ctrl, horizon: float) -> None:
+        groups = {}
+        for u in units:
+            if u.group != "track":
+                groups.setdefault(u.group, []).append(u)
+        groups = {g: us for g, us in groups.items() if len(us) > 1}
+        if not groups:
+            return
+        arrival = _dry_run(ctrl, [u for us in groups.values() for u in us], horizon, self.dt)
+        for us in groups.values():
+            times = [arrival[(u.chain, u.part)] for u in us]
+            finite = [t for t in times if t is not None and t > 0]
+            if not finite:
+                continue
+            latest = max(finite)
+            for u, t in zip(us, times):
+                if t is not None and 0 < t < latest:
+                    u.params = u.params.time_scaled(t / latest)
+                    _apply(ctrl[u.chain], u, u.params)
+
+    def _open_mark(self, chain: str, target: HandTarget) -> None:
+        for m in self._marks:
+            if m["chain"] == chain and "end" not in m:
+                m["end"] = self._t
+        position = target.position if target.path is None else target.path[-1, 1:]
+        self._marks.append({"chain": chain, "start": self._t, "position": np.array(position), "label": target.label})
+
+
+def _with_dt(params, dt):
+    return params if params.dt == dt else params.replace(dt=dt)
+
+
+def _apply(controller, unit: _Unit, params) -> None:
+    if unit.part == "position":
+        controller.set_position(unit.target, params)
+    elif unit.part == "palm":
+        controller.set_palm(unit.target, params)
+    else:
+        controller.set_target(unit.target, params)
+
+
+def _unit_arrived(controller, unit: _Unit) -> bool:
+    """Reached, or come to rest as near as the loop gets (a palm orientation beyond the joint limits, say)."""
+    part = unit.part
+    if part == "position":
+        if controller.time_on_target() < unit.path_end:
+            return False
+        return controller.position_reached() or controller.position_settled()
+    if part == "palm":
+        return controller.palm_reached() or controller.palm_settled()
+    return controller.reached() or controller.settled()
+
+
+def _dry_run(ctrl, units: list, horizon: float, dt: float) -> dict:
+    """Predicted arrival time [s] of each (chain, part) on copies of the controllers (None if not within ``horizon``)."""
+    copies = {name: ctrl[name].copy() for name in {u.chain for u in units}}
+    arrival = {(u.chain, u.part): None for u in units}
+    by_key = {(u.chain, u.part): u for u in units}
+    steps = int(np.ceil(horizon / dt))
+    for k in range(1, steps + 1):
+        for c in copies.values():
+            c.step()
+        for key in arrival:
+            if arrival[key] is None and _unit_arrived(copies[key[0]], by_key[key]):
+                arrival[key] = k * dt
+        if all(v is not None for v in arrival.values()):
+            break
+    return arrival

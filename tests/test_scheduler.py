@@ -1,0 +1,124 @@
+import numpy as np
+import pytest
+
+from asmm.control import LearningSettings, learn_asmm_map
+from asmm.errors import InvalidInputError
+from asmm.gestures.program import EXPRESSIVITY_PRESETS, Expressivity, Gesture, HandTarget, MotorProgram
+from asmm.gestures.scheduler import Scheduler
+from asmm.gestures.targets import hand_shape, palm_direction, place_position
+from asmm.kinematics.body import Character
+from asmm.kinematics.presets import arm_wrist_chain
+
+CHARACTER = Character()
+
+
+def place(text, mirror=False):
+    return place_position(CHARACTER, text, mirror)
+
+
+def wrist_path(motion, side="right"):
+    return motion.character.chains[f"{side}_arm"].frames(motion.q[f"{side}_arm"])[:, 5, :3, 3]
+
+
+def test_a_reach_arrives_and_the_motion_holds_every_chain():
+    program = MotorProgram([Gesture("reach", [HandTarget("right", position=place("chest right near"), shape=hand_shape("fist"))])])
+    motion = Scheduler(CHARACTER).run(program)
+    assert set(motion.q) == set(CHARACTER.chains)
+    assert np.allclose(np.diff(motion.times), 0.02)
+    (mark,) = motion.targets
+    assert mark.reached_at is not None and mark.reached_at < motion.duration
+    assert np.linalg.norm(wrist_path(motion)[-1] - place("chest right near")) < 0.02
+    fist = hand_shape("fist")
+    assert np.linalg.norm(motion.q["right_index"][-1] - fist["index"]) < np.radians(5)
+    assert np.allclose(motion.q["left_arm"], 0.0)  # the other arm was given nothing
+
+
+def test_coarticulation_takes_up_the_next_target_before_the_previous_is_reached():
+    a, b = place("chest right near"), place("chin centre far")
+    early = MotorProgram([Gesture("two", [HandTarget("right", 0.0, position=a), HandTarget("right", 0.5, position=b)])])
+    late = MotorProgram([Gesture("one", [HandTarget("right", 0.0, position=a)]), Gesture("two", [HandTarget("right", 0.0, position=b)])])
+    m_early, m_late = Scheduler(CHARACTER).run(early), Scheduler(CHARACTER).run(late)
+    first, second = m_early.targets
+    assert second.start == pytest.approx(0.5)
+    i = int(round(0.5 / 0.02))
+    assert np.linalg.norm(wrist_path(m_early)[i] - a) > 0.1  # still far from the first target
+    assert first.reached_at is None  # never stopped there
+    assert np.linalg.norm(wrist_path(m_early)[-1] - b) < 0.02
+    # without co-articulation the hand comes to rest between the two; with it, it never stops
+    v_early = m_early.speed("right_arm")
+    v_late = m_late.speed("right_arm")
+    j = int(round(m_late.targets[1].start / 0.02))
+    assert v_late[j - 1] < 0.05 * v_late.max()
+    k = int(np.argmax(np.linalg.norm(wrist_path(m_early) - b, axis=1) < 0.1))  # nearly at the second target
+    assert v_early[i:k].min() > 0.15 * v_early.max()
+    assert m_early.duration < m_late.duration
+
+
+@pytest.mark.parametrize("sync", [None, "together"])
+def test_synchronised_hands_arrive_together(sync):
+    targets = [
+        HandTarget("right", position=place("head right far"), sync=sync),
+        HandTarget("left", position=place("waist left near", ), sync=sync),
+    ]
+    motion = Scheduler(CHARACTER).run(MotorProgram([Gesture("both", targets)]))
+    right, left = motion.targets
+    gap = abs(right.reached_at - left.reached_at)
+    if sync:
+        assert gap <= 0.1  # the stated tolerance: 5 control steps
+    else:
+        assert gap > 0.2
+
+
+def test_fingers_and_arm_of_one_target_arrive_together():
+    target = HandTarget("right", position=place("chest centre far"), shape=hand_shape("point"), sync="t")
+    scheduler = Scheduler(CHARACTER)
+    motion = scheduler.run(MotorProgram([Gesture("point", [target])]))
+    arm_arrival = motion.targets[0].reached_at
+    point = hand_shape("point")
+    index_error = np.linalg.norm(motion.q["right_index"] - point["index"], axis=1)
+    finger_arrival = motion.times[np.argmax(index_error < np.radians(5))]
+    assert abs(finger_arrival - arm_arrival) <= 0.2
+
+
+def test_a_moving_target_is_tracked():
+    path = np.array([[0.0, *place("chest right near")], [2.0, *place("chin centre near")]])
+    target = HandTarget("right", path=path)
+    motion = Scheduler(CHARACTER).run(MotorProgram([Gesture("track", [target], hold=0.0, timeout=3.0)]))
+    wrist = wrist_path(motion)
+    i = int(round(1.6 / 0.02))
+    assert np.linalg.norm(wrist[i] - target.position_at(1.6)) < 0.12  # follows, with a lag
+    assert np.linalg.norm(wrist[-1] - path[-1, 1:]) < 0.03
+
+
+def test_expressivity_changes_timing_not_destination():
+    goal = place("chin right far")
+    durations = {}
+    for name in ("calm", "energetic"):
+        g = Gesture(name, [HandTarget("right", position=goal)], expressivity=EXPRESSIVITY_PRESETS[name], hold=0.0)
+        motion = Scheduler(CHARACTER).run(MotorProgram([g]))
+        assert np.linalg.norm(wrist_path(motion)[-1] - goal) < 0.02
+        durations[name] = motion.targets[0].reached_at
+    assert durations["energetic"] < 0.6 * durations["calm"]
+
+
+def test_palm_orientation_is_reached_with_a_learned_map():
+    maps = {"right": learn_asmm_map(arm_wrist_chain(CHARACTER.arm("right")), LearningSettings(n_samples=20000), rng=0)}
+    target = HandTarget("right", position=place("chest right far"), palm=palm_direction("inward"))
+    scheduler = Scheduler(CHARACTER, maps)
+    motion = scheduler.run(MotorProgram([Gesture("palm", [target])]))
+    arm = CHARACTER.arm("right")
+    frames = arm.frames(motion.q["right_arm"][-1])
+    normal = frames[-1, :3, :3] @ np.array([-1.0, 0.0, 0.0])
+    assert np.degrees(np.arccos(normal @ palm_direction("inward"))) < 10
+    assert np.linalg.norm(frames[5, :3, 3] - place("chest right far")) < 0.02
+
+
+def test_bad_input():
+    with pytest.raises(InvalidInputError, match="program must be a MotorProgram"):
+        Scheduler(CHARACTER).run("wave")
+    with pytest.raises(InvalidInputError, match="wrist_maps keys"):
+        Scheduler(CHARACTER, {"middle": None})
+    with pytest.raises(InvalidInputError, match="tension must be between 0 and 1"):
+        Expressivity(tension=2)
+    with pytest.raises(InvalidInputError, match="at least one of"):
+        HandTarget("right")
