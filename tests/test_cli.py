@@ -1,9 +1,12 @@
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from asmm.cli import main
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 @pytest.fixture(scope="module")
@@ -87,3 +90,39 @@ def test_reproduce_quick_writes_every_file(tmp_path, capsys):
     assert all(r["n_samples"] == 0 for r in result["records"] if r["controller"] == "gsmm")
     assert "12.5 %" in (out / "report.md").read_text()
     assert (out / "fig6_error_rate.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_animate_writes_the_video_bvh_figures_and_summary(tmp_path, capsys):
+    import json
+
+    import bvhio
+
+    from asmm.cli import main
+
+    out = tmp_path / "fig11"
+    status = main(["animate", str(EXAMPLES / "figure11.yaml"), "--out", str(out), "--cache-dir", str(tmp_path / "cache"),
+                   "--no-gif", "--fps", "10"])
+    assert status == 0
+    printed = capsys.readouterr().out
+    assert "learned the right arm map" in printed and str(out) in printed
+    for name in ("motion.mp4", "motion.bvh", "speed_profiles.png", "errors.png", "summary.md", "summary.json", "still_01.png"):
+        assert (out / name).stat().st_size > 0, name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["controllers"] == {"right": "ASMM", "left": "ASMM"}
+    assert all(t["wrist_error_m"] < 0.03 for t in summary["targets"])
+    root = bvhio.readAsHierarchy(str(out / "motion.bvh"))
+    assert root.Name == "hips"
+    # a second run reuses the cached maps
+    assert main(["animate", str(EXAMPLES / "figure11.yaml"), "--out", str(out), "--cache-dir", str(tmp_path / "cache"),
+                 "--no-gif", "--fps", "10"]) == 0
+    assert "learned" not in capsys.readouterr().out
+
+
+def test_animate_reports_a_bad_gesture_file(tmp_path, capsys):
+    from asmm.cli import main
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("gestures:\n  - targets:\n      - hand: right\n        shape: claw\n")
+    assert main(["animate", str(bad), "--out", str(tmp_path / "o"), "--gsmm"]) == 2
+    err = capsys.readouterr().err
+    assert "bad.yaml, line 4" in err and "claw" in err and "Traceback" not in err

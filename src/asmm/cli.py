@@ -172,6 +172,81 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _animate(program, args, warnings=()) -> int:
+    """Learn or load the wrist maps, play ``program`` and write the files (shared by demo and animate)."""
+    from .animation import animate
+    from .control.cache import wrist_maps
+    from .kinematics.body import Character
+
+    for warning in warnings:
+        print(f"asmm {args.command}: warning: {warning}", file=sys.stderr)
+    character = Character()
+    maps = None
+    if not args.gsmm:
+        bars = {}
+
+        def learning(side, done, total):
+            if side not in bars:
+                bars[side] = _Progress(f"learning the {side} arm map (first run only)", "samples")
+            bars[side](done, total)
+
+        try:
+            maps, seconds = wrist_maps(character, cache=args.cache_dir, progress=learning)
+        finally:
+            for bar in bars.values():
+                bar.close()
+        for side, spent in seconds.items():
+            if spent is not None:
+                print(f"learned the {side} arm map in {spent:.1f} s (cached for later runs)")
+    stages = {}
+
+    def progress(stage, done, total):
+        if stage not in stages:
+            for bar in stages.values():
+                bar.close()
+            stages[stage] = _Progress({"gestures": "playing", "video": "rendering MP4", "gif": "rendering GIF"}[stage],
+                                      {"gestures": "gestures"}.get(stage, "frames"))
+        stages[stage](done, total)
+
+    try:
+        result = animate(program, args.out, character=character, maps=maps, gif=not args.no_gif, fps=args.fps,
+                         progress=progress)
+    finally:
+        for bar in stages.values():
+            bar.close()
+    summary = result.summary
+    print(f"played {len(summary['gestures'])} gestures ({summary['duration_s']:.1f} s of motion); wrote to {args.out}:")
+    for name, path in result.files.items():
+        if not name.startswith("still_"):
+            print(f"  {path}")
+    stills = [p for n, p in result.files.items() if n.startswith("still_")]
+    if stills:
+        print(f"  {len(stills)} still frames: {stills[0].name} ... {stills[-1].name}")
+    return 0
+
+
+def _cmd_demo(args) -> int:
+    from .animation import demo_program
+    from .kinematics.body import Character
+
+    return _animate(demo_program(Character()), args)
+
+
+def _cmd_animate(args) -> int:
+    from .gestures import load_gesture_file
+
+    program, warnings = load_gesture_file(args.gesture_file)
+    return _animate(program, args, warnings)
+
+
+def _add_animation_options(p) -> None:
+    p.add_argument("--out", default=None, help="output folder (default: out/demo or out/<file name>)")
+    p.add_argument("--cache-dir", help="where learned maps are kept (default: $ASMM_CACHE_DIR, $XDG_CACHE_HOME/asmm or ~/.cache/asmm)")
+    p.add_argument("--gsmm", action="store_true", help="drive the arms with the true gradient instead of learned maps")
+    p.add_argument("--fps", type=_positive_int, default=25, help="video frame rate (default 25)")
+    p.add_argument("--no-gif", action="store_true", help="skip the GIF")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``asmm`` command."""
     parser = argparse.ArgumentParser(
@@ -213,6 +288,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--direction-weight", type=_nonnegative, help="weight of da in W (default 2)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("demo", help="the gesture demo: video, BVH, figures and a summary")
+    _add_animation_options(p)
+    p.set_defaults(func=_cmd_demo)
+
+    p = sub.add_parser("animate", help="play a gesture file: video, BVH, figures and a summary")
+    p.add_argument("gesture_file", help="a gesture file (YAML or JSON, see docs/gestures.md)")
+    _add_animation_options(p)
+    p.set_defaults(func=_cmd_animate)
     return parser
 
 
@@ -220,6 +304,8 @@ def main(argv=None) -> int:
     """Run the command; returns the exit status (2 on bad input)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command in ("demo", "animate") and args.out is None:  # their default output folders
+        args.out = "out/demo" if args.command == "demo" else str(Path("out") / Path(args.gesture_file).stem)
     try:
         return args.func(args)
     except ASMMError as exc:

@@ -13,15 +13,21 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import time
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ModelFileError
+from ..kinematics.body import SIDES, Character
+from ..kinematics.presets import arm_wrist_chain
 from .learned_map import FORMAT_VERSION, ASMMMap
 from .learning import LearningSettings, learn_asmm_map
 
-__all__ = ["cache_dir", "cached_map", "map_cache_path"]
+__all__ = ["cache_dir", "cached_map", "map_cache_path", "wrist_maps", "WRIST_LEARNING"]
+
+#: How the wrist map of each arm of the character is learned (4 joints: 20,000 neurons, about a second each).
+WRIST_LEARNING = LearningSettings(n_samples=20_000)
 
 
 def cache_dir(override=None) -> Path:
@@ -78,3 +84,32 @@ def cached_map(chain, settings: LearningSettings, seed: int = 0, folder=None, pr
     path.parent.mkdir(parents=True, exist_ok=True)
     learned.save(path)
     return learned, True
+
+
+def wrist_maps(character: Character, settings: LearningSettings = WRIST_LEARNING, seed: int = 0, cache=None,
+               progress=None) -> tuple[dict, dict]:
+    """The learned wrist maps of both arms, from the cache or learned now.
+
+    Parameters
+    ----------
+    character : Character
+    settings : LearningSettings
+    seed : int
+    cache : path-like, optional
+        The cache folder (see :func:`asmm.control.cache.cache_dir`).
+    progress : callable, optional
+        ``progress(side, n_stored, n_samples)`` while learning.
+
+    Returns
+    -------
+    maps : dict of side to ASMMMap
+    learned_seconds : dict of side to float or None
+        Time spent learning each map now (None when it came from the cache).
+    """
+    maps, seconds = {}, {}
+    for side in SIDES:
+        start = time.perf_counter()
+        report = None if progress is None else (lambda n, total, side=side: progress(side, n, total))
+        maps[side], learned = cached_map(arm_wrist_chain(character.arm(side)), settings, seed, cache, report)
+        seconds[side] = time.perf_counter() - start if learned else None
+    return maps, seconds

@@ -37,6 +37,10 @@ from .loop import LoopParameters, advance, gain
 
 __all__ = ["AngleController", "ArmController", "SETTLED_SPEED", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
 
+#: Arm joints moved by the position loop: the shoulder and the elbow, which place the wrist.
+POSITION_JOINTS = np.array([0, 1, 2, 3])
+#: Arm joints moved by the palm sub-loop: forearm rotation, wrist flexion and deviation (they do not move the wrist).
+PALM_JOINTS = np.array([4, 5, 6])
 #: Joint speed [rad/s] below which a loop that had a target has come to rest (it has converged, or is stuck).
 SETTLED_SPEED = 0.02
 #: Consecutive control steps below SETTLED_SPEED that make a loop settled (a turning point is not rest).
@@ -68,25 +72,37 @@ class _SubLoop:
         """At rest after a target: slower than :data:`SETTLED_SPEED` for :data:`SETTLED_STEPS` steps once the GO signal is up."""
         return self.elapsed > self.params.onset and self.slow_steps >= SETTLED_STEPS
 
-    def retarget(self, params: LoopParameters) -> None:
+    def retarget(self, params: LoopParameters, previous_reached: bool) -> None:
         """Take new parameters for a new target.
 
-        The GO signal starts again from zero when the loop was at rest; a
-        target taken up while the loop is still moving towards the previous
-        one (co-articulation) keeps the GO signal up, so the motion flows on.
+        The GO signal starts again from zero for a new movement; a target
+        taken up while the loop is still on its way to the previous one
+        (co-articulation: not reached, not at rest) keeps the GO signal up, so
+        the motion flows on.
         """
         self.params = params
-        if not self.has_target or self.settled():
+        if not self.has_target or previous_reached or self.settled():
             self.elapsed = 0.0
         self.has_target = True
 
+    def command(self, direction: np.ndarray | None, distance: float) -> np.ndarray:
+        """The velocity command ``g(d, t) * direction / |direction|`` [rad/s] (zero without a direction)."""
+        if direction is None:
+            return np.zeros_like(self.q)
+        norm = float(np.linalg.norm(direction))
+        if norm < 1e-12:
+            return np.zeros_like(direction)
+        return float(gain(distance, self.elapsed, self.params)) * direction / norm
+
     def step(self, direction: np.ndarray | None, distance: float) -> None:
+        """One step along ``direction`` with the gain of ``distance``; no direction brings the joints to rest."""
+        self.step_command(self.command(direction, distance))
+
+    def step_command(self, u: np.ndarray) -> None:
+        """One step with the velocity command ``u`` [rad/s] (limits, filter, integration)."""
         p = self.params
-        if direction is None:  # no target: the command is zero and the filter brings the joints to rest
-            direction, distance = np.zeros_like(self.q), 0.0
-        speed = gain(np.array([distance]), self.elapsed, p)
-        q, w, v = advance(self.q[None], self.w[None], self.v[None], direction[None], speed,
-                          self.lower, self.upper, p)
+        speed = np.array([float(np.linalg.norm(u))])
+        q, w, v = advance(self.q[None], self.w[None], self.v[None], u[None], speed, self.lower, self.upper, p)
         self.q, self.w, self.v = q[0], w[0], v[0]
         self.elapsed += p.dt
         self.slow_steps = self.slow_steps + 1 if float(np.linalg.norm(self.v)) < SETTLED_SPEED else 0
@@ -129,8 +145,9 @@ class AngleController:
     def set_target(self, angles, params: LoopParameters | None = None) -> None:
         """Give a new target [rad] (clipped to the limits); its GO signal starts from zero."""
         angles = as_float_array(angles, "angles", shape=(self.chain.n_dof,))
+        previous_reached = self.reached()
         self.target = np.clip(angles, self.chain.lower, self.chain.upper)
-        self._loop.retarget(self._loop.neutral if params is None else params)
+        self._loop.retarget(self._loop.neutral if params is None else params, previous_reached)
 
     def distance(self) -> float:
         """|q - q_c| [rad], NaN without a target."""
@@ -193,8 +210,9 @@ class ArmController:
         self.palm_local = self.palm_local / np.linalg.norm(self.palm_local)
         q0 = np.zeros(7) if q0 is None else as_float_array(q0, "q0", shape=(7,))
         q0 = np.clip(q0, arm.lower, arm.upper)
-        self._pos = _SubLoop(q0[:4], arm.lower[:4], arm.upper[:4], position_params)
-        self._palm = _SubLoop(q0[4:], arm.lower[4:], arm.upper[4:], PALM_PARAMETERS if palm_params is None else palm_params)
+        self._pos = _SubLoop(q0[POSITION_JOINTS], arm.lower[POSITION_JOINTS], arm.upper[POSITION_JOINTS], position_params)
+        self._palm = _SubLoop(q0[PALM_JOINTS], arm.lower[PALM_JOINTS], arm.upper[PALM_JOINTS],
+                              PALM_PARAMETERS if palm_params is None else palm_params)
         self.target_position: np.ndarray | Callable | None = None
         self._path_start = 0.0
         self.target_palm: np.ndarray | None = None
@@ -206,7 +224,10 @@ class ArmController:
     @property
     def q(self) -> np.ndarray:
         """Current joint angles [rad], shape (7,)."""
-        return np.concatenate([self._pos.q, self._palm.q])
+        q = np.empty(7)
+        q[POSITION_JOINTS] = self._pos.q
+        q[PALM_JOINTS] = self._palm.q
+        return q
 
     @property
     def neutral_params(self) -> tuple:
@@ -220,15 +241,17 @@ class ArmController:
         """
         if not callable(target):
             target = as_float_array(target, "target", shape=(3,))
+        previous_reached = self.position_reached()
         self.target_position = target
-        self._pos.retarget(self._pos.neutral if params is None else params)
+        self._pos.retarget(self._pos.neutral if params is None else params, previous_reached)
         self._path_start = self._pos.elapsed
 
     def set_palm(self, normal, params: LoopParameters | None = None) -> None:
         """A new palm orientation: the unit normal the palm should face, world frame, shape (3,)."""
         normal = as_float_array(normal, "normal", shape=(3,))
+        previous_reached = self.palm_reached()
         self.target_palm = normal / np.linalg.norm(normal)
-        self._palm.retarget(self._palm.neutral if params is None else params)
+        self._palm.retarget(self._palm.neutral if params is None else params, previous_reached)
 
     def current_target_position(self) -> np.ndarray | None:
         if self.target_position is None:
@@ -239,7 +262,7 @@ class ArmController:
 
     def wrist_position(self) -> np.ndarray:
         """World position of the wrist centre [m], shape (3,)."""
-        return self.wrist.forward(self._pos.q)
+        return self.wrist.forward(self.q[:4])
 
     def palm_normal(self) -> np.ndarray:
         """World palm normal, shape (3,)."""
@@ -292,23 +315,24 @@ class ArmController:
     def step(self) -> None:
         """Advance both sub-loops one control step."""
         target = self.current_target_position()
-        q4 = self._pos.q[None]
-        if target is None:
-            self._pos.step(None, 0.0)
-        else:
+        q = self.q
+        q4 = q[None, :4]
+        u_pos = np.zeros(4)
+        if target is not None:
             end, aux = self._position._observe(q4)
             distance = float(np.linalg.norm(target - end[0]))
-            direction = self._position._direction(q4, end, target[None], aux)[0] if distance > 1e-12 else None
-            self._pos.step(direction, distance)
-        if self.target_palm is None:
-            self._palm.step(None, 0.0)
-        else:
-            frames = self.arm.frames(np.concatenate([q4[0], self._palm.q]))
+            if distance > 1e-12:
+                u_pos = self._pos.command(self._position._direction(q4, end, target[None], aux)[0], distance)
+        u_palm = np.zeros(3)
+        if self.target_palm is not None:
+            frames = self.arm.frames(q)
             normal = frames[-1, :3, :3] @ self.palm_local
             error = normal - self.target_palm
-            axes_world = np.einsum("jik,jk->ji", frames[4:, :3, :3], self.arm.axes[4:])  # (3, 3)
+            axes_world = np.einsum("jik,jk->ji", frames[PALM_JOINTS, :3, :3], self.arm.axes[PALM_JOINTS])  # (3, 3)
             dn_dq = np.cross(axes_world, normal)  # (3 joints, 3)
-            self._palm.step(-(dn_dq @ error), float(np.linalg.norm(error)))
+            u_palm = self._palm.command(-(dn_dq @ error), float(np.linalg.norm(error)))
+        self._pos.step_command(u_pos)
+        self._palm.step_command(u_palm)
 
     def copy(self) -> "ArmController":
         """An independent copy sharing the (read-only) learned map (for a dry run)."""

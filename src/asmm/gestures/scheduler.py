@@ -16,8 +16,8 @@ angles of every chain: the result is one :class:`~asmm.motion.Motion`.
   to predict when each sub-loop would arrive; the sub-loops of one target
   (wrist, palm, fingers) and of targets sharing a ``sync`` label are then
   slowed by :meth:`~asmm.control.loop.LoopParameters.time_scaled` with the
-  ratio of their predicted arrival to the latest one, so that they arrive
-  together.  A moving target is tracked, not synchronised.
+  ratio of their predicted arrival to the latest one (but not below
+  :data:`MIN_TIME_SCALE`), so that they arrive together.  A moving target is tracked, not synchronised.
 * **Co-articulation.**  A target is handed over at its time whatever the
   state of the previous one, and the loop's filter carries the motion over.
 * A gesture ends when all its targets have been handed over and every
@@ -42,7 +42,11 @@ from ..motion import Caption, Motion, TargetMark
 from .program import Gesture, HandTarget, MotorProgram
 from .targets import hand_shape
 
-__all__ = ["Scheduler", "PALM_NORMALS_LOCAL"]
+__all__ = ["Scheduler", "PALM_NORMALS_LOCAL", "MIN_TIME_SCALE"]
+
+#: Synchronisation slows a sub-loop by at most this factor: one that is already at its target (a palm
+#: that already faces the right way) keeps enough speed to hold it while the arm moves.
+MIN_TIME_SCALE = 0.2
 
 #: The palm normal of each hand in the frame of its last wrist joint.
 PALM_NORMALS_LOCAL = {"right": (-1.0, 0.0, 0.0), "left": (1.0, 0.0, 0.0)}
@@ -152,7 +156,7 @@ class Scheduler:
             self._q[name].append(c.q.copy())
             self._errors[name].append(c.error())
         for m in self._marks:
-            if "end" not in m and m.get("reached_at") is None and ctrl[m["chain"]].reached():
+            if "end" not in m and m.get("reached_at") is None and ctrl[m["chain"]].position_reached():
                 m["reached_at"] = self._t
 
     def _step(self, ctrl) -> None:
@@ -226,7 +230,7 @@ class Scheduler:
             latest = max(finite)
             for u, t in zip(us, times):
                 if t is not None and 0 < t < latest:
-                    u.params = u.params.time_scaled(t / latest)
+                    u.params = u.params.time_scaled(max(t / latest, MIN_TIME_SCALE))
                     _apply(ctrl[u.chain], u, u.params)
 
     def _open_mark(self, chain: str, target: HandTarget) -> None:

@@ -136,9 +136,19 @@ class Motion:
         local = c.forward(self.q[chain])
         return np.einsum("tij,tj->ti", wrist[:, :3, :3], local) + wrist[:, :3, 3]
 
+    def control_points(self, chain: str) -> np.ndarray:
+        """World path of the point each chain's loop controls [m], shape (T, 3).
+
+        The wrist centre for an arm (its position loop places the wrist, the
+        palm sub-loop turns the hand about it), the tip for a finger.
+        """
+        if chain.endswith("_arm") and chain in self.character.chains:
+            return self.character.chains[chain].frames(self.q[chain])[:, 5, :3, 3]
+        return self.end_points(chain)
+
     def speed(self, chain: str) -> np.ndarray:
-        """End-point speed [m/s] between samples, shape (T - 1,)."""
-        path = self.end_points(chain)
+        """Speed of the controlled point (:meth:`control_points`) between samples [m/s], shape (T - 1,)."""
+        path = self.control_points(chain)
         return np.linalg.norm(np.diff(path, axis=0), axis=1) / np.diff(self.times)
 
     def slice(self, start: float, end: float) -> "Motion":

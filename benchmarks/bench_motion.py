@@ -1,0 +1,148 @@
+"""Motion quality of the character's reaches, and the accuracy of position and palm targets.
+
+Plays, with the scheduler and the learned wrist maps of ``asmm demo`` (ASMM,
+neutral expressivity, 50 Hz), a sequence of point-to-point reaches of the
+right arm: every place of the signing space and random points in front of
+the body, each reach starting at rest where the previous one ended.  For each
+reach, from the hand-over of its target to the next one, it measures on the
+wrist's speed profile:
+
+* whether it has a single peak (``scipy.signal.find_peaks``, prominence 5 %
+  of the maximum, on the profile padded with zeros);
+* the time of peak speed as a fraction of the movement (movement = speed
+  above 5 % of its peak);
+* for Fitts' law, the movement time to first come within W of the target, for
+  W in 1, 2, 4 and 8 cm, against the index of difficulty log2(2 D / W), D the
+  distance at the hand-over; the R^2 of a least-squares line.
+
+Then it plays targets with a palm orientation (every place times the six
+named orientations) and reports how near the wrist and the palm came.
+
+    python benchmarks/bench_motion.py [--random 60] [--seed 0]
+"""
+
+import argparse
+import time
+
+import numpy as np
+from scipy.signal import find_peaks
+
+from asmm.control.cache import wrist_maps
+from asmm.gestures.program import Gesture, HandTarget, MotorProgram
+from asmm.gestures.scheduler import PALM_NORMALS_LOCAL, Scheduler
+from asmm.gestures.targets import PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, palm_direction, place_position
+from asmm.kinematics.body import Character
+
+WIDTHS = (0.01, 0.02, 0.04, 0.08)
+HOLD = 1.0
+DEBUG = False
+
+
+def places(character):
+    return [f"{h} {s} {d}" for h in PLACE_HEIGHTS for s in PLACE_SIDES for d in PLACE_DEPTHS]
+
+
+def reachable(character, point):
+    """Whether the right wrist can come within 95 % of its full reach of ``point``."""
+    arm = character.arm("right")
+    shoulder, reach = arm.base[:3, 3], np.linalg.norm(arm.offsets[3]) + np.linalg.norm(arm.offsets[5])
+    return np.linalg.norm(point - shoulder) < 0.95 * reach
+
+
+def reach_targets(character, n_random, rng):
+    """Places reachable by the right wrist, then random points in the box they span."""
+    points = [place_position(character, p) for p in places(character)]
+    lo, hi = np.min(points, axis=0), np.max(points, axis=0)
+    points += list(rng.uniform(lo, hi, size=(n_random, 3)))
+    points = [p for p in points if reachable(character, p)]
+    order = rng.permutation(len(points))
+    return [points[i] for i in order]
+
+
+def wrist(motion):
+    return motion.character.arm("right").frames(motion.q["right_arm"])[:, 5, :3, 3]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--random", type=int, default=60, help="random targets besides the places")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    character = Character()
+    rng = np.random.default_rng(args.seed)
+    maps, _ = wrist_maps(character)
+    scheduler = Scheduler(character, maps)
+
+    # ---------------------------------------------------------------- reaches
+    targets = reach_targets(character, args.random, rng)
+    program = MotorProgram([Gesture(f"reach {i}", [HandTarget("right", position=p)], hold=HOLD) for i, p in enumerate(targets)])
+    start = time.perf_counter()
+    motion = scheduler.run(program)
+    elapsed = time.perf_counter() - start
+    path = wrist(motion)
+    speed = np.r_[0.0, np.linalg.norm(np.diff(path, axis=0), axis=1) / motion.dt]
+    single, fractions, fitts_id, fitts_mt, reached = [], [], [], [], 0
+    for mark, caption in zip(motion.targets, motion.captions):
+        i0 = int(round(mark.start / motion.dt))
+        i1 = int(round(caption.end / motion.dt))
+        s = speed[i0 : i1 + 1]
+        peaks, _ = find_peaks(np.r_[0.0, s, 0.0], prominence=0.05 * s.max())
+        single.append(len(peaks) == 1)
+        if len(peaks) != 1 and DEBUG:
+            print("peaks", peaks, np.round(s[np.clip(peaks - 1, 0, len(s) - 1)], 3), "max", round(s.max(), 3), "first", np.round(s[:4], 3))
+        above = np.flatnonzero(s > 0.05 * s.max())
+        fractions.append((np.argmax(s) - above[0]) / max(1, above[-1] - above[0]))
+        d = np.linalg.norm(path[i0 : i1 + 1] - mark.position, axis=1)
+        reached += mark.reached_at is not None
+        for w in WIDTHS:
+            inside = np.flatnonzero(d < w)
+            if inside.size and d[0] > w:
+                fitts_id.append(np.log2(2 * d[0] / w))
+                fitts_mt.append(inside[0] * motion.dt)
+    fitts_id, fitts_mt = np.array(fitts_id), np.array(fitts_mt)
+    slope, intercept = np.polyfit(fitts_id, fitts_mt, 1)
+    residual = fitts_mt - (slope * fitts_id + intercept)
+    r2 = 1 - residual.var() / fitts_mt.var()
+    fractions = np.array(fractions)
+
+    # ---------------------------------------------------------------- palm accuracy
+    reachable_places = [p for p in places(character) if reachable(character, place_position(character, p))]
+    palm_targets = [(p, o) for p in reachable_places for o in PALM_ORIENTATIONS]
+    palm_program = MotorProgram([
+        Gesture(f"{p}, palm {o}", [HandTarget("right", position=place_position(character, p), palm=palm_direction(o), sync="t")],
+                hold=HOLD) for p, o in palm_targets
+    ])
+    palm_motion = scheduler.run(palm_program)
+    arm = character.arm("right")
+    pos_err, palm_err = [], []
+    for (p, o), caption in zip(palm_targets, palm_motion.captions):
+        i = int(round(caption.end / palm_motion.dt))
+        frames = arm.frames(palm_motion.q["right_arm"][i])
+        pos_err.append(np.linalg.norm(frames[5, :3, 3] - place_position(character, p)))
+        normal = frames[-1, :3, :3] @ np.array(PALM_NORMALS_LOCAL["right"])
+        palm_err.append(np.degrees(np.arccos(np.clip(normal @ palm_direction(o), -1, 1))))
+        if DEBUG:
+            print(f"{p:24s} {o:8s} wrist {pos_err[-1] * 1000:6.1f} mm palm {palm_err[-1]:5.1f} deg q {np.degrees(frames[0, 0, 0] * 0 + palm_motion.q['right_arm'][i]).round(0)}")
+    pos_err, palm_err = np.array(pos_err), np.array(palm_err)
+    by_orientation = {o: np.median([e for (p, oo), e in zip(palm_targets, palm_err) if oo == o]) for o in PALM_ORIENTATIONS}
+
+    print(f"## Point-to-point reaches of the right wrist (ASMM, {len(targets)} reaches, seed {args.seed})")
+    print(f"simulated {motion.duration:.1f} s of motion in {elapsed:.1f} s")
+    print(f"reached within 0.02 m: {reached}/{len(targets)}")
+    print(f"single-peaked speed profiles: {np.mean(single) * 100:.1f} % ({sum(single)}/{len(single)})")
+    print(f"time of peak speed / movement time: median {np.median(fractions):.2f}, "
+          f"quartiles {np.quantile(fractions, 0.25):.2f}-{np.quantile(fractions, 0.75):.2f}")
+    print(f"Fitts: MT = {intercept:.3f} s + {slope:.3f} s/bit * log2(2D/W), R^2 = {r2:.3f} "
+          f"over {len(fitts_id)} (reach, W) pairs, W in {WIDTHS} m")
+    print()
+    print(f"## Position and palm targets ({len(palm_targets)}: the {len(reachable_places)} reachable places of "
+          f"{len(places(character))} x {len(PALM_ORIENTATIONS)} palms, played in that order)")
+    print(f"wrist error at the end of each gesture: median {np.median(pos_err) * 1000:.1f} mm, "
+          f"90th percentile {np.quantile(pos_err, 0.9) * 1000:.1f} mm")
+    print(f"palm error: median {np.median(palm_err):.1f} deg, 90th percentile {np.quantile(palm_err, 0.9):.1f} deg, "
+          f"within 10 deg: {np.mean(palm_err < 10) * 100:.0f} %")
+    print("median palm error by orientation: " + ", ".join(f"{o} {e:.1f} deg" for o, e in by_orientation.items()))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,214 @@
+"""From a motor program to the files a person watches and an animator opens.
+
+:func:`animate` plays a :class:`~asmm.gestures.program.MotorProgram` on the
+character with one ASMM per arm (learned on first use and cached, see
+:mod:`asmm.control.cache`) and writes the video (MP4 and GIF), the BVH, still
+frames, figures and a short summary.  :func:`demo_program` is the program of
+``asmm demo``: the figure 11 sequence, a pointing gesture with
+co-articulation, and one gesture played calm and then energetic.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ._io import atomic_write
+from .export import write_bvh
+from .gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, MotorProgram
+from .gestures.scheduler import PALM_NORMALS_LOCAL, Scheduler
+from .gestures.targets import hand_shape, palm_direction, place_position
+from .kinematics.body import SIDES, Character
+from .motion import Motion
+from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_png, write_video
+
+__all__ = ["AnimationResult", "demo_program", "animate"]
+
+@dataclass(frozen=True)
+class AnimationResult:
+    """What :func:`animate` wrote.
+
+    Attributes
+    ----------
+    motion : Motion
+    files : dict of str to Path
+        What each file is (``"video"``, ``"gif"``, ``"bvh"``, ...) and where.
+    summary : dict
+        The numbers of ``summary.json``.
+    """
+
+    motion: Motion
+    files: dict = field(default_factory=dict)
+    summary: dict = field(default_factory=dict)
+
+
+def demo_program(character: Character) -> MotorProgram:
+    """The program of ``asmm demo``.
+
+    1. Figure 11: the right hand goes to the chest with the palm facing
+       inward and a V shape, then the left hand to the chin, palm down, flat.
+    2. Pointing with co-articulation: the right hand points at three places,
+       each target given 0.6 s after the previous one, before it is reached.
+    3. Expressivity: both hands open out to the shoulders, palms forward,
+       synchronised, played calm and then energetic from the same start.
+    """
+    def place(text, mirror=False):
+        return place_position(character, text, mirror)
+
+    def both(at, text, palm, shape, sync):
+        return [
+            HandTarget("right", at, position=place(text), palm=palm_direction(palm, "right"), shape=hand_shape(shape),
+                       label=f"{text}, palm {palm}, {shape}", sync=sync),
+            HandTarget("left", at, position=place(text, mirror=True), palm=palm_direction(palm, "left"),
+                       shape=hand_shape(shape), label=f"{text} (mirrored), palm {palm}, {shape}", sync=sync),
+        ]
+
+    start = both(0.0, "waist right near", "inward", "relaxed", "start")
+    spread = both(0.0, "shoulder right far", "forward", "open", "spread")
+    rest = [HandTarget(s, 0.0, position=place("waist right near", s == "left"), shape=hand_shape("relaxed"),
+                       label="rest", sync="rest") for s in SIDES]
+    return MotorProgram(
+        [
+            Gesture("figure 11: right hand, chest, palm inward, V", [HandTarget(
+                "right", 0.0, position=place("chest right near"), palm=palm_direction("inward"),
+                shape=hand_shape("V"), label="chest right near, palm inward, V", sync="fig11-right")]),
+            Gesture("figure 11: left hand, chin, palm down, flat", [HandTarget(
+                "left", 0.0, position=place("chin left near"), palm=palm_direction("down", "left"),
+                shape=hand_shape("flat"), label="chin left near, palm down, flat", sync="fig11-left")]),
+            Gesture("back to rest", rest),
+            Gesture("pointing with co-articulation", [
+                HandTarget("right", 0.0, position=place("shoulder right far"), palm=palm_direction("down"),
+                           shape=hand_shape("point"), label="shoulder right far, point"),
+                HandTarget("right", 0.6, position=place("chin centre far"), label="chin centre far"),
+                HandTarget("right", 1.2, position=place("chest centre far"), label="chest centre far"),
+            ]),
+            Gesture("start", start),
+            Gesture("calm: open out", spread, expressivity=EXPRESSIVITY_PRESETS["calm"]),
+            Gesture("start", start),
+            Gesture("energetic: open out", spread, expressivity=EXPRESSIVITY_PRESETS["energetic"]),
+            Gesture("back to rest", rest, hold=0.6),
+        ],
+        name="asmm demo",
+    )
+
+
+def _target_report(motion: Motion) -> list:
+    """Per arm target: when it was reached and how near the wrist and palm came [m, deg]."""
+    character = motion.character
+    rows = []
+    for mark in motion.targets:
+        side = mark.chain.split("_")[0]
+        arm = character.chains[mark.chain]
+        i = int(np.searchsorted(motion.times, mark.end, side="right")) - 1
+        frames = arm.frames(motion.q[mark.chain][i])
+        rows.append({
+            "chain": mark.chain,
+            "label": mark.label,
+            "start_s": round(mark.start, 3),
+            "reached_s": None if mark.reached_at is None else round(mark.reached_at - mark.start, 3),
+            "wrist_error_m": round(float(np.linalg.norm(frames[5, :3, 3] - mark.position)), 4),
+            "palm_normal": np.round(frames[-1, :3, :3] @ np.array(PALM_NORMALS_LOCAL[side]), 3).tolist(),
+        })
+    return rows
+
+
+def animate(program: MotorProgram, out_dir, *, character: Character | None = None, maps: dict | None = None,
+            gif: bool = True, fps: int = 25, size=(640, 480), stills: bool = True, progress=None) -> AnimationResult:
+    """Play ``program`` and write the video, the BVH, figures and a summary into ``out_dir``.
+
+    Parameters
+    ----------
+    program : MotorProgram
+    out_dir : path-like
+        Created if needed.
+    character : Character, optional
+    maps : dict of side to ASMMMap, optional
+        Wrist maps (see :func:`wrist_maps`); arms without one use GSMM.
+    gif : bool
+        Also write a GIF (half size, half rate).
+    fps : int
+        Video frame rate.
+    size : (int, int)
+        Video size [pixels].
+    stills : bool
+        Also write a PNG at the end of every gesture.
+    progress : callable, optional
+        ``progress(stage, done, total)`` with stage ``"gestures"``, ``"video"`` or ``"gif"``.
+
+    Returns
+    -------
+    AnimationResult
+    """
+    character = Character() if character is None else character
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    report = (lambda stage: None) if progress is None else (lambda stage: (lambda d, t: progress(stage, d, t)))
+    started = time.perf_counter()
+    motion = Scheduler(character, maps).run(program, progress=report("gestures"))
+    simulated = time.perf_counter() - started
+    files = {}
+    files["bvh"] = write_bvh(motion, out / "motion.bvh")
+    files["speed_profiles"] = plot_speed_profiles(motion, out / "speed_profiles.png")
+    files["errors"] = plot_errors(motion, out / "errors.png")
+    expressive = _expressive_pair(motion)
+    if expressive:
+        files["expressivity"] = plot_expressivity(expressive, out / "expressivity.png")
+    files["video"] = write_video(motion, out / "motion.mp4", fps=fps, size=size, progress=report("video"))
+    if gif:
+        files["gif"] = write_video(motion, out / "motion.gif", fps=fps, size=size, progress=report("gif"))
+    if stills:
+        for i, caption in enumerate(motion.captions):
+            at = max(caption.start, min(caption.end, motion.times[-1]) - motion.dt)  # the gesture's last sample
+            files[f"still_{i + 1:02d}"] = write_png(motion, out / f"still_{i + 1:02d}.png", at, size=size)
+    summary = {
+        "program": program.name,
+        "duration_s": round(motion.duration, 3),
+        "control_rate_hz": round(1.0 / motion.dt, 3),
+        "controllers": {side: ("ASMM" if maps and maps.get(side) is not None else "GSMM") for side in SIDES},
+        "simulation_s": round(simulated, 3),
+        "gestures": [{"name": c.text, "start_s": round(c.start, 3), "end_s": round(c.end, 3)} for c in motion.captions],
+        "targets": _target_report(motion),
+        "files": {k: str(v.name) for k, v in files.items()},
+    }
+    with atomic_write(out / "summary.json") as handle:
+        json.dump(summary, handle, indent=2)
+    files["summary_json"] = out / "summary.json"
+    with atomic_write(out / "summary.md") as handle:
+        handle.write(_summary_markdown(summary))
+    files["summary"] = out / "summary.md"
+    return AnimationResult(motion, files, summary)
+
+
+def _expressive_pair(motion: Motion) -> dict:
+    """The calm and energetic gestures of a motion, if it has both (by caption prefix)."""
+    pair = {}
+    for caption in motion.captions:
+        for label in ("calm", "energetic"):
+            if caption.text.lower().startswith(label) and label not in pair:
+                pair[label] = motion.slice(caption.start, caption.end)
+    return pair if len(pair) == 2 else {}
+
+
+def _summary_markdown(summary: dict) -> str:
+    lines = [
+        f"# {summary['program'] or 'Animation'}",
+        "",
+        f"{len(summary['gestures'])} gestures, {summary['duration_s']} s of motion at "
+        f"{summary['control_rate_hz']:g} Hz; arms driven by {summary['controllers']['right']} (right) and "
+        f"{summary['controllers']['left']} (left); simulated in {summary['simulation_s']} s.",
+        "",
+        "| gesture | start [s] | end [s] |",
+        "|---|---:|---:|",
+    ]
+    lines += [f"| {g['name']} | {g['start_s']} | {g['end_s']} |" for g in summary["gestures"]]
+    lines += ["", "| arm | target | given at [s] | reached after [s] | wrist error [m] |", "|---|---|---:|---:|---:|"]
+    for t in summary["targets"]:
+        reached = "not within 0.02 m" if t["reached_s"] is None else t["reached_s"]
+        lines.append(f"| {t['chain']} | {t['label']} | {t['start_s']} | {reached} | {t['wrist_error_m']} |")
+    lines += ["", "Files: " + ", ".join(f"`{name}`" for name in summary["files"].values()) + ", `summary.json`.", ""]
+    return "\n".join(lines)
+

@@ -1,0 +1,17 @@
+"""Pictures, videos and figures of a motion (headless: matplotlib Agg, numpy, imageio)."""
+
+from .figures import plot_errors, plot_expressivity, plot_speed_profiles
+from .scene import Camera, default_camera
+from .video import render_frame, render_frames, write_png, write_video
+
+__all__ = [
+    "render_frame",
+    "render_frames",
+    "write_video",
+    "write_png",
+    "plot_speed_profiles",
+    "plot_errors",
+    "plot_expressivity",
+    "Camera",
+    "default_camera",
+]

@@ -1,0 +1,359 @@
+"""Pictures and videos of a :class:`~asmm.motion.Motion`, rendered headless on the CPU.
+
+The camera is fixed for the whole motion (:func:`~asmm.render.scene.default_camera`):
+in front of the character, 30 deg to its right and a little above the
+shoulders, its field of view widened if the motion (a joint, a finger tip or
+a target, at any time) would leave the default one.  Each frame shows the shaded limbs and hands, the fixed torso, the
+floor with the soft shadows of the arms, the targets handed to the arms at
+that time (orange for the right hand, teal for the left one; a marker turns
+solid once reached), a fading trail of each wrist over the last second, the
+caption of the gesture being played and the time.
+
+Frames are resampled from the motion's samples (every ``motion.dt``) at the
+video frame rate by linear interpolation of the joint angles; a time before
+the first or after the last sample gives the picture at that sample.
+
+Examples
+--------
+>>> import numpy as np
+>>> from asmm.kinematics.body import Character
+>>> from asmm.motion import Motion
+>>> c = Character()
+>>> m = Motion(c, [0.0, 0.02], {n: np.zeros((2, ch.n_dof)) for n, ch in c.chains.items()})
+>>> render_frame(m, 0.0, size=(160, 120)).shape
+(120, 160, 3)
+"""
+
+from __future__ import annotations
+
+import numbers
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .._io import atomic_write
+from ..errors import InvalidInputError
+from ..motion.motion import Motion
+from .scene import TRAIL_SECONDS, FrameRenderer, default_camera
+
+__all__ = ["render_frame", "render_frames", "write_video", "write_png", "VIDEO_SUFFIXES"]
+
+#: File suffixes :func:`write_video` accepts.
+VIDEO_SUFFIXES = (".mp4", ".gif")
+#: H.264 constant rate factor of the MP4 files (lower is better; 18 is visually lossless for most content).
+MP4_CRF = 18
+
+
+# ---------------------------------------------------------------------- validation
+def _check_motion(motion) -> Motion:
+    if not isinstance(motion, Motion):
+        raise InvalidInputError(f"motion must be an asmm.motion.Motion, got {type(motion).__name__}")
+    return motion
+
+
+def _check_size(size) -> tuple:
+    ok = (isinstance(size, (tuple, list)) and len(size) == 2
+          and all(isinstance(v, numbers.Integral) and not isinstance(v, bool) and v > 0 for v in size))
+    if not ok:
+        raise InvalidInputError(f"size must be two positive integers (width, height) [px], got {size!r}")
+    return int(size[0]), int(size[1])
+
+
+def _check_fps(fps) -> float:
+    if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not np.isfinite(fps) or fps <= 0:
+        raise InvalidInputError(f"fps must be a positive number of frames per second, got {fps!r}")
+    return float(fps)
+
+
+def _check_time(time) -> float:
+    if isinstance(time, bool) or not isinstance(time, numbers.Real) or not np.isfinite(time):
+        raise InvalidInputError(f"time must be a finite number of seconds, got {time!r}")
+    return float(time)
+
+
+def _check_path(path, suffixes) -> Path:
+    try:
+        p = Path(path)
+    except TypeError:
+        raise InvalidInputError(f"path must be a file path ending in {' or '.join(suffixes)}, got {path!r}") from None
+    if p.suffix.lower() not in suffixes:
+        raise InvalidInputError(f"path must end in {' or '.join(suffixes)}, got {str(p)!r}")
+    return p
+
+
+# ---------------------------------------------------------------------- motion sampling
+class _Player:
+    """Poses, targets, captions and wrist trails of a motion at arbitrary times."""
+
+    def __init__(self, motion: Motion, size):
+        self.motion = motion
+        character = motion.character
+        camera = default_camera(character, size, self._extent_points(motion))
+        self.renderer = FrameRenderer(character, size, camera)
+        sides = {"left" if t.chain.startswith("left") else "right" for t in motion.targets if t.position is not None}
+        self.renderer.legend = tuple(side for side in ("right", "left") if side in sides)
+        self.wrists = {side: character.wrist_frames(side, motion.q[f"{side}_arm"])[:, :3, 3]
+                       for side in ("right", "left")}
+
+    @staticmethod
+    def _extent_points(motion: Motion) -> np.ndarray:
+        """Every joint, limb tip and target position over the motion (sampled every 0.1 s at most) [m]."""
+        step = max(1, int(round(0.1 / motion.dt))) if motion.dt > 0 else 1
+        rows = np.unique(np.append(np.arange(0, motion.n_frames, step), motion.n_frames - 1))
+        frames = motion.character.bone_frames({name: q[rows] for name, q in motion.q.items()})
+        points = [f[:, :3, 3] for f in frames.values()]
+        for bone in motion.character.bones:
+            if bone.end is not None:
+                f = frames[bone.name]
+                points.append(f[:, :3, :3] @ bone.end + f[:, :3, 3])
+        points.extend(np.asarray(t.position, dtype=float)[None] for t in motion.targets if t.position is not None)
+        return np.concatenate(points)
+
+    def angles(self, times: np.ndarray) -> dict:
+        """Joint angles of every chain at ``times``, shape (n, n_dof) each, linearly interpolated."""
+        t = self.motion.times
+        if len(t) == 1:
+            return {name: np.repeat(q, len(times), axis=0) for name, q in self.motion.q.items()}
+        clipped = np.clip(times, t[0], t[-1])
+        i = np.clip(np.searchsorted(t, clipped, side="right") - 1, 0, len(t) - 2)
+        w = ((clipped - t[i]) / (t[i + 1] - t[i]))[:, None]
+        return {name: (1.0 - w) * q[i] + w * q[i + 1] for name, q in self.motion.q.items()}
+
+    def frame(self, time: float, frames: dict) -> np.ndarray:
+        """The picture at ``time`` of the pose whose bone frames (4, 4) are ``frames``."""
+        m = self.motion
+        targets = []
+        for mark in m.targets:
+            if mark.position is None or not (mark.start <= time <= mark.end):
+                continue
+            side = "left" if mark.chain.startswith("left") else "right"
+            reached = mark.reached_at is not None and time >= mark.reached_at
+            targets.append((np.asarray(mark.position, dtype=float), side, reached))
+        caption = ""
+        active = [c for c in m.captions if c.start <= time <= c.end]
+        if active:
+            caption = max(active, key=lambda c: c.start).text
+        trails = []
+        t = m.times
+        step = max(1, int(round(0.03 / m.dt))) if m.dt > 0 else 1
+        lo = np.searchsorted(t, time - TRAIL_SECONDS, side="left")
+        hi = np.searchsorted(t, time, side="right")
+        for side in ("right", "left"):
+            current = frames[f"{side}_wrist"][:3, 3]
+            points = self.wrists[side][lo:hi][::-1][::step][::-1]
+            trails.append((np.concatenate([points, current[None]]), side))
+        return self.renderer.draw(frames, time=time, caption=caption, targets=targets, trails=trails)
+
+    def render(self, times: np.ndarray):
+        """Iterator of the pictures at ``times``, computed in batches."""
+        character = self.motion.character
+        for start in range(0, len(times), 64):
+            chunk = times[start:start + 64]
+            frames = character.bone_frames(self.angles(chunk))
+            for k, time in enumerate(chunk):
+                yield self.frame(float(time), {name: f[k] for name, f in frames.items()})
+
+
+def _frame_times(motion: Motion, fps: float) -> np.ndarray:
+    n = int(np.floor(motion.duration * fps + 1e-9)) + 1
+    return motion.times[0] + np.arange(n) / fps
+
+
+# ---------------------------------------------------------------------- public API
+def render_frame(motion: Motion, time: float, *, size=(640, 480)) -> np.ndarray:
+    """The picture of ``motion`` at one time.
+
+    Parameters
+    ----------
+    motion : Motion
+    time : float
+        Time [s], in the clock of ``motion.times``; a time before the first
+        sample or after the last one gives the picture at that sample.
+    size : tuple of 2 int
+        Image (width, height) [px].
+
+    Returns
+    -------
+    ndarray of shape (height, width, 3), uint8
+        RGB image.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``motion`` is not a Motion, ``time`` is not finite or ``size`` not two positive integers.
+    """
+    motion = _check_motion(motion)
+    time = float(np.clip(_check_time(time), motion.times[0], motion.times[-1]))
+    size = _check_size(size)
+    return next(_Player(motion, size).render(np.array([time])))
+
+
+def render_frames(motion: Motion, *, fps: float = 25, size=(640, 480)):
+    """The pictures of ``motion`` at a fixed frame rate, from its first sample to its last.
+
+    Parameters
+    ----------
+    motion : Motion
+    fps : float
+        Frames per second; frame ``k`` is at ``motion.times[0] + k / fps`` and
+        the joint angles are linearly interpolated between samples.
+    size : tuple of 2 int
+        Image (width, height) [px].
+
+    Yields
+    ------
+    ndarray of shape (height, width, 3), uint8
+        ``floor(duration * fps) + 1`` RGB frames (the array of each frame is new).
+
+    Raises
+    ------
+    InvalidInputError
+        On a bad ``motion``, ``fps`` or ``size`` (when called, before the first frame).
+    """
+    motion = _check_motion(motion)
+    fps = _check_fps(fps)
+    size = _check_size(size)
+    player = _Player(motion, size)
+    return player.render(_frame_times(motion, fps))
+
+
+def write_png(motion: Motion, path, time: float, *, size=(640, 480)) -> Path:
+    """Write the picture of ``motion`` at ``time`` as a PNG file.
+
+    Parameters
+    ----------
+    motion : Motion
+    path : path-like
+        Ending in ``.png``; its folder must exist.  Written atomically.
+    time : float
+        Time [s] (see :func:`render_frame`).
+    size : tuple of 2 int
+        Image (width, height) [px].
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    InvalidInputError
+        On a bad argument or a missing folder.
+    """
+    motion = _check_motion(motion)
+    path = _check_path(path, (".png",))
+    time = _check_time(time)
+    size = _check_size(size)
+    image = render_frame(motion, time, size=size)
+    import imageio.v3 as iio
+
+    with atomic_write(path, "wb") as handle:
+        iio.imwrite(handle, image, extension=".png")
+    return path
+
+
+def write_video(motion: Motion, path, *, fps: float = 25, size=(640, 480), progress=None) -> Path:
+    """Write a video of ``motion``: MP4 (H.264) or animated GIF, chosen by the suffix of ``path``.
+
+    Parameters
+    ----------
+    motion : Motion
+    path : path-like
+        Ending in ``.mp4`` or ``.gif``; its folder must exist.  The video is
+        rendered into a temporary file beside it and moved into place at the
+        end, so a failure leaves no partial file (and an existing file as it was).
+    fps : float
+        Frames per second of an MP4.  A GIF is written at half this rate.
+    size : tuple of 2 int
+        Frame (width, height) [px] of an MP4, both even (as H.264 with
+        yuv420p chroma needs).  A GIF is written at half this size (rounded
+        down, at least 1 pixel), to keep the file small.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each frame.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    InvalidInputError
+        On a bad argument, an unsupported suffix, an odd MP4 size or a missing folder.
+
+    Notes
+    -----
+    MP4: libx264, yuv420p, constant rate factor :data:`MP4_CRF`, ``+faststart``,
+    through imageio's ffmpeg plugin (the ffmpeg of imageio-ffmpeg).  GIF:
+    Pillow, one 255-colour palette for the whole video (taken from frames at
+    the start, middle and end, plus the marker colours), no dithering, looping.
+    """
+    motion = _check_motion(motion)
+    path = _check_path(path, VIDEO_SUFFIXES)
+    fps = _check_fps(fps)
+    size = _check_size(size)
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be a callable progress(done, total) or None, got {progress!r}")
+    if not path.parent.is_dir():
+        raise InvalidInputError(f"output file must be in an existing directory, got {str(path)!r}")
+    if path.suffix.lower() == ".mp4":
+        if size[0] % 2 or size[1] % 2:
+            raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
+        _write_mp4(motion, path, fps, size, progress)
+    else:
+        _write_gif(motion, path, fps / 2.0, (max(1, size[0] // 2), max(1, size[1] // 2)), progress)
+    return path
+
+
+def _write_mp4(motion, path: Path, fps, size, progress):
+    import imageio.v2 as imageio
+
+    times = _frame_times(motion, fps)
+    player = _Player(motion, size)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=path.parent)
+    os.close(fd)
+    try:
+        writer = imageio.get_writer(
+            tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p",
+            macro_block_size=2, quality=None, ffmpeg_log_level="error",
+            output_params=["-crf", str(MP4_CRF), "-preset", "fast", "-movflags", "+faststart"])
+        try:
+            for k, frame in enumerate(player.render(times)):
+                writer.append_data(frame)
+                if progress is not None:
+                    progress(k + 1, len(times))
+        finally:
+            writer.close()
+        with atomic_write(path, "wb") as handle, open(tmp, "rb") as source:
+            shutil.copyfileobj(source, handle, 1 << 20)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+
+
+def _write_gif(motion, path: Path, fps, size, progress):
+    from PIL import Image
+
+    from .scene import COLOURS
+
+    times = _frame_times(motion, fps)
+    player = _Player(motion, size)
+    # one palette for the whole video, so that still parts do not flicker
+    probe = [player.render(np.array([times[i]])) for i in sorted({0, len(times) // 2, len(times) - 1})]
+    samples = [next(p) for p in probe]
+    swatch = np.zeros((8, samples[0].shape[1], 3), dtype=np.uint8)
+    for i, name in enumerate(("right", "left", "skin", "shirt")):
+        swatch[2 * i:2 * i + 2] = (255 * np.array(COLOURS[name])).astype(np.uint8)
+    palette = Image.fromarray(np.concatenate(samples + [swatch])).quantize(
+        colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    images = []
+    for k, frame in enumerate(player.render(times)):
+        images.append(Image.fromarray(frame).quantize(palette=palette, dither=Image.Dither.NONE))
+        if progress is not None:
+            progress(k + 1, len(times))
+    duration = int(round(1000.0 / fps))
+    with atomic_write(path, "wb") as handle:
+        images[0].save(handle, format="GIF", save_all=True, append_images=images[1:], duration=duration,
+                       loop=0, optimize=False, disposal=1)
