@@ -191,3 +191,15 @@ def test_figures_are_written(tmp_path):
         height, width = iio.imread(path).shape[:2]
         assert width > 500 and height > 300
     assert _no_leftovers(tmp_path, {p.name for p in paths})
+
+
+def test_write_videos_renders_mp4_and_gif_together(tmp_path, motion):
+    from asmm.render import write_videos
+
+    mp4, gif = write_videos(motion, tmp_path / "m.mp4", tmp_path / "m.gif", fps=10, size=(160, 120))
+    frames = iio.imread(mp4)
+    small = iio.imread(gif)
+    assert frames.shape[1:3] == (120, 160) and small.shape[1:3] == (60, 80)
+    assert small.shape[0] == (frames.shape[0] + 1) // 2
+    with pytest.raises(InvalidInputError, match="needs an mp4 or a gif"):
+        write_videos(motion, None, None)

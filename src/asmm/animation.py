@@ -24,7 +24,7 @@ from .gestures.scheduler import PALM_NORMALS_LOCAL, Scheduler
 from .gestures.targets import hand_shape, palm_direction, place_position
 from .kinematics.body import SIDES, Character
 from .motion import Motion
-from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_png, write_video
+from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_png, write_videos
 
 __all__ = ["AnimationResult", "demo_program", "animate"]
 
@@ -137,7 +137,7 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     stills : bool
         Also write a PNG at the end of every gesture.
     progress : callable, optional
-        ``progress(stage, done, total)`` with stage ``"gestures"``, ``"video"`` or ``"gif"``.
+        ``progress(stage, done, total)`` with stage ``"gestures"`` or ``"video"``.
 
     Returns
     -------
@@ -157,9 +157,11 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     expressive = _expressive_pair(motion)
     if expressive:
         files["expressivity"] = plot_expressivity(expressive, out / "expressivity.png")
-    files["video"] = write_video(motion, out / "motion.mp4", fps=fps, size=size, progress=report("video"))
+    videos = write_videos(motion, out / "motion.mp4", out / "motion.gif" if gif else None, fps=fps, size=size,
+                          progress=report("video"))
+    files["video"] = videos[0]
     if gif:
-        files["gif"] = write_video(motion, out / "motion.gif", fps=fps, size=size, progress=report("gif"))
+        files["gif"] = videos[1]
     if stills:
         for i, caption in enumerate(motion.captions):
             at = max(caption.start, min(caption.end, motion.times[-1]) - motion.dt)  # the gesture's last sample

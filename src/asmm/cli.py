@@ -204,7 +204,7 @@ def _animate(program, args, warnings=()) -> int:
         if stage not in stages:
             for bar in stages.values():
                 bar.close()
-            stages[stage] = _Progress({"gestures": "playing", "video": "rendering MP4", "gif": "rendering GIF"}[stage],
+            stages[stage] = _Progress({"gestures": "playing", "video": "rendering the video"}[stage],
                                       {"gestures": "gestures"}.get(stage, "frames"))
         stages[stage](done, total)
 

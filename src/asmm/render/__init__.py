@@ -2,12 +2,13 @@
 
 from .figures import plot_errors, plot_expressivity, plot_speed_profiles
 from .scene import Camera, default_camera
-from .video import render_frame, render_frames, write_png, write_video
+from .video import render_frame, render_frames, write_png, write_video, write_videos
 
 __all__ = [
     "render_frame",
     "render_frames",
     "write_video",
+    "write_videos",
     "write_png",
     "plot_speed_profiles",
     "plot_errors",

@@ -39,7 +39,7 @@ from ..errors import InvalidInputError
 from ..motion.motion import Motion
 from .scene import TRAIL_SECONDS, FrameRenderer, default_camera
 
-__all__ = ["render_frame", "render_frames", "write_video", "write_png", "VIDEO_SUFFIXES"]
+__all__ = ["render_frame", "render_frames", "write_video", "write_videos", "write_png", "VIDEO_SUFFIXES"]
 
 #: File suffixes :func:`write_video` accepts.
 VIDEO_SUFFIXES = (".mp4", ".gif")
@@ -302,58 +302,127 @@ def write_video(motion: Motion, path, *, fps: float = 25, size=(640, 480), progr
     if path.suffix.lower() == ".mp4":
         if size[0] % 2 or size[1] % 2:
             raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
-        _write_mp4(motion, path, fps, size, progress)
+        _write_both(motion, path, None, fps, size, progress)
     else:
-        _write_gif(motion, path, fps / 2.0, (max(1, size[0] // 2), max(1, size[1] // 2)), progress)
+        _write_both(motion, None, path, fps, size, progress)
     return path
 
 
-def _write_mp4(motion, path: Path, fps, size, progress):
+def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=(640, 480), progress=None) -> list:
+    """Write an MP4 and a GIF of ``motion`` from one rendering of its frames.
+
+    Same output as two calls of :func:`write_video` (the GIF at half the size
+    and half the rate, its frames averaged down from the MP4's), in about the
+    time of the MP4 alone.
+
+    Parameters
+    ----------
+    motion : Motion
+    mp4, gif : path-like, optional
+        The files to write (suffixes ``.mp4`` and ``.gif``); at least one.
+    fps, size, progress
+        As for :func:`write_video`.
+
+    Returns
+    -------
+    list of Path
+        The files written, MP4 first.
+    """
+    motion = _check_motion(motion)
+    fps = _check_fps(fps)
+    size = _check_size(size)
+    if progress is not None and not callable(progress):
+        raise InvalidInputError(f"progress must be a callable progress(done, total) or None, got {progress!r}")
+    mp4 = None if mp4 is None else _check_path(mp4, (".mp4",))
+    gif = None if gif is None else _check_path(gif, (".gif",))
+    if mp4 is None and gif is None:
+        raise InvalidInputError("write_videos needs an mp4 or a gif path, got neither")
+    for path in (mp4, gif):
+        if path is not None and not path.parent.is_dir():
+            raise InvalidInputError(f"output file must be in an existing directory, got {str(path)!r}")
+    if mp4 is not None and (size[0] % 2 or size[1] % 2):
+        raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
+    _write_both(motion, mp4, gif, fps, size, progress)
+    return [p for p in (mp4, gif) if p is not None]
+
+
+def _palette_lookup(palette) -> np.ndarray:
+    """Index of the nearest palette colour for every colour at 5 bits per channel, shape (32, 32, 32) uint8."""
+    colours = np.asarray(palette.getpalette()[: 3 * 255], dtype=np.int32).reshape(-1, 3)  # the 255 quantized colours
+    grid = (np.arange(32) * 8 + 4).astype(np.int32)
+    rgb = np.stack(np.meshgrid(grid, grid, grid, indexing="ij"), axis=-1).reshape(-1, 3)
+    nearest = np.empty(rgb.shape[0], dtype=np.uint8)
+    for start in range(0, rgb.shape[0], 4096):
+        d = ((rgb[start:start + 4096, None, :] - colours[None]) ** 2).sum(axis=2)
+        nearest[start:start + 4096] = np.argmin(d, axis=1)
+    return nearest.reshape(32, 32, 32)
+
+
+def _halve(frame: np.ndarray) -> np.ndarray:
+    """A frame at half size, each pixel the mean of a 2 x 2 block (at least 1 x 1)."""
+    h, w = max(1, frame.shape[0] // 2), max(1, frame.shape[1] // 2)
+    if frame.shape[0] < 2 or frame.shape[1] < 2:
+        return frame[:h, :w].copy()
+    f = frame[: 2 * h, : 2 * w].astype(np.uint16)
+    return ((f[0::2, 0::2] + f[1::2, 0::2] + f[0::2, 1::2] + f[1::2, 1::2] + 2) // 4).astype(np.uint8)
+
+
+def _write_both(motion, mp4: Path | None, gif: Path | None, fps, size, progress):
+    """Render the frames once; feed every frame to the MP4 and every other one, halved, to the GIF."""
     import imageio.v2 as imageio
-
-    times = _frame_times(motion, fps)
-    player = _Player(motion, size)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=path.parent)
-    os.close(fd)
-    try:
-        writer = imageio.get_writer(
-            tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p",
-            macro_block_size=2, quality=None, ffmpeg_log_level="error",
-            output_params=["-crf", str(MP4_CRF), "-preset", "fast", "-movflags", "+faststart"])
-        try:
-            for k, frame in enumerate(player.render(times)):
-                writer.append_data(frame)
-                if progress is not None:
-                    progress(k + 1, len(times))
-        finally:
-            writer.close()
-        with atomic_write(path, "wb") as handle, open(tmp, "rb") as source:
-            shutil.copyfileobj(source, handle, 1 << 20)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-
-
-def _write_gif(motion, path: Path, fps, size, progress):
     from PIL import Image
 
     from .scene import COLOURS
 
-    times = _frame_times(motion, fps)
     player = _Player(motion, size)
-    # one palette for the whole video, so that still parts do not flicker
-    probe = [player.render(np.array([times[i]])) for i in sorted({0, len(times) // 2, len(times) - 1})]
-    samples = [next(p) for p in probe]
-    swatch = np.zeros((8, samples[0].shape[1], 3), dtype=np.uint8)
-    for i, name in enumerate(("right", "left", "skin", "shirt")):
-        swatch[2 * i:2 * i + 2] = (255 * np.array(COLOURS[name])).astype(np.uint8)
-    palette = Image.fromarray(np.concatenate(samples + [swatch])).quantize(
-        colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    if mp4 is not None:
+        times = _frame_times(motion, fps)
+        gif_every = 2
+    else:  # a GIF alone is rendered at its own rate
+        times = _frame_times(motion, fps / 2.0)
+        gif_every = 1
+    writer = tmp = palette = None
     images = []
-    for k, frame in enumerate(player.render(times)):
-        images.append(Image.fromarray(frame).quantize(palette=palette, dither=Image.Dither.NONE))
-        if progress is not None:
-            progress(k + 1, len(times))
-    duration = int(round(1000.0 / fps))
-    with atomic_write(path, "wb") as handle:
-        images[0].save(handle, format="GIF", save_all=True, append_images=images[1:], duration=duration,
-                       loop=0, optimize=False, disposal=1)
+    try:
+        if mp4 is not None:
+            fd, tmp = tempfile.mkstemp(prefix=f".{mp4.name}.", suffix=".mp4", dir=mp4.parent)
+            os.close(fd)
+            writer = imageio.get_writer(
+                tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p",
+                macro_block_size=2, quality=None, ffmpeg_log_level="error",
+                output_params=["-crf", str(MP4_CRF), "-preset", "veryfast", "-movflags", "+faststart"])
+        if gif is not None:
+            # one palette for the whole video, so that still parts do not flicker
+            probe = [next(player.render(np.array([times[i]]))) for i in sorted({0, len(times) // 2, len(times) - 1})]
+            samples = [_halve(f) for f in probe]
+            swatch = np.zeros((8, samples[0].shape[1], 3), dtype=np.uint8)
+            for i, name in enumerate(("right", "left", "skin", "shirt")):
+                swatch[2 * i:2 * i + 2] = (255 * np.array(COLOURS[name])).astype(np.uint8)
+            palette = Image.fromarray(np.concatenate(samples + [swatch])).quantize(
+                colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+            lookup = _palette_lookup(palette)
+        for k, frame in enumerate(player.render(times)):
+            if writer is not None:
+                writer.append_data(frame)
+            if palette is not None and k % gif_every == 0:
+                small = _halve(frame) >> 3
+                image = Image.fromarray(lookup[small[..., 0], small[..., 1], small[..., 2]], mode="P")
+                image.putpalette(palette.getpalette())
+                images.append(image)
+            if progress is not None:
+                progress(k + 1, len(times))
+        if writer is not None:
+            writer.close()
+            writer = None
+            with atomic_write(mp4, "wb") as handle, open(tmp, "rb") as source:
+                shutil.copyfileobj(source, handle, 1 << 20)
+        if gif is not None:
+            duration = int(round(1000.0 * gif_every / (fps if mp4 is not None else fps / 2.0)))
+            with atomic_write(gif, "wb") as handle:
+                images[0].save(handle, format="GIF", save_all=True, append_images=images[1:], duration=duration,
+                               loop=0, optimize=False, disposal=1)
+    finally:
+        if writer is not None:
+            writer.close()
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
