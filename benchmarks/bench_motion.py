@@ -15,8 +15,9 @@ wrist's speed profile:
   W in 1, 2, 4 and 8 cm, against the index of difficulty log2(2 D / W), D the
   distance at the hand-over; the R^2 of a least-squares line.
 
-Then it plays targets with a palm orientation (every place times the six
-named orientations) and reports how near the wrist and the palm came.
+Then it plays targets with a palm orientation (every reachable place times
+the six named orientations) and reports how near the wrist and the palm came,
+and one reach played with each expressivity preset.
 
     python benchmarks/bench_motion.py [--random 60] [--seed 0]
 """
@@ -28,14 +29,13 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from asmm.control.cache import wrist_maps
-from asmm.gestures.program import Gesture, HandTarget, MotorProgram
+from asmm.gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, MotorProgram
 from asmm.gestures.scheduler import PALM_NORMALS_LOCAL, Scheduler
 from asmm.gestures.targets import PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, palm_direction, place_position
 from asmm.kinematics.body import Character
 
 WIDTHS = (0.01, 0.02, 0.04, 0.08)
 HOLD = 1.0
-DEBUG = False
 
 
 def places(character):
@@ -88,8 +88,6 @@ def main():
         s = speed[i0 : i1 + 1]
         peaks, _ = find_peaks(np.r_[0.0, s, 0.0], prominence=0.05 * s.max())
         single.append(len(peaks) == 1)
-        if len(peaks) != 1 and DEBUG:
-            print("peaks", peaks, np.round(s[np.clip(peaks - 1, 0, len(s) - 1)], 3), "max", round(s.max(), 3), "first", np.round(s[:4], 3))
         above = np.flatnonzero(s > 0.05 * s.max())
         fractions.append((np.argmax(s) - above[0]) / max(1, above[-1] - above[0]))
         d = np.linalg.norm(path[i0 : i1 + 1] - mark.position, axis=1)
@@ -121,10 +119,24 @@ def main():
         pos_err.append(np.linalg.norm(frames[5, :3, 3] - place_position(character, p)))
         normal = frames[-1, :3, :3] @ np.array(PALM_NORMALS_LOCAL["right"])
         palm_err.append(np.degrees(np.arccos(np.clip(normal @ palm_direction(o), -1, 1))))
-        if DEBUG:
-            print(f"{p:24s} {o:8s} wrist {pos_err[-1] * 1000:6.1f} mm palm {palm_err[-1]:5.1f} deg q {np.degrees(frames[0, 0, 0] * 0 + palm_motion.q['right_arm'][i]).round(0)}")
     pos_err, palm_err = np.array(pos_err), np.array(palm_err)
     by_orientation = {o: np.median([e for (p, oo), e in zip(palm_targets, palm_err) if oo == o]) for o in PALM_ORIENTATIONS}
+
+    # ---------------------------------------------------------------- expressivity
+    expressive = {}
+    start_place, goal_place = place_position(character, "waist right near"), place_position(character, "shoulder right far")
+    for name, expressivity in EXPRESSIVITY_PRESETS.items():
+        program = MotorProgram([
+            Gesture("start", [HandTarget("right", position=start_place)], hold=1.0),
+            Gesture(name, [HandTarget("right", position=goal_place)], expressivity=expressivity, hold=1.0),
+        ])
+        m = scheduler.run(program)
+        mark, caption = m.targets[1], m.captions[1]
+        part = m.slice(mark.start, caption.end)
+        v = part.speed("right_arm")
+        peaks, _ = find_peaks(np.r_[0.0, v, 0.0], prominence=0.05 * v.max())
+        d = np.linalg.norm(wrist(part) - goal_place, axis=1)
+        expressive[name] = (v.max(), np.argmax(d < 0.02) * part.dt if (d < 0.02).any() else float("nan"), len(peaks))
 
     print(f"## Point-to-point reaches of the right wrist (ASMM, {len(targets)} reaches, seed {args.seed})")
     print(f"simulated {motion.duration:.1f} s of motion in {elapsed:.1f} s")
@@ -142,6 +154,10 @@ def main():
     print(f"palm error: median {np.median(palm_err):.1f} deg, 90th percentile {np.quantile(palm_err, 0.9):.1f} deg, "
           f"within 10 deg: {np.mean(palm_err < 10) * 100:.0f} %")
     print("median palm error by orientation: " + ", ".join(f"{o} {e:.1f} deg" for o, e in by_orientation.items()))
+    print()
+    print("## Expressivity: waist right near -> shoulder right far")
+    for name, (peak, duration, n_peaks) in expressive.items():
+        print(f"{name:10s} peak wrist speed {peak:.2f} m/s, within 0.02 m after {duration:.2f} s, {n_peaks} speed peak(s)")
 
 
 if __name__ == "__main__":

@@ -9,12 +9,25 @@ def test_readme_starts_with_the_two_commands():
     first_block = re.search(r"```bash\n(.*?)```", text, re.S).group(1)
     commands = [line for line in first_block.splitlines() if line and not line.startswith("#")]
     assert len(commands) == 2
-    assert "asmm reproduce" in commands[0] and "pytest" in commands[1]
+    assert "asmm demo" in commands[0] and "pytest" in commands[1]
     assert "pytest -q" in (README.parent / ".ci" / "run").read_text()
 
 
-def test_readme_python_example_runs(capsys):
-    code = re.search(r"```python\n(.*?)```", README.read_text(), re.S).group(1)
-    exec(compile(code, "README.md", "exec"), {})
+def _python_block(containing: str) -> str:
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+    return next(b for b in blocks if containing in b)
+
+
+def test_readme_black_box_example_runs(capsys):
+    exec(compile(_python_block("BlackBoxChain"), "README.md", "exec"), {})
     reached, steps, residual = capsys.readouterr().out.split()
     assert reached == "True" and float(residual) < 0.05
+
+
+def test_readme_gesture_example_runs(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("ASMM_CACHE_DIR", str(tmp_path / "cache"))
+    exec(compile(_python_block("Scheduler"), "README.md", "exec"), {})
+    reached, duration = capsys.readouterr().out.split()
+    assert reached == "True" and float(duration) > 0
+    assert (tmp_path / "hello.mp4").stat().st_size > 0
