@@ -30,9 +30,11 @@ from scipy.signal import find_peaks
 
 from asmm.control.cache import wrist_maps
 from asmm.gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, MotorProgram
-from asmm.gestures.scheduler import PALM_NORMALS_LOCAL, Scheduler
+from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, palm_direction, place_position
 from asmm.kinematics.body import Character
+from asmm.kinematics.hand import PALM_NORMALS
+from asmm.kinematics.presets import WRIST_FRAME
 
 WIDTHS = (0.01, 0.02, 0.04, 0.08)
 HOLD = 1.0
@@ -43,10 +45,8 @@ def places(character):
 
 
 def reachable(character, point):
-    """Whether the right wrist can come within 95 % of its full reach of ``point``."""
-    arm = character.arm("right")
-    shoulder, reach = arm.base[:3, 3], np.linalg.norm(arm.offsets[3]) + np.linalg.norm(arm.offsets[5])
-    return np.linalg.norm(point - shoulder) < 0.95 * reach
+    """Whether ``point`` is within 95 % of the right wrist's full reach from the shoulder."""
+    return np.linalg.norm(point - character.arm("right").base[:3, 3]) < 0.95 * character.arm_reach("right")
 
 
 def reach_targets(character, n_random, rng):
@@ -60,7 +60,7 @@ def reach_targets(character, n_random, rng):
 
 
 def wrist(motion):
-    return motion.character.arm("right").frames(motion.q["right_arm"])[:, 5, :3, 3]
+    return motion.control_points("right_arm")
 
 
 def main():
@@ -81,7 +81,7 @@ def main():
     elapsed = time.perf_counter() - start
     path = wrist(motion)
     speed = np.r_[0.0, np.linalg.norm(np.diff(path, axis=0), axis=1) / motion.dt]
-    single, fractions, fitts_id, fitts_mt, reached = [], [], [], [], 0
+    single, fractions, fitts_id, fitts_mt, reached, misses = [], [], [], [], 0, []
     for mark, caption in zip(motion.targets, motion.captions):
         i0 = int(round(mark.start / motion.dt))
         i1 = int(round(caption.end / motion.dt))
@@ -92,6 +92,8 @@ def main():
         fractions.append((np.argmax(s) - above[0]) / max(1, above[-1] - above[0]))
         d = np.linalg.norm(path[i0 : i1 + 1] - mark.position, axis=1)
         reached += mark.reached_at is not None
+        if mark.reached_at is None:
+            misses.append(d[-1])
         for w in WIDTHS:
             inside = np.flatnonzero(d < w)
             if inside.size and d[0] > w:
@@ -116,8 +118,8 @@ def main():
     for (p, o), caption in zip(palm_targets, palm_motion.captions):
         i = int(round(caption.end / palm_motion.dt))
         frames = arm.frames(palm_motion.q["right_arm"][i])
-        pos_err.append(np.linalg.norm(frames[5, :3, 3] - place_position(character, p)))
-        normal = frames[-1, :3, :3] @ np.array(PALM_NORMALS_LOCAL["right"])
+        pos_err.append(np.linalg.norm(frames[WRIST_FRAME, :3, 3] - place_position(character, p)))
+        normal = frames[-1, :3, :3] @ np.array(PALM_NORMALS["right"])
         palm_err.append(np.degrees(np.arccos(np.clip(normal @ palm_direction(o), -1, 1))))
     pos_err, palm_err = np.array(pos_err), np.array(palm_err)
     by_orientation = {o: np.median([e for (p, oo), e in zip(palm_targets, palm_err) if oo == o]) for o in PALM_ORIENTATIONS}
@@ -140,7 +142,8 @@ def main():
 
     print(f"## Point-to-point reaches of the right wrist (ASMM, {len(targets)} reaches, seed {args.seed})")
     print(f"simulated {motion.duration:.1f} s of motion in {elapsed:.1f} s")
-    print(f"reached within 0.02 m: {reached}/{len(targets)}")
+    print(f"reached within 0.02 m: {reached}/{len(targets)}"
+          + (f"; the others stopped {', '.join(f'{m * 100:.1f}' for m in misses)} cm away" if misses else ""))
     print(f"single-peaked speed profiles: {np.mean(single) * 100:.1f} % ({sum(single)}/{len(single)})")
     print(f"time of peak speed / movement time: median {np.median(fractions):.2f}, "
           f"quartiles {np.quantile(fractions, 0.25):.2f}-{np.quantile(fractions, 0.75):.2f}")

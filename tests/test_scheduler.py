@@ -122,3 +122,44 @@ def test_bad_input():
         Expressivity(tension=2)
     with pytest.raises(InvalidInputError, match="at least one of"):
         HandTarget("right")
+    with pytest.raises(InvalidInputError, match="position must contain only finite numbers"):
+        HandTarget("right", position=[np.nan, 0.0, 1.0])
+    with pytest.raises(InvalidInputError, match=r"position must have shape \(3,\)"):
+        HandTarget("right", position=[0.0, 1.0])
+    with pytest.raises(InvalidInputError, match="palm must be a name or a non-zero vector"):
+        HandTarget("right", palm=[0.0, 0.0, 0.0])
+    with pytest.raises(InvalidInputError, match="shape must map each of"):
+        HandTarget("right", shape={"index": np.zeros(4)})
+    with pytest.raises(InvalidInputError, match="at must be at most 600"):
+        HandTarget("right", at=1e6, palm=[0.0, 0.0, 1.0])
+    with pytest.raises(InvalidInputError, match="targets must be HandTarget"):
+        Gesture("g", ["wave"])
+    with pytest.raises(InvalidInputError, match="dt must be between"):
+        Scheduler(CHARACTER, dt=0.5)
+
+
+def test_two_targets_for_one_part_at_once_the_later_wins():
+    goal = place("chest right near")
+    targets = [
+        HandTarget("right", position=place("shoulder right far"), sync="s"),
+        HandTarget("left", position=place("chin left far"), sync="s"),
+        HandTarget("right", position=goal),
+    ]
+    motion = Scheduler(CHARACTER).run(MotorProgram([Gesture("g", targets)]))
+    assert np.linalg.norm(wrist_path(motion)[-1] - goal) < 0.02
+
+
+def test_a_gesture_already_done_still_takes_a_step():
+    program = MotorProgram([Gesture("nothing to do", [HandTarget("right", shape=hand_shape("relaxed"))], hold=0.0)])
+    motion = Scheduler(CHARACTER).run(program)
+    assert motion.n_frames >= 2
+
+
+def test_a_moving_target_is_reached_only_at_the_end_of_its_path():
+    start = place("chest right near")
+    path = np.array([[0.0, *start], [1.5, *place("chin centre near")]])
+    program = MotorProgram([Gesture("ready", [HandTarget("right", position=start)]),
+                            Gesture("track", [HandTarget("right", path=path)])])
+    motion = Scheduler(CHARACTER).run(program)
+    mark = motion.targets[1]
+    assert mark.reached_at is not None and mark.reached_at - mark.start >= 1.5

@@ -20,9 +20,12 @@ import numpy as np
 from ._io import atomic_write
 from .export import write_bvh
 from .gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, MotorProgram
-from .gestures.scheduler import PALM_NORMALS_LOCAL, Scheduler
+from .control.controllers import ARM_PARAMETERS
+from .gestures.scheduler import Scheduler
 from .gestures.targets import hand_shape, palm_direction, place_position
 from .kinematics.body import SIDES, Character
+from .kinematics.hand import PALM_NORMALS
+from .kinematics.presets import WRIST_FRAME
 from .motion import Motion
 from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_png, write_videos
 
@@ -110,8 +113,8 @@ def _target_report(motion: Motion) -> list:
             "label": mark.label,
             "start_s": round(mark.start, 3),
             "reached_s": None if mark.reached_at is None else round(mark.reached_at - mark.start, 3),
-            "wrist_error_m": round(float(np.linalg.norm(frames[5, :3, 3] - mark.position)), 4),
-            "palm_normal": np.round(frames[-1, :3, :3] @ np.array(PALM_NORMALS_LOCAL[side]), 3).tolist(),
+            "wrist_error_m": round(float(np.linalg.norm(frames[WRIST_FRAME, :3, 3] - mark.position)), 4),
+            "palm_normal": np.round(frames[-1, :3, :3] @ np.array(PALM_NORMALS[side]), 3).tolist(),
         })
     return rows
 
@@ -154,7 +157,7 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     files["bvh"] = write_bvh(motion, out / "motion.bvh")
     files["speed_profiles"] = plot_speed_profiles(motion, out / "speed_profiles.png")
     files["errors"] = plot_errors(motion, out / "errors.png")
-    expressive = _expressive_pair(motion)
+    expressive = _expressive_pair(program, motion)
     if expressive:
         files["expressivity"] = plot_expressivity(expressive, out / "expressivity.png")
     videos = write_videos(motion, out / "motion.mp4", out / "motion.gif" if gif else None, fps=fps, size=size,
@@ -185,12 +188,12 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     return AnimationResult(motion, files, summary)
 
 
-def _expressive_pair(motion: Motion) -> dict:
-    """The calm and energetic gestures of a motion, if it has both (by caption prefix)."""
+def _expressive_pair(program: MotorProgram, motion: Motion) -> dict:
+    """The first calm and the first energetic gesture of a motion (by their expressivity), if it has both."""
     pair = {}
-    for caption in motion.captions:
+    for gesture, caption in zip(program.gestures, motion.captions):
         for label in ("calm", "energetic"):
-            if caption.text.lower().startswith(label) and label not in pair:
+            if gesture.expressivity == EXPRESSIVITY_PRESETS[label] and label not in pair:
                 pair[label] = motion.slice(caption.start, caption.end)
     return pair if len(pair) == 2 else {}
 
@@ -209,7 +212,7 @@ def _summary_markdown(summary: dict) -> str:
     lines += [f"| {g['name']} | {g['start_s']} | {g['end_s']} |" for g in summary["gestures"]]
     lines += ["", "| arm | target | given at [s] | reached after [s] | wrist error [m] |", "|---|---|---:|---:|---:|"]
     for t in summary["targets"]:
-        reached = "not within 0.02 m" if t["reached_s"] is None else t["reached_s"]
+        reached = f"not within {ARM_PARAMETERS.tolerance:g} m" if t["reached_s"] is None else t["reached_s"]
         lines.append(f"| {t['chain']} | {t['label']} | {t['start_s']} | {reached} | {t['wrist_error_m']} |")
     lines += ["", "Files: " + ", ".join(f"`{name}`" for name in summary["files"].values()) + ", `summary.json`.", ""]
     return "\n".join(lines)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ModelFileError
+from ..errors import InvalidInputError, ModelFileError
 from ..kinematics.body import SIDES, Character
 from ..kinematics.presets import arm_wrist_chain
 from .learned_map import FORMAT_VERSION, ASMMMap
@@ -80,8 +80,13 @@ def cached_map(chain, settings: LearningSettings, seed: int = 0, folder=None, pr
             return ASMMMap.load(path), False
         except ModelFileError:
             pass  # a damaged cache entry is learned again and replaced
+    try:  # a folder that cannot be made or written is reported before the learning, not after
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"cache folder {str(path.parent)!r} cannot be created: {exc.strerror}") from None
+    if not os.access(path.parent, os.W_OK):
+        raise InvalidInputError(f"cache folder {str(path.parent)!r} is not writable")
     learned = learn_asmm_map(chain, settings, rng=seed, progress=progress)
-    path.parent.mkdir(parents=True, exist_ok=True)
     learned.save(path)
     return learned, True
 

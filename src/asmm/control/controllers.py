@@ -143,7 +143,7 @@ class AngleController:
         return self._loop.neutral
 
     def set_target(self, angles, params: LoopParameters | None = None) -> None:
-        """Give a new target [rad] (clipped to the limits); its GO signal starts from zero."""
+        """Give a new target [rad] (clipped to the limits); see :meth:`_SubLoop.retarget` for the GO signal."""
         angles = as_float_array(angles, "angles", shape=(self.chain.n_dof,))
         previous_reached = self.reached()
         self.target = np.clip(angles, self.chain.lower, self.chain.upper)
@@ -207,6 +207,8 @@ class ArmController:
         else:
             self._position = ASMM(self.wrist, wrist_map, position_params)
         self.palm_local = as_float_array(palm_normal, "palm_normal", shape=(3,))
+        if np.linalg.norm(self.palm_local) < 1e-9:
+            raise InvalidInputError(f"palm_normal must be a non-zero vector, got {self.palm_local.tolist()}")
         self.palm_local = self.palm_local / np.linalg.norm(self.palm_local)
         q0 = np.zeros(7) if q0 is None else as_float_array(q0, "q0", shape=(7,))
         q0 = np.clip(q0, arm.lower, arm.upper)
@@ -216,10 +218,6 @@ class ArmController:
         self.target_position: np.ndarray | Callable | None = None
         self._path_start = 0.0
         self.target_palm: np.ndarray | None = None
-
-    @property
-    def uses_learned_map(self) -> bool:
-        return isinstance(self._position, ASMM)
 
     @property
     def q(self) -> np.ndarray:
@@ -249,6 +247,8 @@ class ArmController:
     def set_palm(self, normal, params: LoopParameters | None = None) -> None:
         """A new palm orientation: the unit normal the palm should face, world frame, shape (3,)."""
         normal = as_float_array(normal, "normal", shape=(3,))
+        if np.linalg.norm(normal) < 1e-9:
+            raise InvalidInputError(f"normal must be a non-zero vector, got {normal.tolist()}")
         previous_reached = self.palm_reached()
         self.target_palm = normal / np.linalg.norm(normal)
         self._palm.retarget(self._palm.neutral if params is None else params, previous_reached)

@@ -39,7 +39,7 @@ from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 from ..errors import GestureFileError, InvalidInputError
 from ..kinematics.body import Character
 from ..kinematics.hand import FINGER_JOINT_NAMES, FINGER_NAMES, THUMB_JOINT_NAMES
-from .program import EXPRESSIVITY_PRESETS, Expressivity, Gesture, HandTarget, MotorProgram
+from .program import EXPRESSIVITY_PRESETS, MAX_SECONDS, Expressivity, Gesture, HandTarget, MotorProgram
 from .targets import HAND_SHAPES, PALM_ORIENTATIONS, hand_shape, palm_direction, parse_place, place_position
 
 __all__ = ["load_gesture_file", "parse_gesture_text"]
@@ -504,11 +504,13 @@ class _Reader:
             if "expressivity" in items else Expressivity()
         hold = _GESTURE_DEFAULTS["hold"]
         if "hold" in items:
-            hold = self.number(items["hold"][1], f"{where}.hold", "a duration in seconds >= 0", low=0.0)
+            hold = self.number(items["hold"][1], f"{where}.hold", f"a duration in seconds, 0 to {MAX_SECONDS:g}",
+                               low=0.0, high=MAX_SECONDS)
         timeout = _GESTURE_DEFAULTS["timeout"]
         if "timeout" in items:
-            timeout = self.number(items["timeout"][1], f"{where}.timeout", "a duration in seconds > 0", low=0.0,
-                                  strict=True)
+            timeout = self.number(items["timeout"][1], f"{where}.timeout",
+                                  f"a duration in seconds > 0 and at most {MAX_SECONDS:g}", low=0.0, strict=True,
+                                  high=MAX_SECONDS)
         targets_node = self.required(items, "targets", node, where, "a non-empty list of targets")
         targets = []
         syncs: dict = {}
@@ -562,8 +564,9 @@ class _Reader:
                       f"{self.describe(hand_node)}{_suggest(hand, _HANDS)}")
         at = 0.0
         if "at" in items:
-            at = self.number(items["at"][1], f"{where}.at", "a time in seconds >= 0 from the start of the gesture",
-                             low=0.0)
+            at = self.number(items["at"][1], f"{where}.at",
+                             f"a time in seconds from the start of the gesture, 0 to {MAX_SECONDS:g}",
+                             low=0.0, high=MAX_SECONDS)
         given = [k for k in ("place", "position", "path") if k in items]
         if len(given) > 1:
             first = items[given[0]][0].start_mark
@@ -641,7 +644,7 @@ class _Reader:
             items = self.mapping(point, here, "a path point {t: seconds, place or position: ...}", _POINT_KEYS,
                                  "a key of a path point")
             t_node = self.required(items, "t", point, here, "its time in seconds from the target's start")
-            t = self.number(t_node, f"{here}.t", "a time in seconds >= 0", low=0.0)
+            t = self.number(t_node, f"{here}.t", f"a time in seconds, 0 to {MAX_SECONDS:g}", low=0.0, high=MAX_SECONDS)
             if k == 0 and t != 0:
                 self.fail(t_node, f"{here}.t", "0 (a path starts at t: 0)", self.describe(t_node))
             if previous is not None and t <= previous:
@@ -685,9 +688,8 @@ class _Reader:
         return position, text
 
     def check_reach(self, position, side: str, mirror: bool, node, where: str):
-        arm = self.character.arm(side)
-        shoulder = arm.base[:3, 3]
-        reach = float(np.linalg.norm(arm.offsets[3]) + np.linalg.norm(arm.offsets[5]))
+        shoulder = self.character.arm(side).base[:3, 3]
+        reach = self.character.arm_reach(side)
         distance = math.hypot(*(float(p) - float(s) for p, s in zip(position, shoulder)))
         if distance > reach + 1e-9:
             copy = " (its mirror for the left hand)" if mirror else ""

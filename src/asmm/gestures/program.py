@@ -24,11 +24,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._validation import check_nonnegative, check_positive
+from .._validation import as_float_array, check_nonnegative, check_positive
 from ..control.loop import LoopParameters
 from ..errors import InvalidInputError
+from ..kinematics.hand import FINGER_NAMES
+from .targets import palm_direction
 
-__all__ = ["Expressivity", "EXPRESSIVITY_PRESETS", "HandTarget", "Gesture", "MotorProgram"]
+__all__ = ["Expressivity", "EXPRESSIVITY_PRESETS", "HandTarget", "Gesture", "MotorProgram", "MAX_SECONDS"]
+
+#: Longest time [s] a target's ``at``, a path, a ``hold`` or a ``timeout`` may span.
+MAX_SECONDS = 600.0
+
+
+def _check_seconds(value, name: str, strict: bool = False) -> float:
+    value = check_positive(value, name) if strict else check_nonnegative(value, name)
+    if value > MAX_SECONDS:
+        raise InvalidInputError(f"{name} must be at most {MAX_SECONDS:g} s, got {value!r}")
+    return float(value)
 
 
 @dataclass(frozen=True)
@@ -130,16 +142,28 @@ class HandTarget:
     def __post_init__(self):
         if self.side not in ("right", "left"):
             raise InvalidInputError(f"side must be 'right' or 'left', got {self.side!r}")
-        check_nonnegative(self.at, "at")
+        object.__setattr__(self, "at", _check_seconds(self.at, "at"))
         if self.position is not None and self.path is not None:
             raise InvalidInputError("a target has either a position or a path, not both")
+        if self.position is not None:
+            object.__setattr__(self, "position", as_float_array(self.position, "position", shape=(3,)))
         if self.path is not None:
-            path = np.asarray(self.path, dtype=float)
-            if path.ndim != 2 or path.shape[1] != 4 or path.shape[0] < 1 or not np.all(np.isfinite(path)):
-                raise InvalidInputError(f"path must be finite rows (t, x, y, z), got shape {path.shape}")
-            if path[0, 0] != 0 or np.any(np.diff(path[:, 0]) <= 0):
+            path = as_float_array(self.path, "path", shape=(None, 4))
+            if path.shape[0] < 1 or path[0, 0] != 0 or np.any(np.diff(path[:, 0]) <= 0):
                 raise InvalidInputError("path times must start at 0 and increase")
+            _check_seconds(path[-1, 0], "the path's last time")
             object.__setattr__(self, "path", path)
+        if self.palm is not None:
+            object.__setattr__(self, "palm", palm_direction(self.palm, self.side))
+        if self.shape is not None:
+            if not isinstance(self.shape, dict) or set(self.shape) != set(FINGER_NAMES):
+                raise InvalidInputError(
+                    f"shape must map each of {FINGER_NAMES} to 4 angles [rad] (see hand_shape), got {self.shape!r}"
+                )
+            object.__setattr__(self, "shape", {
+                f: as_float_array(self.shape[f], f"shape[{f!r}]", shape=(4,)) for f in FINGER_NAMES})
+        if self.sync is not None and not isinstance(self.sync, str):
+            raise InvalidInputError(f"sync must be a string label or None, got {self.sync!r}")
         if all(v is None for v in (self.position, self.path, self.palm, self.shape)):
             raise InvalidInputError("a target needs at least one of position, path, palm, shape")
 
@@ -177,11 +201,17 @@ class Gesture:
     timeout: float = 6.0
 
     def __post_init__(self):
-        object.__setattr__(self, "targets", tuple(sorted(self.targets, key=lambda t: t.at)))
-        if not self.targets:
+        targets = tuple(self.targets)
+        bad = [t for t in targets if not isinstance(t, HandTarget)]
+        if bad:
+            raise InvalidInputError(f"targets must be HandTarget objects, got {bad[0]!r}")
+        if not targets:
             raise InvalidInputError(f"gesture {self.name!r} has no targets")
-        check_nonnegative(self.hold, "hold")
-        check_positive(self.timeout, "timeout")
+        if not isinstance(self.expressivity, Expressivity):
+            raise InvalidInputError(f"expressivity must be an Expressivity, got {self.expressivity!r}")
+        object.__setattr__(self, "targets", tuple(sorted(targets, key=lambda t: t.at)))
+        object.__setattr__(self, "hold", _check_seconds(self.hold, "hold"))
+        object.__setattr__(self, "timeout", _check_seconds(self.timeout, "timeout", strict=True))
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,6 +222,10 @@ class MotorProgram:
     name: str = ""
 
     def __post_init__(self):
-        object.__setattr__(self, "gestures", tuple(self.gestures))
-        if not self.gestures:
+        gestures = tuple(self.gestures)
+        bad = [g for g in gestures if not isinstance(g, Gesture)]
+        if bad:
+            raise InvalidInputError(f"gestures must be Gesture objects, got {bad[0]!r}")
+        if not gestures:
             raise InvalidInputError("a motor program needs at least one gesture")
+        object.__setattr__(self, "gestures", gestures)

@@ -32,24 +32,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .._validation import check_positive
 from ..control.controllers import ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAMETERS, AngleController, ArmController
 from ..errors import InvalidInputError
 from ..kinematics.body import SIDES, Character
-from ..kinematics.hand import FINGER_NAMES
+from ..kinematics.hand import FINGER_NAMES, PALM_NORMALS
 from ..motion import Caption, Motion, TargetMark
 from .program import Gesture, HandTarget, MotorProgram
 from .targets import hand_shape
 
-__all__ = ["Scheduler", "PALM_NORMALS_LOCAL", "MIN_TIME_SCALE"]
+__all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE"]
 
 #: Synchronisation slows a sub-loop by at most this factor: one that is already at its target (a palm
 #: that already faces the right way) keeps enough speed to hold it while the arm moves.
 MIN_TIME_SCALE = 0.2
 
-#: The palm normal of each hand in the frame of its last wrist joint.
-PALM_NORMALS_LOCAL = {"right": (-1.0, 0.0, 0.0), "left": (1.0, 0.0, 0.0)}
+#: Accepted control periods [s]: finer is slow for nothing, coarser makes the loops overshoot.
+DT_RANGE = (0.001, 0.05)
 
 
 @dataclass
@@ -74,7 +75,7 @@ class Scheduler:
         Learned maps of the wrist chains (``arm_wrist_chain``); a side without
         a map is driven by GSMM.
     dt : float
-        Control period [s].
+        Control period [s], within :data:`DT_RANGE`.
     """
 
     def __init__(self, character: Character | None = None, wrist_maps: dict | None = None, dt: float = 0.02):
@@ -86,6 +87,8 @@ class Scheduler:
         if unknown:
             raise InvalidInputError(f"wrist_maps keys must be 'right' or 'left', got {sorted(unknown)}")
         self.dt = check_positive(dt, "dt")
+        if not DT_RANGE[0] <= self.dt <= DT_RANGE[1]:
+            raise InvalidInputError(f"dt must be between {DT_RANGE[0]} and {DT_RANGE[1]} s, got {dt!r}")
 
     # ------------------------------------------------------------------ set-up
     def controllers(self) -> dict:
@@ -97,7 +100,7 @@ class Scheduler:
             out[arm.name] = ArmController(
                 arm,
                 self.wrist_maps.get(side),
-                PALM_NORMALS_LOCAL[side],
+                PALM_NORMALS[side],
                 position_params=_with_dt(ARM_PARAMETERS, self.dt),
                 palm_params=_with_dt(PALM_PARAMETERS, self.dt),
             )
@@ -125,17 +128,19 @@ class Scheduler:
         if not isinstance(program, MotorProgram):
             raise InvalidInputError(f"program must be a MotorProgram, got {program!r}")
         ctrl = self.controllers()
+        self._steps = 0
         self._t = 0.0
         self._times, self._q, self._errors = [], {n: [] for n in ctrl}, {n: [] for n in ctrl}
         self._marks: list[dict] = []
         captions = []
         self._record(ctrl)
-        for i, gesture in enumerate(program.gestures):
-            start = self._t
-            self._play(gesture, ctrl)
-            captions.append(Caption(start, self._t, gesture.name))
-            if progress is not None:
-                progress(i + 1, len(program.gestures))
+        with threadpool_limits(1):  # one query per step: extra OpenMP threads only cost time
+            for i, gesture in enumerate(program.gestures):
+                start = self._t
+                self._play(gesture, ctrl)
+                captions.append(Caption(start, self._t, gesture.name))
+                if progress is not None:
+                    progress(i + 1, len(program.gestures))
         end = self._t
         marks = tuple(
             TargetMark(m["chain"], m["start"], m.get("end", end), m["position"], m["label"], m.get("reached_at"))
@@ -156,13 +161,16 @@ class Scheduler:
             self._q[name].append(c.q.copy())
             self._errors[name].append(c.error())
         for m in self._marks:
-            if "end" not in m and m.get("reached_at") is None and ctrl[m["chain"]].position_reached():
+            arm = ctrl[m["chain"]]
+            if ("end" not in m and m.get("reached_at") is None and arm.time_on_target() >= m["path_end"] - 1e-9
+                    and arm.position_reached()):
                 m["reached_at"] = self._t
 
     def _step(self, ctrl) -> None:
         for c in ctrl.values():
             c.step()
-        self._t += self.dt
+        self._steps += 1
+        self._t = self._steps * self.dt
         self._record(ctrl)
 
     def _play(self, gesture: Gesture, ctrl) -> None:
@@ -171,6 +179,7 @@ class Scheduler:
         active_units: list[_Unit] = []
         last_handover = start
         eps = 1e-9
+        stepped = False
         while True:
             due = [t for t in pending if start + t.at <= self._t + eps]
             if due:
@@ -180,9 +189,10 @@ class Scheduler:
                 active_units += units
                 last_handover = self._t
             arrived = all(_unit_arrived(ctrl[u.chain], u) for u in active_units)
-            if not pending and (arrived or self._t - last_handover >= gesture.timeout):
+            if not pending and stepped and (arrived or self._t - last_handover >= gesture.timeout):
                 break
             self._step(ctrl)
+            stepped = True
         hold_until = self._t + gesture.hold
         while self._t < hold_until - eps:
             self._step(ctrl)
@@ -190,7 +200,7 @@ class Scheduler:
     def _hand_over(self, due: list, gesture: Gesture, ctrl) -> list:
         """Give the due targets to their controllers, synchronised; returns the sub-loops concerned."""
         units = []
-        for index, target in enumerate(due):
+        for target in due:
             group = target.sync if target.sync is not None else f"target-{id(target)}"
             arm_name = f"{target.side}_arm"
             arm = ctrl[arm_name]
@@ -208,6 +218,10 @@ class Scheduler:
                     name = f"{target.side}_{finger}"
                     params = gesture.expressivity.apply(ctrl[name].neutral_params)
                     units.append(_Unit(name, "shape", group, params, target.shape[finger]))
+        latest = {}
+        for unit in units:  # two targets of one hand handed over together: the later one wins
+            latest[(unit.chain, unit.part)] = unit
+        units = list(latest.values())
         for unit in units:
             _apply(ctrl[unit.chain], unit, unit.params)
         self._synchronise(units, ctrl, gesture.timeout)
@@ -238,7 +252,9 @@ class Scheduler:
             if m["chain"] == chain and "end" not in m:
                 m["end"] = self._t
         position = target.position if target.path is None else target.path[-1, 1:]
-        self._marks.append({"chain": chain, "start": self._t, "position": np.array(position), "label": target.label})
+        path_end = 0.0 if target.path is None else float(target.path[-1, 0])
+        self._marks.append({"chain": chain, "start": self._t, "position": np.array(position), "label": target.label,
+                            "path_end": path_end})
 
 
 def _with_dt(params, dt):

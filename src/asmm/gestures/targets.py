@@ -140,6 +140,8 @@ def palm_direction(name, side: str = "right") -> np.ndarray:
     InvalidInputError
         On an unknown name, or a vector that is not 3 finite numbers of non-zero length.
     """
+    if side not in ("right", "left"):
+        raise InvalidInputError(f"side must be 'right' or 'left', got {side!r}")
     if isinstance(name, str):
         if name not in PALM_ORIENTATIONS:
             raise InvalidInputError(f"palm must be one of {sorted(PALM_ORIENTATIONS)} or [x, y, z], got {name!r}")
@@ -154,7 +156,7 @@ def palm_direction(name, side: str = "right") -> np.ndarray:
     norm = float(np.linalg.norm(v)) if v.shape == (3,) and np.all(np.isfinite(v)) else 0.0
     if norm < 1e-9:
         raise InvalidInputError(f"palm must be a name or a non-zero vector [x, y, z], got {name!r}")
-    return v / norm
+    return v / norm  # a vector is taken as given, for either hand
 
 
 def hand_shape(name) -> dict:

@@ -27,7 +27,7 @@ from .._validation import as_float_array, check_positive
 from ..errors import InvalidInputError
 from .chain import KinematicChain
 from .hand import FINGER_NAMES, human_finger
-from .presets import human_arm
+from .presets import WRIST_FRAME, human_arm
 
 __all__ = ["Bone", "Character", "LANDMARK_FRACTIONS", "SIDES"]
 
@@ -139,6 +139,11 @@ class Character:
     def arm(self, side: str) -> KinematicChain:
         """The arm of ``side`` ("right" or "left")."""
         return self.chains[f"{_side(side)}_arm"]
+
+    def arm_reach(self, side: str) -> float:
+        """Farthest the wrist centre of ``side`` gets from its shoulder [m]: upper arm plus forearm."""
+        arm = self.arm(side)
+        return float(np.linalg.norm(arm.offsets[3]) + np.linalg.norm(arm.offsets[WRIST_FRAME]))
 
     def fingers(self, side: str) -> tuple:
         """The five finger chains of ``side``, thumb first."""

@@ -46,9 +46,11 @@ from ..errors import InvalidInputError
 from .chain import KinematicChain, rotation_matrices
 from .presets import HAND_FRACTION, mirror_chain
 
-__all__ = ["FINGER_NAMES", "FINGER_JOINT_NAMES", "THUMB_JOINT_NAMES", "human_finger", "human_hand"]
+__all__ = ["FINGER_NAMES", "FINGER_JOINT_NAMES", "THUMB_JOINT_NAMES", "PALM_NORMALS", "human_finger", "human_hand"]
 
 FINGER_NAMES = ("thumb", "index", "middle", "ring", "little")
+#: The normal of each palm (the way it faces) in the frame of the last wrist joint of its arm.
+PALM_NORMALS = {"right": (-1.0, 0.0, 0.0), "left": (1.0, 0.0, 0.0)}
 FINGER_JOINT_NAMES = ("mcp_abduction", "mcp_flexion", "pip_flexion", "dip_flexion")
 THUMB_JOINT_NAMES = ("cmc_abduction", "cmc_flexion", "mcp_flexion", "ip_flexion")
 

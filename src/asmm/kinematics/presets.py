@@ -36,7 +36,7 @@ from .._validation import check_positive
 from ..errors import InvalidInputError
 from .chain import KinematicChain
 
-__all__ = ["human_arm", "arm_wrist_chain", "ARM_JOINT_NAMES", "ARM_RANGES_DEG", "mirror_chain"]
+__all__ = ["human_arm", "arm_wrist_chain", "ARM_JOINT_NAMES", "ARM_RANGES_DEG", "WRIST_FRAME", "mirror_chain"]
 
 #: Joint names of the arm preset, from the shoulder to the wrist.
 ARM_JOINT_NAMES = (
@@ -59,6 +59,9 @@ ARM_RANGES_DEG = (
     (-70.0, 80.0),
     (-30.0, 20.0),
 )
+
+#: Index of the arm joint frame whose origin is the wrist centre (the first wrist joint).
+WRIST_FRAME = 5
 
 UPPER_ARM_FRACTION = 0.186
 FOREARM_FRACTION = 0.146
@@ -179,7 +182,7 @@ def arm_wrist_chain(arm: KinematicChain) -> KinematicChain:
     --------
     >>> arm = human_arm()
     >>> q = np.radians([30.0, 20.0, 10.0, 45.0, 50.0, 10.0, 5.0])
-    >>> bool(np.allclose(arm_wrist_chain(arm).forward(q[:4]), arm.frames(q)[5, :3, 3]))
+    >>> bool(np.allclose(arm_wrist_chain(arm).forward(q[:4]), arm.frames(q)[WRIST_FRAME, :3, 3]))
     True
     """
     if not isinstance(arm, KinematicChain) or arm.n_dof != 7:
@@ -189,7 +192,7 @@ def arm_wrist_chain(arm: KinematicChain) -> KinematicChain:
         offsets=arm.offsets[:4],
         lower=arm.lower[:4],
         upper=arm.upper[:4],
-        tool_offset=arm.offsets[5],
+        tool_offset=arm.offsets[WRIST_FRAME],
         base=arm.base,
         joint_names=arm.joint_names[:4],
         name=f"{arm.name}_wrist",

@@ -16,6 +16,7 @@ import numpy as np
 from .._validation import as_float_array
 from ..errors import InvalidInputError
 from ..kinematics.body import Character
+from ..kinematics.presets import WRIST_FRAME
 
 __all__ = ["Motion", "TargetMark", "Caption"]
 
@@ -27,15 +28,15 @@ class TargetMark:
     Attributes
     ----------
     chain : str
-        Name of the chain (an arm: the target is its wrist position).
+        Name of the arm whose wrist the target is for.
     start, end : float
         When the target was handed over and when the next one replaced it [s].
-    position : ndarray of shape (3,) or None
-        Target position [m] (None for a hand-shape or angle target).
+    position : ndarray of shape (3,)
+        Target wrist position [m] (for a moving target, the end of its path).
     label : str
         What the gesture file called it (a place name, a shape name...).
     reached_at : float or None
-        When the chain first came within the tolerance of it [s].
+        When the wrist first came within the tolerance of it [s] (for a moving target, of its end).
     """
 
     chain: str
@@ -143,7 +144,7 @@ class Motion:
         palm sub-loop turns the hand about it), the tip for a finger.
         """
         if chain.endswith("_arm") and chain in self.character.chains:
-            return self.character.chains[chain].frames(self.q[chain])[:, 5, :3, 3]
+            return self.character.chains[chain].frames(self.q[chain])[:, WRIST_FRAME, :3, 3]
         return self.end_points(chain)
 
     def speed(self, chain: str) -> np.ndarray:
