@@ -202,7 +202,7 @@ def _summary_markdown(summary: dict) -> str:
     lines = [
         f"# {summary['program'] or 'Animation'}",
         "",
-        f"{len(summary['gestures'])} gestures, {summary['duration_s']} s of motion at "
+        f"{len(summary['gestures'])} gesture(s), {summary['duration_s']} s of motion at "
         f"{summary['control_rate_hz']:g} Hz; arms driven by {summary['controllers']['right']} (right) and "
         f"{summary['controllers']['left']} (left); simulated in {summary['simulation_s']} s.",
         "",

@@ -215,7 +215,8 @@ def _animate(program, args, warnings=()) -> int:
         for bar in stages.values():
             bar.close()
     summary = result.summary
-    print(f"played {len(summary['gestures'])} gestures ({summary['duration_s']:.1f} s of motion); wrote to {args.out}:")
+    n = len(summary["gestures"])
+    print(f"played {n} gesture{'s' if n != 1 else ''} ({summary['duration_s']:.1f} s of motion); wrote to {args.out}:")
     for name, path in result.files.items():
         if not name.startswith("still_"):
             print(f"  {path}")
