@@ -614,3 +614,16 @@ def test_fuzz_generated_structures(document, flow):
 @given(st.lists(GESTURE, min_size=1, max_size=3))
 def test_fuzz_json_documents(gestures):
     check_outcome(json.dumps({"gestures": gestures}))
+
+
+@pytest.mark.parametrize("text", ["010", "1:30", "1_0", "0x10"])
+def test_yaml_1_1_number_forms_are_refused(text):
+    doc = f"gestures:\n  - hold: {text}\n    targets:\n      - hand: right\n        shape: fist\n"
+    with pytest.raises(GestureFileError, match=r"line 2, column 11: gestures\[0\]\.hold: .*plain decimal number"):
+        parse_gesture_text(doc)
+
+
+def test_huge_coordinates_are_refused_where_they_are():
+    doc = "gestures:\n  - targets:\n      - hand: right\n        position: [1e300, 0, 1]\n"
+    with pytest.raises(GestureFileError, match=r"line 4, column 20: .*position\[0\]: expected a number \(metres\) between"):
+        parse_gesture_text(doc)

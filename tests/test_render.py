@@ -203,3 +203,34 @@ def test_write_videos_renders_mp4_and_gif_together(tmp_path, motion):
     assert small.shape[0] == (frames.shape[0] + 1) // 2
     with pytest.raises(InvalidInputError, match="needs an mp4 or a gif"):
         write_videos(motion, None, None)
+
+
+def test_gif_frame_delays_add_up_to_the_motion(tmp_path, motion):
+    from PIL import Image
+
+    from asmm.render import write_videos
+
+    (gif,) = write_videos(motion, None, tmp_path / "m.gif", fps=30, size=(160, 120))
+    with Image.open(gif) as image:
+        delays = []
+        for k in range(image.n_frames):
+            image.seek(k)
+            delays.append(image.info["duration"])
+    n = len(delays)
+    assert abs(sum(delays) - n * 1000 / 15) <= 10  # a 15 fps GIF, delays rounded to 10 ms without drift
+
+
+def test_a_failed_video_leaves_nothing_behind(tmp_path, motion, monkeypatch):
+    import imageio.v2 as imageio
+
+    class Broken:
+        def append_data(self, frame):
+            raise OSError("encoder gone")
+
+        def close(self):
+            raise OSError("encoder gone")
+
+    monkeypatch.setattr(imageio, "get_writer", lambda *a, **k: Broken())
+    with pytest.raises(OSError, match="encoder gone"):
+        write_video(motion, tmp_path / "m.mp4", fps=10, size=(160, 120))
+    assert list(tmp_path.iterdir()) == []

@@ -9,7 +9,15 @@ from pathlib import Path
 
 from .errors import InvalidInputError
 
-__all__ = ["atomic_write"]
+__all__ = ["atomic_write", "publish"]
+
+
+def publish(tmp, path) -> None:
+    """Give the finished temporary file ``tmp`` normal permissions and rename it to ``path`` (atomic)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # the permissions of a file opened normally, not mkstemp's 0600
+    os.replace(tmp, path)
 
 
 @contextlib.contextmanager
@@ -32,6 +40,8 @@ def atomic_write(path, mode: str = "w"):
         If the folder of ``path`` does not exist.
     """
     path = Path(path)
+    if path.is_dir():
+        raise InvalidInputError(f"output file must not be an existing directory, got {str(path)!r}")
     if not path.parent.is_dir():
         raise InvalidInputError(f"output file must be in an existing directory, got {str(path)!r}")
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -40,10 +50,7 @@ def atomic_write(path, mode: str = "w"):
             yield handle
             handle.flush()
             os.fsync(handle.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # the permissions of a file opened normally, not mkstemp's 0600
-        os.replace(tmp, path)
+        publish(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -125,7 +125,7 @@ def write_bvh(motion, path, *, scale: float = 100.0) -> Path:
     >>> text.splitlines()[:5]
     ['HIERARCHY', 'ROOT hips', '{', '  OFFSET 0.000000 92.750000 0.000000', '  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation']
     >>> text.splitlines()[-5:-3]
-    ['Frames: 3', 'Frame Time: 0.040000000']
+    ['Frames: 3', 'Frame Time: 0.04']
     """
     if not isinstance(motion, Motion):
         raise InvalidInputError(f"motion must be a Motion, got {type(motion).__name__}")
@@ -160,7 +160,7 @@ def write_bvh(motion, path, *, scale: float = 100.0) -> Path:
     data = np.concatenate([root_position, np.moveaxis(angles, 0, 1).reshape(n_frames, 3 * n_bones)], axis=1)
 
     data = np.round(data, 6) + 0.0  # no "-0.000000"
-    lines += ["MOTION", f"Frames: {n_frames}", f"Frame Time: {frame_time:.9f}"]
+    lines += ["MOTION", f"Frames: {n_frames}", f"Frame Time: {frame_time:.9g}"]
     with atomic_write(path, "w") as handle:
         handle.write("\n".join(lines) + "\n")
         np.savetxt(handle, data, fmt=_NUMBER, delimiter=" ", newline="\n")

@@ -56,6 +56,9 @@ _STR, _INT, _FLOAT, _BOOL, _NULL = (_TAG + t for t in ("str", "int", "float", "b
 _SEQ, _MAP, _MERGE, _TIMESTAMP = (_TAG + t for t in ("seq", "map", "merge", "timestamp"))
 _ALLOWED_TAGS = frozenset((_STR, _INT, _FLOAT, _BOOL, _NULL, _SEQ, _MAP, _TIMESTAMP))
 #: A plain scalar YAML 1.1 leaves as a string but that is a number in JSON (``1e3``).
+#: Largest coordinate of a position [m] or palm vector accepted in a file (beyond, a typo, not a place in the room).
+MAX_COORDINATE = 100.0
+_LEADING_ZERO = re.compile(r"[-+]?0[0-9]")
 _NUMBER = re.compile(r"[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?\Z")
 
 _PROGRAM_KEYS = ("name", "gestures")
@@ -443,12 +446,18 @@ class _Reader:
         self.visit(node, where)
         value = None
         if isinstance(node, ScalarNode):
+            text = node.value.strip()
+            if node.tag in (_INT, _FLOAT) and (not _NUMBER.match(text) or _LEADING_ZERO.match(text)) \
+                    and text.lower().lstrip("+-") not in (".inf", ".nan"):
+                # YAML 1.1 reads 010 as 8, 1:30 as 90 and 1_0 as 10: a likely typo, refused
+                self.fail(node, where, f"{expected}, written as a plain decimal number", self.describe(node))
             try:
                 if node.tag == _INT:
                     value = float(self.constructor.construct_yaml_int(node))
                 elif node.tag == _FLOAT:
                     value = float(self.constructor.construct_yaml_float(node))
-                elif node.tag == _STR and node.style is None and _NUMBER.match(node.value):
+                elif node.tag == _STR and node.style is None and _NUMBER.match(node.value) \
+                        and not _LEADING_ZERO.match(node.value):
                     value = float(node.value)
             except OverflowError:
                 value = math.inf
@@ -464,11 +473,13 @@ class _Reader:
             self.fail(node, where, expected, self.describe(node))
         return value
 
-    def vector(self, node, where: str, expected: str, n: int, unit: str) -> np.ndarray:
+    def vector(self, node, where: str, expected: str, n: int, unit: str, bound: float = MAX_COORDINATE) -> np.ndarray:
+        """``n`` finite numbers, each within ``[-bound, bound]``."""
         self.visit(node, where)
         if not isinstance(node, SequenceNode) or len(node.value) != n:
             self.fail(node, where, expected, self.describe(node))
-        return np.array([self.number(item, f"{where}[{k}]", f"a number ({unit})")
+        return np.array([self.number(item, f"{where}[{k}]", f"a number ({unit}) between -{bound:g} and {bound:g}",
+                                     low=-bound, high=bound)
                          for k, item in enumerate(node.value)])
 
     def required(self, items: dict, key: str, node, where: str, expected: str):
@@ -737,7 +748,7 @@ class _Reader:
         degrees, nodes = {}, {}
         for finger, (_, value) in items.items():
             angles = self.vector(value, f"{where}.{finger}", f"4 joint angles in degrees for the {finger}", 4,
-                                 "degrees")
+                                 "degrees", bound=360.0)
             degrees[finger] = tuple(angles)
             nodes[finger] = value.value
         try:

@@ -42,9 +42,14 @@ class TargetMark:
     chain: str
     start: float
     end: float
-    position: np.ndarray | None
+    position: np.ndarray
     label: str = ""
     reached_at: float | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "position", as_float_array(self.position, "position", shape=(3,)))
+        if not (np.isfinite(self.start) and np.isfinite(self.end) and self.start <= self.end):
+            raise InvalidInputError(f"a target mark needs finite start <= end [s], got {self.start!r}, {self.end!r}")
 
 
 @dataclass(frozen=True)

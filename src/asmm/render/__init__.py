@@ -1,7 +1,6 @@
 """Pictures, videos and figures of a motion (headless: matplotlib Agg, numpy, imageio)."""
 
 from .figures import plot_errors, plot_expressivity, plot_speed_profiles
-from .scene import Camera, default_camera
 from .video import render_frame, render_frames, write_png, write_video, write_videos
 
 __all__ = [
@@ -13,6 +12,4 @@ __all__ = [
     "plot_speed_profiles",
     "plot_errors",
     "plot_expressivity",
-    "Camera",
-    "default_camera",
 ]

@@ -28,13 +28,12 @@ from __future__ import annotations
 
 import numbers
 import os
-import shutil
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_write
+from .._io import atomic_write, publish
 from ..errors import InvalidInputError
 from ..motion.motion import Motion
 from .scene import TRAIL_SECONDS, FrameRenderer, default_camera
@@ -414,15 +413,18 @@ def _write_both(motion, mp4: Path | None, gif: Path | None, fps, size, progress)
         if writer is not None:
             writer.close()
             writer = None
-            with atomic_write(mp4, "wb") as handle, open(tmp, "rb") as source:
-                shutil.copyfileobj(source, handle, 1 << 20)
+            publish(tmp, mp4)
+            tmp = None
         if gif is not None:
-            duration = int(round(1000.0 * gif_every / (fps if mp4 is not None else fps / 2.0)))
+            period_cs = 100.0 * gif_every / (fps if mp4 is not None else fps / 2.0)  # GIF delays are centiseconds
+            durations = (10 * np.diff(np.round(np.arange(len(images) + 1) * period_cs))).astype(int).tolist()
             with atomic_write(gif, "wb") as handle:
-                images[0].save(handle, format="GIF", save_all=True, append_images=images[1:], duration=duration,
+                images[0].save(handle, format="GIF", save_all=True, append_images=images[1:], duration=durations,
                                loop=0, optimize=False, disposal=1)
     finally:
-        if writer is not None:
-            writer.close()
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
+        try:
+            if writer is not None:
+                writer.close()
+        finally:
+            if tmp is not None:
+                Path(tmp).unlink(missing_ok=True)
