@@ -78,3 +78,10 @@ def test_bad_hyperparameters_and_input():
         model.predict([[np.nan, 0.0]])
     with pytest.raises(ValueError, match="features"):
         model.predict([[0.0, 0.0, 0.0]])
+
+
+def test_public_as_asmm_grnnregressor():
+    import asmm
+
+    assert asmm.GRNNRegressor is GRNNRegressor
+    assert {"GRNNRegressor", "Character", "Scheduler"} <= set(asmm.__all__)

@@ -20,4 +20,26 @@ __all__ = [
     "KinematicChain",
     "BlackBoxChain",
     "human_arm",
+    "GRNNRegressor",
+    "GSMM",
+    "ASMM",
+    "Character",
+    "Scheduler",
 ]
+
+#: Names loaded on first use, so that ``import asmm`` stays light (scikit-learn is imported only with the GRNN).
+_LAZY = {
+    "GRNNRegressor": "asmm.memory",
+    "GSMM": "asmm.control",
+    "ASMM": "asmm.control",
+    "Character": "asmm.kinematics.body",
+    "Scheduler": "asmm.gestures",
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'asmm' has no attribute {name!r}")
