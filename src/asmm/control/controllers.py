@@ -13,10 +13,12 @@ drives one controller per chain.  Both use the same gain, filter and limits
 * :class:`ArmController`: an arm, split in two sub-loops that share its
   time: a *position* loop moves the four shoulder and elbow joints to bring
   the wrist to its target (ASMM with a learned map of the wrist, or GSMM),
-  and a *palm* sub-loop turns the forearm and wrist joints (which do not move
-  the wrist centre) to bring the palm normal ``n(q)`` to its target ``n_c``
-  along the gradient of ``E_palm = |n(q) - n_c|^2``, a GSMM with the analytic
-  derivative ``dn/dq_j = axis_j x n``.
+  and a *palm* sub-loop turns the forearm and wrist joints and swivels the
+  whole arm about the shoulder-wrist line (none of which moves the wrist
+  centre) to bring the palm normal ``n(q)`` to its target ``n_c`` along the
+  gradient of ``E_palm = |n(q) - n_c|^2``, a GSMM with the analytic
+  derivatives ``dn/dq_j = axis_j x n`` (and ``u x n`` for the swivel about
+  the unit shoulder-wrist direction ``u``).
 """
 
 from __future__ import annotations
@@ -25,11 +27,12 @@ import copy
 from typing import Callable
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from .._validation import as_float_array
 from ..errors import InvalidInputError
 from ..kinematics.chain import KinematicChain
-from ..kinematics.presets import arm_wrist_chain
+from ..kinematics.presets import WRIST_FRAME, arm_wrist_chain
 from .asmm import ASMM
 from .gsmm import GSMM
 from .learned_map import ASMMMap
@@ -39,7 +42,7 @@ __all__ = ["AngleController", "ArmController", "SETTLED_SPEED", "FINGER_PARAMETE
 
 #: Arm joints moved by the position loop: the shoulder and the elbow, which place the wrist.
 POSITION_JOINTS = np.array([0, 1, 2, 3])
-#: Arm joints moved by the palm sub-loop: forearm rotation, wrist flexion and deviation (they do not move the wrist).
+#: Arm joints moved directly by the palm sub-loop (they do not move the wrist); it also swivels the arm, see _swivel.
 PALM_JOINTS = np.array([4, 5, 6])
 #: Joint speed [rad/s] below which a loop that had a target has come to rest (it has converged, or is stuck).
 SETTLED_SPEED = 0.02
@@ -213,8 +216,10 @@ class ArmController:
         q0 = np.zeros(7) if q0 is None else as_float_array(q0, "q0", shape=(7,))
         q0 = np.clip(q0, arm.lower, arm.upper)
         self._pos = _SubLoop(q0[POSITION_JOINTS], arm.lower[POSITION_JOINTS], arm.upper[POSITION_JOINTS], position_params)
-        self._palm = _SubLoop(q0[PALM_JOINTS], arm.lower[PALM_JOINTS], arm.upper[PALM_JOINTS],
-                              PALM_PARAMETERS if palm_params is None else palm_params)
+        # the palm sub-loop moves the swivel angle (a virtual, unbounded coordinate: see _swivel) and the distal joints
+        self._palm = _SubLoop(np.r_[0.0, q0[PALM_JOINTS]], np.r_[-np.inf, arm.lower[PALM_JOINTS]],
+                              np.r_[np.inf, arm.upper[PALM_JOINTS]], PALM_PARAMETERS if palm_params is None else palm_params)
+        self._shoulder_signs = np.sign(np.diag(arm.axes[:3]))  # the shoulder turns about +-x, then +-y, then +-z
         self.target_position: np.ndarray | Callable | None = None
         self._path_start = 0.0
         self.target_palm: np.ndarray | None = None
@@ -224,7 +229,7 @@ class ArmController:
         """Current joint angles [rad], shape (7,)."""
         q = np.empty(7)
         q[POSITION_JOINTS] = self._pos.q
-        q[PALM_JOINTS] = self._palm.q
+        q[PALM_JOINTS] = self._palm.q[1:]
         return q
 
     @property
@@ -323,16 +328,52 @@ class ArmController:
             distance = float(np.linalg.norm(target - end[0]))
             if distance > 1e-12:
                 u_pos = self._pos.command(self._position._direction(q4, end, target[None], aux)[0], distance)
-        u_palm = np.zeros(3)
+        u_palm = np.zeros(4)
         if self.target_palm is not None:
             frames = self.arm.frames(q)
             normal = frames[-1, :3, :3] @ self.palm_local
             error = normal - self.target_palm
             axes_world = np.einsum("jik,jk->ji", frames[PALM_JOINTS, :3, :3], self.arm.axes[PALM_JOINTS])  # (3, 3)
-            dn_dq = np.cross(axes_world, normal)  # (3 joints, 3)
+            swivel_axis = frames[WRIST_FRAME, :3, 3] - self.arm.base[:3, 3]
+            swivel_axis = swivel_axis / max(float(np.linalg.norm(swivel_axis)), 1e-9)
+            dn_dq = np.cross(np.vstack([swivel_axis, axes_world]), normal)  # (swivel + 3 joints, 3)
             u_palm = self._palm.command(-(dn_dq @ error), float(np.linalg.norm(error)))
         self._pos.step_command(u_pos)
+        swivel_before = self._palm.q[0]
         self._palm.step_command(u_palm)
+        turn = self._palm.q[0] - swivel_before
+        if turn != 0.0:
+            shoulder = self._swivel(self._pos.q, turn)
+            if shoulder is None:  # the turn would leave the shoulder's range: the swivel stops there
+                self._palm.q[0] = swivel_before
+                self._palm.w[0] = self._palm.v[0] = 0.0
+            else:
+                self._pos.q[:3] = shoulder
+
+    def _swivel(self, q_pos: np.ndarray, angle: float) -> np.ndarray:
+        """Shoulder angles (3,) after turning the whole arm by ``angle`` [rad] about the shoulder-wrist line.
+
+        The wrist stays where it is (the elbow angle is unchanged): this is the arm's one redundant
+        motion for a wrist position, which the palm sub-loop uses to turn the hand.  The new shoulder
+        rotation is decomposed into the three shoulder joints (intrinsic x, y, z), the solution
+        nearest the current angles; None when that leaves the joint limits (the wrist then stays
+        exactly where it is either way).
+        """
+        q4 = np.r_[q_pos[:3], q_pos[3]]
+        frames = self.arm.frames(np.r_[q4, np.zeros(3)])
+        axis = frames[WRIST_FRAME, :3, 3] - self.arm.base[:3, 3]
+        norm = float(np.linalg.norm(axis))
+        if norm < 1e-9:
+            return q_pos[:3]
+        turned = Rotation.from_rotvec(axis / norm * angle).as_matrix() @ frames[2, :3, :3]
+        euler = Rotation.from_matrix(self.arm.base[:3, :3].T @ turned).as_euler("XYZ")
+        a, b, c = euler
+        candidates = np.array([[a, b, c], [a + np.pi, np.pi - b, c + np.pi]]) * self._shoulder_signs
+        candidates = (candidates - q_pos[:3] + np.pi) % (2 * np.pi) - np.pi + q_pos[:3]  # nearest turn
+        best = candidates[np.argmin(np.abs(candidates - q_pos[:3]).sum(axis=1))]
+        if np.any(best < self.arm.lower[:3]) or np.any(best > self.arm.upper[:3]):
+            return None
+        return best
 
     def copy(self) -> "ArmController":
         """An independent copy sharing the (read-only) learned map (for a dry run)."""

@@ -1,0 +1,63 @@
+import numpy as np
+import pytest
+
+from asmm.control.controllers import AngleController, ArmController
+from asmm.errors import InvalidInputError
+from asmm.gestures.targets import palm_direction, place_position
+from asmm.kinematics.body import Character
+from asmm.kinematics.hand import PALM_NORMALS
+from asmm.kinematics.presets import WRIST_FRAME
+
+CHARACTER = Character()
+
+
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_the_swivel_turns_the_arm_about_the_shoulder_wrist_line(side):
+    arm = CHARACTER.arm(side)
+    ctrl = ArmController(arm, None, PALM_NORMALS[side])
+    q = np.radians([40.0, 20.0, 10.0, 90.0])
+    before = arm.frames(np.r_[q, np.zeros(3)])
+    shoulder = ctrl._swivel(q, 0.3)
+    after = arm.frames(np.r_[shoulder, q[3], np.zeros(3)])
+    np.testing.assert_allclose(after[WRIST_FRAME, :3, 3], before[WRIST_FRAME, :3, 3], atol=1e-9)
+    assert not np.allclose(after[3, :3, 3], before[3, :3, 3])  # the elbow moved round
+    big = [ctrl._swivel(np.radians([40.0, 20.0, 65.0, 90.0]), turn) for turn in (1.5, -1.5)]
+    assert any(b is None for b in big)  # one way, a large turn leaves the shoulder's range: refused
+    assert all(np.all((b >= arm.lower[:3]) & (b <= arm.upper[:3])) for b in big if b is not None)
+
+
+@pytest.mark.parametrize("palm", ["up", "down", "inward", "forward"])
+def test_position_and_palm_are_reached_together(palm):
+    arm = CHARACTER.arm("right")
+    ctrl = ArmController(arm, None, PALM_NORMALS["right"])
+    goal = place_position(CHARACTER, "chest right near")
+    ctrl.set_position(goal)
+    ctrl.set_palm(palm_direction(palm))
+    for _ in range(300):
+        ctrl.step()
+    assert ctrl.position_distance() < 0.005
+    assert np.degrees(ctrl.palm_angle()) < 5.0
+    assert np.all(ctrl.q >= arm.lower - 1e-12) and np.all(ctrl.q <= arm.upper + 1e-12)
+
+
+def test_an_angle_controller_reaches_its_target_and_copies_are_independent():
+    finger = CHARACTER.chains["right_index"]
+    ctrl = AngleController(finger)
+    goal = np.radians([0.0, 80.0, 90.0, 50.0])
+    ctrl.set_target(goal)
+    twin = ctrl.copy()
+    for _ in range(150):
+        ctrl.step()
+    assert ctrl.reached() and np.linalg.norm(ctrl.q - goal) < np.radians(5)
+    np.testing.assert_array_equal(twin.q, np.zeros(4))
+
+
+def test_bad_input():
+    arm = CHARACTER.arm("right")
+    with pytest.raises(InvalidInputError, match="arm must be a 7-joint"):
+        ArmController(CHARACTER.chains["right_index"], None, PALM_NORMALS["right"])
+    ctrl = ArmController(arm, None, PALM_NORMALS["right"])
+    with pytest.raises(InvalidInputError, match="normal must be a non-zero vector"):
+        ctrl.set_palm([0.0, 0.0, 0.0])
+    with pytest.raises(InvalidInputError, match=r"target must have shape \(3,\)"):
+        ctrl.set_position([0.1, 0.2])
