@@ -33,14 +33,13 @@ from asmm.gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, Mot
 from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, palm_direction, place_position
 from asmm.kinematics.body import Character
-from asmm.kinematics.hand import PALM_NORMALS
-from asmm.kinematics.presets import WRIST_FRAME
+from asmm.control.controllers import ARM_PARAMETERS
 
 WIDTHS = (0.01, 0.02, 0.04, 0.08)
 HOLD = 1.0
 
 
-def places(character):
+def places():
     return [f"{h} {s} {d}" for h in PLACE_HEIGHTS for s in PLACE_SIDES for d in PLACE_DEPTHS]
 
 
@@ -51,7 +50,7 @@ def reachable(character, point):
 
 def reach_targets(character, n_random, rng):
     """Places reachable by the right wrist, then random points in the box they span."""
-    points = [place_position(character, p) for p in places(character)]
+    points = [place_position(character, p) for p in places()]
     lo, hi = np.min(points, axis=0), np.max(points, axis=0)
     points += list(rng.uniform(lo, hi, size=(n_random, 3)))
     points = [p for p in points if reachable(character, p)]
@@ -79,18 +78,15 @@ def main():
     start = time.perf_counter()
     motion = scheduler.run(program)
     elapsed = time.perf_counter() - start
-    path = wrist(motion)
-    speed = np.r_[0.0, np.linalg.norm(np.diff(path, axis=0), axis=1) / motion.dt]
     single, fractions, fitts_id, fitts_mt, reached, misses = [], [], [], [], 0, []
     for mark, caption in zip(motion.targets, motion.captions):
-        i0 = int(round(mark.start / motion.dt))
-        i1 = int(round(caption.end / motion.dt))
-        s = speed[i0 : i1 + 1]
+        part = motion.slice(mark.start, caption.end)
+        s = np.r_[0.0, part.speed("right_arm")]  # the hand is at rest at the hand-over
         peaks, _ = find_peaks(np.r_[0.0, s, 0.0], prominence=0.05 * s.max())
         single.append(len(peaks) == 1)
         above = np.flatnonzero(s > 0.05 * s.max())
         fractions.append((np.argmax(s) - above[0]) / max(1, above[-1] - above[0]))
-        d = np.linalg.norm(path[i0 : i1 + 1] - mark.position, axis=1)
+        d = np.linalg.norm(wrist(part) - mark.position, axis=1)
         reached += mark.reached_at is not None
         if mark.reached_at is None:
             misses.append(d[-1])
@@ -106,21 +102,19 @@ def main():
     fractions = np.array(fractions)
 
     # ---------------------------------------------------------------- palm accuracy
-    reachable_places = [p for p in places(character) if reachable(character, place_position(character, p))]
+    reachable_places = [p for p in places() if reachable(character, place_position(character, p))]
     palm_targets = [(p, o) for p in reachable_places for o in PALM_ORIENTATIONS]
     palm_program = MotorProgram([
         Gesture(f"{p}, palm {o}", [HandTarget("right", position=place_position(character, p), palm=palm_direction(o), sync="t")],
                 hold=HOLD) for p, o in palm_targets
     ])
     palm_motion = scheduler.run(palm_program)
-    arm = character.arm("right")
+    wrists, palms = wrist(palm_motion), palm_motion.palm_normals("right")
     pos_err, palm_err = [], []
     for (p, o), caption in zip(palm_targets, palm_motion.captions):
-        i = int(round(caption.end / palm_motion.dt))
-        frames = arm.frames(palm_motion.q["right_arm"][i])
-        pos_err.append(np.linalg.norm(frames[WRIST_FRAME, :3, 3] - place_position(character, p)))
-        normal = frames[-1, :3, :3] @ np.array(PALM_NORMALS["right"])
-        palm_err.append(np.degrees(np.arccos(np.clip(normal @ palm_direction(o), -1, 1))))
+        i = int(np.searchsorted(palm_motion.times, caption.end, side="right")) - 1  # the gesture's last sample
+        pos_err.append(np.linalg.norm(wrists[i] - place_position(character, p)))
+        palm_err.append(np.degrees(np.arccos(np.clip(palms[i] @ palm_direction(o), -1, 1))))
     pos_err, palm_err = np.array(pos_err), np.array(palm_err)
     by_orientation = {o: np.median([e for (p, oo), e in zip(palm_targets, palm_err) if oo == o]) for o in PALM_ORIENTATIONS}
 
@@ -138,11 +132,12 @@ def main():
         v = part.speed("right_arm")
         peaks, _ = find_peaks(np.r_[0.0, v, 0.0], prominence=0.05 * v.max())
         d = np.linalg.norm(wrist(part) - goal_place, axis=1)
-        expressive[name] = (v.max(), np.argmax(d < 0.02) * part.dt if (d < 0.02).any() else float("nan"), len(peaks))
+        tol = ARM_PARAMETERS.tolerance
+        expressive[name] = (v.max(), np.argmax(d < tol) * part.dt if (d < tol).any() else float("nan"), len(peaks))
 
     print(f"## Point-to-point reaches of the right wrist (ASMM, {len(targets)} reaches, seed {args.seed})")
     print(f"simulated {motion.duration:.1f} s of motion in {elapsed:.1f} s")
-    print(f"reached within 0.02 m: {reached}/{len(targets)}"
+    print(f"reached within {ARM_PARAMETERS.tolerance:g} m: {reached}/{len(targets)}"
           + (f"; the others stopped {', '.join(f'{m * 100:.1f}' for m in misses)} cm away" if misses else ""))
     print(f"single-peaked speed profiles: {np.mean(single) * 100:.1f} % ({sum(single)}/{len(single)})")
     print(f"time of peak speed / movement time: median {np.median(fractions):.2f}, "
@@ -151,16 +146,18 @@ def main():
           f"over {len(fitts_id)} (reach, W) pairs, W in {WIDTHS} m")
     print()
     print(f"## Position and palm targets ({len(palm_targets)}: the {len(reachable_places)} reachable places of "
-          f"{len(places(character))} x {len(PALM_ORIENTATIONS)} palms, played in that order)")
+          f"{len(places())} x {len(PALM_ORIENTATIONS)} palms, played in that order)")
     print(f"wrist error at the end of each gesture: median {np.median(pos_err) * 1000:.1f} mm, "
           f"90th percentile {np.quantile(pos_err, 0.9) * 1000:.1f} mm")
     print(f"palm error: median {np.median(palm_err):.1f} deg, 90th percentile {np.quantile(palm_err, 0.9):.1f} deg, "
           f"within 10 deg: {np.mean(palm_err < 10) * 100:.0f} %")
     print("median palm error by orientation: " + ", ".join(f"{o} {e:.1f} deg" for o, e in by_orientation.items()))
     print()
-    print("## Expressivity: waist right near -> shoulder right far")
+    print(f"## Expressivity: waist right near -> shoulder right far "
+          f"({np.linalg.norm(goal_place - start_place):.2f} m)")
     for name, (peak, duration, n_peaks) in expressive.items():
-        print(f"{name:10s} peak wrist speed {peak:.2f} m/s, within 0.02 m after {duration:.2f} s, {n_peaks} speed peak(s)")
+        print(f"{name:10s} peak wrist speed {peak:.2f} m/s, within {ARM_PARAMETERS.tolerance:g} m after {duration:.2f} s, "
+              f"{n_peaks} speed peak(s)")
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ import tempfile
 import time
 
 from asmm.experiments import ReproduceSettings, reproduce
+from asmm.experiments.figures import aggregate
 
 
 def main():
@@ -24,14 +25,12 @@ def main():
     start = time.perf_counter()
     reproduce(ReproduceSettings(), out, workers=args.workers)
     elapsed = time.perf_counter() - start
-    result = json.load(open(os.path.join(out, "results.json")))
-    recs = result["records"]
-    last = max(r["n_samples"] for r in recs)
-    asmm = [r["error_rate"] for r in recs if r["controller"] == "asmm" and r["n_samples"] == last]
-    gsmm = [r["error_rate"] for r in recs if r["controller"] == "gsmm"]
+    with open(os.path.join(out, "results.json"), encoding="utf-8") as handle:
+        result = json.load(handle)
+    sizes, _, mean, _, gsmm = aggregate(result["records"], "error_rate")
     print(f"full default reproduce, {args.workers} workers, {os.cpu_count()} cpus: {elapsed:.1f} s wall")
-    print(f"ASMM error rate at N={last}: {100 * sum(asmm) / len(asmm):.1f} % (mean of {len(asmm)} runs)")
-    print(f"GSMM error rate: {100 * sum(gsmm) / len(gsmm):.1f} %")
+    print(f"ASMM error rate at N={sizes[-1]}: {100 * mean[-1]:.1f} % (mean of {result['settings']['runs']} runs)")
+    print(f"GSMM error rate: {100 * gsmm['mean']:.1f} %")
     print(f"outputs in {out}")
 
 

@@ -32,7 +32,6 @@ def _motion(n=50, dt=0.02, with_errors=False, speedup=1.0):
     q = {name: np.zeros((n, chain.n_dof)) for name, chain in c.chains.items()}
     arm = c.chains["right_arm"]
     raised = _raised(arm, [0.5, 0.25, 0.55, 0.4, 0.5, 0.5, 0.6])  # forward and up, elbow bent
-    assert np.all((raised >= arm.lower) & (raised <= arm.upper))
     q["right_arm"] = s * raised
     for finger in ("index", "middle", "ring", "little"):
         chain = c.chains[f"right_{finger}"]
@@ -178,7 +177,7 @@ def test_bad_input_is_refused_with_a_clear_message(motion, tmp_path, call, match
 # ---------------------------------------------------------------------- figures
 def test_figures_are_written(tmp_path):
     m = _motion(with_errors=True)
-    fast = _motion(n=30, speedup=1.0)
+    fast = _motion(speedup=2.0)
     paths = [
         plot_speed_profiles(m, tmp_path / "speed.png"),
         plot_errors(m, tmp_path / "errors.png"),

@@ -64,7 +64,7 @@ def test_synchronised_hands_arrive_together(sync):
     right, left = motion.targets
     gap = abs(right.reached_at - left.reached_at)
     if sync:
-        assert gap <= 0.1  # the stated tolerance: 5 control steps
+        assert gap <= 0.1  # tolerance of this test: 5 control steps
     else:
         assert gap > 0.2
 
@@ -147,6 +147,9 @@ def test_two_targets_for_one_part_at_once_the_later_wins():
     ]
     motion = Scheduler(CHARACTER).run(MotorProgram([Gesture("g", targets)]))
     assert np.linalg.norm(wrist_path(motion)[-1] - goal) < 0.02
+    assert sorted(m.chain for m in motion.targets) == ["left_arm", "right_arm"]  # no mark for the target that lost
+    (right,) = [m for m in motion.targets if m.chain == "right_arm"]
+    np.testing.assert_allclose(right.position, goal)
 
 
 def test_a_gesture_already_done_still_takes_a_step():

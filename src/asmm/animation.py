@@ -24,8 +24,6 @@ from .control.controllers import ARM_PARAMETERS
 from .gestures.scheduler import Scheduler
 from .gestures.targets import hand_shape, palm_direction, place_position
 from .kinematics.body import SIDES, Character
-from .kinematics.hand import PALM_NORMALS
-from .kinematics.presets import WRIST_FRAME
 from .motion import Motion
 from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_png, write_videos
 
@@ -100,21 +98,19 @@ def demo_program(character: Character) -> MotorProgram:
 
 
 def _target_report(motion: Motion) -> list:
-    """Per arm target: when it was reached and how near the wrist and palm came [m, deg]."""
-    character = motion.character
+    """Per arm target: when it was reached and how near the wrist came [m], the palm's direction then."""
+    wrists = {chain: motion.control_points(chain) for chain in {m.chain for m in motion.targets}}
+    palms = {chain: motion.palm_normals(chain.split("_")[0]) for chain in wrists}
     rows = []
     for mark in motion.targets:
-        side = mark.chain.split("_")[0]
-        arm = character.chains[mark.chain]
         i = int(np.searchsorted(motion.times, mark.end, side="right")) - 1
-        frames = arm.frames(motion.q[mark.chain][i])
         rows.append({
             "chain": mark.chain,
             "label": mark.label,
             "start_s": round(mark.start, 3),
             "reached_s": None if mark.reached_at is None else round(mark.reached_at - mark.start, 3),
-            "wrist_error_m": round(float(np.linalg.norm(frames[WRIST_FRAME, :3, 3] - mark.position)), 4),
-            "palm_normal": np.round(frames[-1, :3, :3] @ np.array(PALM_NORMALS[side]), 3).tolist(),
+            "wrist_error_m": round(float(np.linalg.norm(wrists[mark.chain][i] - mark.position)), 4),
+            "palm_normal": np.round(palms[mark.chain][i], 3).tolist(),
         })
     return rows
 

@@ -41,9 +41,9 @@ from .loop import LoopParameters, advance, gain
 __all__ = ["AngleController", "ArmController", "SETTLED_SPEED", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
 
 #: Arm joints moved by the position loop: the shoulder and the elbow, which place the wrist.
-POSITION_JOINTS = np.array([0, 1, 2, 3])
+POSITION_JOINTS = slice(0, 4)
 #: Arm joints moved directly by the palm sub-loop (they do not move the wrist); it also swivels the arm, see _swivel.
-PALM_JOINTS = np.array([4, 5, 6])
+PALM_JOINTS = slice(4, 7)
 #: Joint speed [rad/s] below which a loop that had a target has come to rest (it has converged, or is stuck).
 SETTLED_SPEED = 0.02
 #: Consecutive control steps below SETTLED_SPEED that make a loop settled (a turning point is not rest).
@@ -88,24 +88,13 @@ class _SubLoop:
             self.elapsed = 0.0
         self.has_target = True
 
-    def command(self, direction: np.ndarray | None, distance: float) -> np.ndarray:
-        """The velocity command ``g(d, t) * direction / |direction|`` [rad/s] (zero without a direction)."""
-        if direction is None:
-            return np.zeros_like(self.q)
-        norm = float(np.linalg.norm(direction))
-        if norm < 1e-12:
-            return np.zeros_like(direction)
-        return float(gain(distance, self.elapsed, self.params)) * direction / norm
-
     def step(self, direction: np.ndarray | None, distance: float) -> None:
         """One step along ``direction`` with the gain of ``distance``; no direction brings the joints to rest."""
-        self.step_command(self.command(direction, distance))
-
-    def step_command(self, u: np.ndarray) -> None:
-        """One step with the velocity command ``u`` [rad/s] (limits, filter, integration)."""
         p = self.params
-        speed = np.array([float(np.linalg.norm(u))])
-        q, w, v = advance(self.q[None], self.w[None], self.v[None], u[None], speed, self.lower, self.upper, p)
+        if direction is None:
+            direction, distance = np.zeros_like(self.q), 0.0
+        speed = gain(np.array([distance]), self.elapsed, p)
+        q, w, v = advance(self.q[None], self.w[None], self.v[None], direction[None], speed, self.lower, self.upper, p)
         self.q, self.w, self.v = q[0], w[0], v[0]
         self.elapsed += p.dt
         self.slow_steps = self.slow_steps + 1 if float(np.linalg.norm(self.v)) < SETTLED_SPEED else 0
@@ -321,14 +310,15 @@ class ArmController:
         """Advance both sub-loops one control step."""
         target = self.current_target_position()
         q = self.q
-        q4 = q[None, :4]
-        u_pos = np.zeros(4)
+        q4 = q[None, POSITION_JOINTS]
+        direction = distance = None
         if target is not None:
             end, aux = self._position._observe(q4)
             distance = float(np.linalg.norm(target - end[0]))
             if distance > 1e-12:
-                u_pos = self._pos.command(self._position._direction(q4, end, target[None], aux)[0], distance)
-        u_palm = np.zeros(4)
+                direction = self._position._direction(q4, end, target[None], aux)[0]
+        self._pos.step(direction, distance)
+        direction = error = None
         if self.target_palm is not None:
             frames = self.arm.frames(q)
             normal = frames[-1, :3, :3] @ self.palm_local
@@ -337,10 +327,9 @@ class ArmController:
             swivel_axis = frames[WRIST_FRAME, :3, 3] - self.arm.base[:3, 3]
             swivel_axis = swivel_axis / max(float(np.linalg.norm(swivel_axis)), 1e-9)
             dn_dq = np.cross(np.vstack([swivel_axis, axes_world]), normal)  # (swivel + 3 joints, 3)
-            u_palm = self._palm.command(-(dn_dq @ error), float(np.linalg.norm(error)))
-        self._pos.step_command(u_pos)
+            direction, error = -(dn_dq @ error), float(np.linalg.norm(error))
         swivel_before = self._palm.q[0]
-        self._palm.step_command(u_palm)
+        self._palm.step(direction, error)
         turn = self._palm.q[0] - swivel_before
         if turn != 0.0:
             shoulder = self._swivel(self._pos.q, turn)
@@ -359,9 +348,8 @@ class ArmController:
         nearest the current angles; None when that leaves the joint limits (the wrist then stays
         exactly where it is either way).
         """
-        q4 = np.r_[q_pos[:3], q_pos[3]]
-        frames = self.arm.frames(np.r_[q4, np.zeros(3)])
-        axis = frames[WRIST_FRAME, :3, 3] - self.arm.base[:3, 3]
+        frames = self.wrist.frames(q_pos)
+        axis = self.wrist.forward(q_pos) - self.arm.base[:3, 3]
         norm = float(np.linalg.norm(axis))
         if norm < 1e-9:
             return q_pos[:3]

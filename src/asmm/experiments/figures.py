@@ -4,13 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .._io import atomic_write  # noqa: E402
+from ..render.figures import save_figure
 
 __all__ = ["write_figures", "aggregate"]
 
@@ -47,12 +45,10 @@ def aggregate(records: list, metric: str) -> tuple[np.ndarray, np.ndarray, np.nd
     return np.array(sizes), np.array(low), np.array(mean), np.array(high), gsmm
 
 
-def _save(fig, path: Path):
-    try:
-        with atomic_write(path, "wb") as handle:
-            fig.savefig(handle, dpi=120, format="png")
-    finally:
-        plt.close(fig)
+def _subplots(figsize):
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots()
 
 
 def write_figures(result: dict, out_dir) -> list[Path]:
@@ -62,7 +58,7 @@ def write_figures(result: dict, out_dir) -> list[Path]:
     records = result["records"]
     for metric, (name, ylabel, title) in _METRICS.items():
         sizes, low, mean, high, gsmm = aggregate(records, metric)
-        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        fig, ax = _subplots((6.4, 4.2))
         ax.fill_between(sizes, low, high, color="tab:blue", alpha=0.2, label="ASMM min-max over runs")
         ax.plot(sizes, mean, "o-", color="tab:blue", label="ASMM mean")
         ax.plot(sizes, low, "v", color="tab:blue", ms=4)
@@ -76,11 +72,11 @@ def write_figures(result: dict, out_dir) -> list[Path]:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         path = out_dir / name
-        _save(fig, path)
+        save_figure(fig, path)
         written.append(path)
     fig9 = result.get("fig9")
     if fig9:
-        fig, ax = plt.subplots(figsize=(7.0, 4.2))
+        fig, ax = _subplots((7.0, 4.2))
         dt = fig9["dt"]
         for key, label, color in (("E_asmm", "ASMM (ErrL)", "tab:blue"), ("E_gsmm", "GSMM (ErrG)", "tab:red")):
             t0 = 0
@@ -96,6 +92,6 @@ def write_figures(result: dict, out_dir) -> list[Path]:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         path = out_dir / "fig9_successive_targets.png"
-        _save(fig, path)
+        save_figure(fig, path)
         written.append(path)
     return written

@@ -133,7 +133,7 @@ def write_bvh(motion, path, *, scale: float = 100.0) -> Path:
     if not isinstance(path, (str, os.PathLike)):
         raise InvalidInputError(f"path must be a file path, got {path!r}")
     path = Path(path)
-    frame_time = _frame_time(motion.times)
+    frame_time = _frame_time(motion)
 
     character = motion.character
     rest = character.rest_bone_frames()
@@ -167,12 +167,12 @@ def write_bvh(motion, path, *, scale: float = 100.0) -> Path:
     return path
 
 
-def _frame_time(times: np.ndarray) -> float:
-    """Sampling period [s] of evenly spaced ``times`` (1 s for a single sample)."""
-    if times.shape[0] < 2:
+def _frame_time(motion: Motion) -> float:
+    """``motion.dt`` [s], checked to be the step between every two samples (1 s for a single sample)."""
+    if motion.n_frames < 2:
         return 1.0
-    steps = np.diff(times)
-    period = float(np.median(steps))
+    steps = np.diff(motion.times)
+    period = motion.dt
     if np.max(np.abs(steps - period)) > _STEP_TOLERANCE * period:
         raise InvalidInputError(
             f"motion.times must be evenly spaced for BVH, got steps from {steps.min():.6g} s to {steps.max():.6g} s"
@@ -242,9 +242,8 @@ def _hierarchy(lines: list, bones, rest: dict, scale: float) -> list:
         ])
         for child in children[bone.name]:
             joint(child, depth + 1)
-        if bone.end is not None or not children[bone.name]:
-            # Every leaf needs an end site; a bone without a known tip gets a zero one.
-            tip = np.zeros(3) if bone.end is None else rest[bone.name][:3, :3] @ np.asarray(bone.end, dtype=float)
+        if bone.end is not None:  # every leaf bone of the character has a tip: its End Site
+            tip = rest[bone.name][:3, :3] @ bone.end
             lines.extend([f"{pad}  End Site", f"{pad}  {{", f"{pad}    OFFSET {_vector(tip, scale)}", f"{pad}  }}"])
         lines.append(f"{pad}}}")
 

@@ -531,7 +531,7 @@ class _Reader:
         # The gesture goes on at the latest `timeout` after its last hand-over, tracking or not.
         deadline = max(t.at for t in targets) + timeout
         for target, path_node, path_where in paths:
-            end = target.at + float(target.path[-1, 0])
+            end = target.at + target.path_end
             if end > deadline + 1e-9:
                 self.warn(path_node, path_where,
                           f"the path ends {end:g} s after the gesture's start, but the gesture goes on at the latest "

@@ -175,6 +175,16 @@ class HandTarget:
         return np.array([np.interp(elapsed, t, self.path[:, i]) for i in (1, 2, 3)])
 
     @property
+    def path_end(self) -> float:
+        """When a moving target stops moving, from its hand-over [s] (0 for a fixed one)."""
+        return 0.0 if self.path is None else float(self.path[-1, 0])
+
+    @property
+    def final_position(self) -> np.ndarray | None:
+        """Where the wrist should end [m]: the position, or the last point of the path."""
+        return self.position if self.path is None else self.path[-1, 1:]
+
+    @property
     def moving(self) -> bool:
         return self.path is not None and self.path.shape[0] > 1
 

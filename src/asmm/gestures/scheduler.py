@@ -63,6 +63,7 @@ class _Unit:
     params: object
     target: object
     path_end: float = 0.0  # a moving target has arrived only once its path has ended [s]
+    source: HandTarget | None = None  # the target of a position unit, for its mark
 
 
 class Scheduler:
@@ -161,9 +162,7 @@ class Scheduler:
             self._q[name].append(c.q.copy())
             self._errors[name].append(c.error())
         for m in self._marks:
-            arm = ctrl[m["chain"]]
-            if ("end" not in m and m.get("reached_at") is None and arm.time_on_target() >= m["path_end"] - 1e-9
-                    and arm.position_reached()):
+            if "end" not in m and m.get("reached_at") is None and _position_reached(ctrl[m["chain"]], m["path_end"]):
                 m["reached_at"] = self._t
 
     def _step(self, ctrl) -> None:
@@ -185,11 +184,11 @@ class Scheduler:
             if due:
                 pending = pending[len(due):]
                 units = self._hand_over(due, gesture, ctrl)
-                active_units = [u for u in active_units if (u.chain, u.part) not in {(v.chain, v.part) for v in units}]
-                active_units += units
+                replaced = {(u.chain, u.part) for u in units}
+                active_units = [u for u in active_units if (u.chain, u.part) not in replaced] + units
                 last_handover = self._t
-            arrived = all(_unit_arrived(ctrl[u.chain], u) for u in active_units)
-            if not pending and stepped and (arrived or self._t - last_handover >= gesture.timeout):
+            if not pending and stepped and (self._t - last_handover >= gesture.timeout
+                                            or all(_unit_arrived(ctrl[u.chain], u) for u in active_units)):
                 break
             self._step(ctrl)
             stepped = True
@@ -208,9 +207,7 @@ class Scheduler:
             if target.position is not None or target.path is not None:
                 goal = target.position if target.path is None else target.position_at
                 units.append(_Unit(arm_name, "position", "track" if target.moving else group,
-                                   gesture.expressivity.apply(pos_params), goal,
-                                   float(target.path[-1, 0]) if target.path is not None else 0.0))
-                self._open_mark(arm_name, target)
+                                   gesture.expressivity.apply(pos_params), goal, target.path_end, target))
             if target.palm is not None:
                 units.append(_Unit(arm_name, "palm", group, gesture.expressivity.apply(palm_params), target.palm))
             if target.shape is not None:
@@ -223,6 +220,8 @@ class Scheduler:
             latest[(unit.chain, unit.part)] = unit
         units = list(latest.values())
         for unit in units:
+            if unit.part == "position":
+                self._open_mark(unit.chain, unit.source)
             _apply(ctrl[unit.chain], unit, unit.params)
         self._synchronise(units, ctrl, gesture.timeout)
         return units
@@ -251,10 +250,8 @@ class Scheduler:
         for m in self._marks:
             if m["chain"] == chain and "end" not in m:
                 m["end"] = self._t
-        position = target.position if target.path is None else target.path[-1, 1:]
-        path_end = 0.0 if target.path is None else float(target.path[-1, 0])
-        self._marks.append({"chain": chain, "start": self._t, "position": np.array(position), "label": target.label,
-                            "path_end": path_end})
+        self._marks.append({"chain": chain, "start": self._t, "position": np.array(target.final_position),
+                            "label": target.label, "path_end": target.path_end})
 
 
 def _with_dt(params, dt):
@@ -270,13 +267,17 @@ def _apply(controller, unit: _Unit, params) -> None:
         controller.set_target(unit.target, params)
 
 
+def _position_reached(arm, path_end: float) -> bool:
+    """The wrist is within tolerance of its target, and a moving target has reached the end of its path."""
+    return arm.time_on_target() >= path_end - 1e-9 and arm.position_reached()
+
+
 def _unit_arrived(controller, unit: _Unit) -> bool:
     """Reached, or come to rest as near as the loop gets (a palm orientation beyond the joint limits, say)."""
     part = unit.part
     if part == "position":
-        if controller.time_on_target() < unit.path_end:
-            return False
-        return controller.position_reached() or controller.position_settled()
+        return _position_reached(controller, unit.path_end) or (
+            controller.time_on_target() >= unit.path_end and controller.position_settled())
     if part == "palm":
         return controller.palm_reached() or controller.palm_settled()
     return controller.reached() or controller.settled()
@@ -286,14 +287,13 @@ def _dry_run(ctrl, units: list, horizon: float, dt: float) -> dict:
     """Predicted arrival time [s] of each (chain, part) on copies of the controllers (None if not within ``horizon``)."""
     copies = {name: ctrl[name].copy() for name in {u.chain for u in units}}
     arrival = {(u.chain, u.part): None for u in units}
-    by_key = {(u.chain, u.part): u for u in units}
     steps = int(np.ceil(horizon / dt))
     for k in range(1, steps + 1):
         for c in copies.values():
             c.step()
-        for key in arrival:
-            if arrival[key] is None and _unit_arrived(copies[key[0]], by_key[key]):
-                arrival[key] = k * dt
+        for u in units:
+            if arrival[(u.chain, u.part)] is None and _unit_arrived(copies[u.chain], u):
+                arrival[(u.chain, u.part)] = k * dt
         if all(v is not None for v in arrival.values()):
             break
     return arrival

@@ -225,6 +225,21 @@ class Character:
                 out[bone.name] = chain_frames[bone.chain][:, bone.joint]
         return out
 
+    def limb_tips(self, frames: dict) -> dict:
+        """The tip of every limb-end bone (finger tips, top of the head) from bone frames.
+
+        Parameters
+        ----------
+        frames : dict of bone name to ndarray of shape (..., 4, 4)
+            As returned by :meth:`bone_frames` (or one pose of it).
+
+        Returns
+        -------
+        dict of bone name to ndarray of shape (..., 3)  [m]
+        """
+        return {b.name: frames[b.name][..., :3, :3] @ b.end + frames[b.name][..., :3, 3]
+                for b in self.bones if b.end is not None}
+
     def rest_bone_frames(self) -> dict:
         """:meth:`bone_frames` of the rest pose: bone name -> array (4, 4)."""
         rest = {name: angles[None] for name, angles in self.rest_pose().items()}

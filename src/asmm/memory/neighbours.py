@@ -5,9 +5,8 @@ Points are kept in one append-only float64 array.  A kd-tree
 k-NN up to float64 rounding) indexes a prefix of it.  Before each build the
 indexed points are copied in the leaf order of a quick sliding-midpoint
 :class:`scipy.spatial.cKDTree`, so that points near each other in space are
-near each other in memory: the search then reads far fewer cache lines
-(about a third faster on 85,000 ten-dimensional points), and the tree's
-answers are mapped back to the original row numbers.
+near each other in memory: the search then reads far fewer cache lines,
+and the tree's answers are mapped back to the original row numbers.
 
 The points added since the last build (the *tail*) are searched by brute
 force and merged, and the tree is rebuilt only when the tail outgrows a

@@ -16,6 +16,7 @@ import numpy as np
 from .._validation import as_float_array
 from ..errors import InvalidInputError
 from ..kinematics.body import Character
+from ..kinematics.hand import PALM_NORMALS
 from ..kinematics.presets import WRIST_FRAME
 
 __all__ = ["Motion", "TargetMark", "Caption"]
@@ -151,6 +152,11 @@ class Motion:
         if chain.endswith("_arm") and chain in self.character.chains:
             return self.character.chains[chain].frames(self.q[chain])[:, WRIST_FRAME, :3, 3]
         return self.end_points(chain)
+
+    def palm_normals(self, side: str) -> np.ndarray:
+        """World direction the palm of ``side`` faces at each sample, unit vectors of shape (T, 3)."""
+        wrist = self.character.wrist_frames(side, self.q[f"{side}_arm"])
+        return wrist[:, :3, :3] @ np.array(PALM_NORMALS[side])
 
     def speed(self, chain: str) -> np.ndarray:
         """Speed of the controlled point (:meth:`control_points`) between samples [m/s], shape (T - 1,)."""

@@ -47,7 +47,8 @@ def _figure(rows: int, height: float = 3.0) -> tuple:
     return fig, axes
 
 
-def _save(fig: Figure, path: Path) -> Path:
+def save_figure(fig: Figure, path: Path) -> Path:
+    """Write a matplotlib ``Figure`` to ``path`` as PNG, atomically; returns ``path``."""
     with atomic_write(path, "wb") as handle:
         fig.savefig(handle, format="png", dpi=_DPI)
     return path
@@ -135,7 +136,7 @@ def plot_speed_profiles(motion: Motion, path, chains=("right_arm", "left_arm")) 
         ax.legend(fontsize=8, loc="upper right")
     axes[-1].set_xlabel("time [s]")
     axes[-1].set_xlim(motion.times[0], motion.times[-1])
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_errors(motion: Motion, path) -> Path:
@@ -185,7 +186,7 @@ def plot_errors(motion: Motion, path) -> Path:
         ax.set_ylabel("E")
     fingers.set_xlabel("time [s]")
     fingers.set_xlim(motion.times[0], motion.times[-1])
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_expressivity(motions, path, chain: str = "right_arm") -> Path:
@@ -246,4 +247,4 @@ def plot_expressivity(motions, path, chain: str = "right_arm") -> Path:
     dist_ax.legend(fontsize=8, loc="upper right")
     dist_ax.set_xlabel("time since the start [s]")
     dist_ax.set_xlim(0.0, t_end)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -43,7 +43,7 @@ from scipy import ndimage
 
 from ..errors import InvalidInputError
 from ..kinematics.body import LANDMARK_FRACTIONS, Character
-from ..kinematics.hand import FINGER_NAMES
+from ..kinematics.hand import FINGER_NAMES, HAND_BREADTH_FRACTION, PALM_NORMALS
 
 __all__ = ["Camera", "default_camera", "LIGHT_DIRECTION", "COLOURS", "FrameRenderer"]
 
@@ -237,8 +237,8 @@ def default_camera(character: Character, size=(640, 480), points=None) -> Camera
 
 
 # ---------------------------------------------------------------------- shading
-def _shade(base, normal, view, light=LIGHT_DIRECTION, lambert_scale=1.0, specular=True):
-    """Colour of a surface point, shape (..., 3), from its normal and the direction to the eye."""
+def _shade(base, normal, view, light=LIGHT_DIRECTION, lambert_scale=1.0, specular=True, shininess=24):
+    """Colour of a surface point, shape (..., 3), from its normal and the direction to the eye (both broadcast)."""
     n_l = np.einsum("...i,i->...", normal, light)
     hemi = 0.5 + 0.5 * normal[..., 2]
     intensity = _AMBIENT + _HEMISPHERE * hemi + _DIFFUSE * lambert_scale * np.maximum(n_l, 0.0)
@@ -247,7 +247,7 @@ def _shade(base, normal, view, light=LIGHT_DIRECTION, lambert_scale=1.0, specula
         half = light + view
         half = half / np.linalg.norm(half, axis=-1, keepdims=True)
         n_h = np.maximum(np.einsum("...i,...i->...", normal, half), 0.0)
-        colour = colour + _SPECULAR * (n_h ** 24)[..., None]
+        colour = colour + _SPECULAR * (n_h ** shininess)[..., None]
     return np.clip(colour, 0.0, 1.0)
 
 
@@ -279,14 +279,7 @@ def _band_colours(base, n_c, across, sigma, view):
     def brightness(u, specular=False):
         u = np.clip(u, -0.999, 0.999)
         n = np.sqrt(1.0 - u * u)[..., None] * n_c[None] + u[..., None] * across[None]
-        i = _AMBIENT + _HEMISPHERE * (0.5 + 0.5 * n[..., 2]) + _DIFFUSE * np.maximum(n @ LIGHT_DIRECTION, 0.0)
-        colour = base[None] * i[..., None]
-        if specular:
-            half = LIGHT_DIRECTION + view
-            half = half / np.linalg.norm(half, axis=-1, keepdims=True)
-            n_h = np.maximum(np.einsum("kni,ni->kn", n, half), 0.0)
-            colour = colour + _SPECULAR * (n_h ** 16)[..., None]
-        return colour
+        return _shade(base[None], n, view[None], specular=specular, shininess=16)
 
     left = c - f[:, None]
     right = c + f[:, None]
@@ -296,7 +289,7 @@ def _band_colours(base, n_c, across, sigma, view):
     wr = (1.0 - sigma)[None, :, None]
     rings = (wl * brightness(u_left) + wr * brightness(u_right)) / (wl + wr)
     centre = brightness(c[-1:], specular=True)
-    return np.clip(np.concatenate([rings, centre]), 0.0, 1.0)
+    return np.concatenate([rings, centre])
 
 
 # ---------------------------------------------------------------------- the static body
@@ -719,7 +712,6 @@ class FrameRenderer:
         self.static = _static_layers(self.camera, float(character.height))
         self.scale = character.height / _REFERENCE_HEIGHT
         self._segments = _segments(character)
-        self._bone_end = {b.name: b.end for b in character.bones if b.end is not None}
         w, h = self.size
         self._px = h / 480.0  # pixel sizes are given for a 480-pixel-high image
         self.figure = Figure(figsize=(w / 72.0, h / 72.0), dpi=72)
@@ -824,8 +816,7 @@ class FrameRenderer:
     # -------------------------------------------------------------- geometry of one pose
     def _positions(self, frames):
         pos = {name: f[:3, 3] for name, f in frames.items()}
-        for name, end in self._bone_end.items():
-            pos[name + ":end"] = frames[name][:3, :3] @ end + frames[name][:3, 3]
+        pos.update({name + ":end": tip for name, tip in self.character.limb_tips(frames).items()})
         return pos
 
     def _limb_items(self, items, frames, pos):
@@ -919,8 +910,8 @@ class FrameRenderer:
         wrist = frames[f"{side}_wrist"]
         rot, w = wrist[:3, :3], wrist[:3, 3]
         thumb_side = rot[:, 1]
-        normal = rot[:, 0]
-        breadth = 0.086 * s
+        normal = rot @ np.array(PALM_NORMALS[side])
+        breadth = HAND_BREADTH_FRACTION * self.character.height
         k_index, k_middle = pos[f"{side}_index1"], pos[f"{side}_middle1"]
         k_ring, k_little = pos[f"{side}_ring1"], pos[f"{side}_little1"]
         towards_fingers = -rot[:, 2]

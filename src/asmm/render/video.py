@@ -26,14 +26,13 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import numbers
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from .._io import atomic_write, publish
+from .._io import atomic_path, atomic_write
 from ..errors import InvalidInputError
 from ..motion.motion import Motion
 from .scene import TRAIL_SECONDS, FrameRenderer, default_camera
@@ -92,10 +91,10 @@ class _Player:
         character = motion.character
         camera = default_camera(character, size, self._extent_points(motion))
         self.renderer = FrameRenderer(character, size, camera)
-        sides = {"left" if t.chain.startswith("left") else "right" for t in motion.targets if t.position is not None}
+        sides = {"left" if t.chain.startswith("left") else "right" for t in motion.targets}
         self.renderer.legend = tuple(side for side in ("right", "left") if side in sides)
-        self.wrists = {side: character.wrist_frames(side, motion.q[f"{side}_arm"])[:, :3, 3]
-                       for side in ("right", "left")}
+        self.wrists = {side: motion.control_points(f"{side}_arm") for side in ("right", "left")}
+        self.trail_step = max(1, int(round(0.03 / motion.dt))) if motion.dt > 0 else 1
 
     @staticmethod
     def _extent_points(motion: Motion) -> np.ndarray:
@@ -104,11 +103,8 @@ class _Player:
         rows = np.unique(np.append(np.arange(0, motion.n_frames, step), motion.n_frames - 1))
         frames = motion.character.bone_frames({name: q[rows] for name, q in motion.q.items()})
         points = [f[:, :3, 3] for f in frames.values()]
-        for bone in motion.character.bones:
-            if bone.end is not None:
-                f = frames[bone.name]
-                points.append(f[:, :3, :3] @ bone.end + f[:, :3, 3])
-        points.extend(np.asarray(t.position, dtype=float)[None] for t in motion.targets if t.position is not None)
+        points += list(motion.character.limb_tips(frames).values())
+        points += [t.position[None] for t in motion.targets]
         return np.concatenate(points)
 
     def angles(self, times: np.ndarray) -> dict:
@@ -126,18 +122,18 @@ class _Player:
         m = self.motion
         targets = []
         for mark in m.targets:
-            if mark.position is None or not (mark.start <= time <= mark.end):
+            if not (mark.start <= time <= mark.end):
                 continue
             side = "left" if mark.chain.startswith("left") else "right"
             reached = mark.reached_at is not None and time >= mark.reached_at
-            targets.append((np.asarray(mark.position, dtype=float), side, reached))
+            targets.append((mark.position, side, reached))
         caption = ""
         active = [c for c in m.captions if c.start <= time <= c.end]
         if active:
             caption = max(active, key=lambda c: c.start).text
         trails = []
         t = m.times
-        step = max(1, int(round(0.03 / m.dt))) if m.dt > 0 else 1
+        step = self.trail_step
         lo = np.searchsorted(t, time - TRAIL_SECONDS, side="left")
         hi = np.searchsorted(t, time, side="right")
         for side in ("right", "left"):
@@ -242,10 +238,7 @@ def write_png(motion: Motion, path, time: float, *, size=(640, 480)) -> Path:
     InvalidInputError
         On a bad argument or a missing folder.
     """
-    motion = _check_motion(motion)
     path = _check_path(path, (".png",))
-    time = _check_time(time)
-    size = _check_size(size)
     image = render_frame(motion, time, size=size)
     import imageio.v3 as iio
 
@@ -290,21 +283,9 @@ def write_video(motion: Motion, path, *, fps: float = 25, size=(640, 480), progr
     Pillow, one 255-colour palette for the whole video (taken from frames at
     the start, middle and end, plus the marker colours), no dithering, looping.
     """
-    motion = _check_motion(motion)
     path = _check_path(path, VIDEO_SUFFIXES)
-    fps = _check_fps(fps)
-    size = _check_size(size)
-    if progress is not None and not callable(progress):
-        raise InvalidInputError(f"progress must be a callable progress(done, total) or None, got {progress!r}")
-    if not path.parent.is_dir():
-        raise InvalidInputError(f"output file must be in an existing directory, got {str(path)!r}")
-    if path.suffix.lower() == ".mp4":
-        if size[0] % 2 or size[1] % 2:
-            raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
-        _write_both(motion, path, None, fps, size, progress)
-    else:
-        _write_both(motion, None, path, fps, size, progress)
-    return path
+    mp4 = path.suffix.lower() == ".mp4"
+    return write_videos(motion, path if mp4 else None, None if mp4 else path, fps=fps, size=size, progress=progress)[0]
 
 
 def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=(640, 480), progress=None) -> list:
@@ -374,22 +355,18 @@ def _write_both(motion, mp4: Path | None, gif: Path | None, fps, size, progress)
     from .scene import COLOURS
 
     player = _Player(motion, size)
-    if mp4 is not None:
-        times = _frame_times(motion, fps)
-        gif_every = 2
-    else:  # a GIF alone is rendered at its own rate
-        times = _frame_times(motion, fps / 2.0)
-        gif_every = 1
-    writer = tmp = palette = None
-    images = []
-    try:
+    gif_every = 2 if mp4 is not None else 1  # a GIF alone is rendered at its own rate, half the MP4's
+    times = _frame_times(motion, fps if mp4 is not None else fps / 2.0)
+    with contextlib.ExitStack() as stack:
+        writer = palette = None
+        images = []
         if mp4 is not None:
-            fd, tmp = tempfile.mkstemp(prefix=f".{mp4.name}.", suffix=".mp4", dir=mp4.parent)
-            os.close(fd)
+            tmp = stack.enter_context(atomic_path(mp4, suffix=".mp4"))
             writer = imageio.get_writer(
                 tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p",
                 macro_block_size=2, quality=None, ffmpeg_log_level="error",
                 output_params=["-crf", str(MP4_CRF), "-preset", "veryfast", "-movflags", "+faststart"])
+            stack.callback(writer.close)  # closed before the file is published (callbacks run last-in first)
         if gif is not None:
             # one palette for the whole video, so that still parts do not flicker
             probe = [next(player.render(np.array([times[i]]))) for i in sorted({0, len(times) // 2, len(times) - 1})]
@@ -399,32 +376,20 @@ def _write_both(motion, mp4: Path | None, gif: Path | None, fps, size, progress)
                 swatch[2 * i:2 * i + 2] = (255 * np.array(COLOURS[name])).astype(np.uint8)
             palette = Image.fromarray(np.concatenate(samples + [swatch])).quantize(
                 colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
-            lookup = _palette_lookup(palette)
+            lookup, colours = _palette_lookup(palette), palette.getpalette()
         for k, frame in enumerate(player.render(times)):
             if writer is not None:
                 writer.append_data(frame)
             if palette is not None and k % gif_every == 0:
                 small = _halve(frame) >> 3
                 image = Image.fromarray(lookup[small[..., 0], small[..., 1], small[..., 2]], mode="P")
-                image.putpalette(palette.getpalette())
+                image.putpalette(colours)
                 images.append(image)
             if progress is not None:
                 progress(k + 1, len(times))
-        if writer is not None:
-            writer.close()
-            writer = None
-            publish(tmp, mp4)
-            tmp = None
         if gif is not None:
-            period_cs = 100.0 * gif_every / (fps if mp4 is not None else fps / 2.0)  # GIF delays are centiseconds
+            period_cs = 200.0 / fps  # GIF delays are centiseconds; the GIF runs at half the rate
             durations = (10 * np.diff(np.round(np.arange(len(images) + 1) * period_cs))).astype(int).tolist()
             with atomic_write(gif, "wb") as handle:
                 images[0].save(handle, format="GIF", save_all=True, append_images=images[1:], duration=durations,
                                loop=0, optimize=False, disposal=1)
-    finally:
-        try:
-            if writer is not None:
-                writer.close()
-        finally:
-            if tmp is not None:
-                Path(tmp).unlink(missing_ok=True)
