@@ -35,21 +35,22 @@ def main():
         weights = np.sqrt(learned.feature_weights())
         data = learned.inputs * weights  # the same metric for the bare tree
         tree = cKDTree(data)
-        queries, _ = draw_candidates(arm, args.queries, 0.01, np.random.default_rng(1))
+        k = model.n_neighbors
+        queries, _ = draw_candidates(arm, args.queries, learned.settings["step"], np.random.default_rng(1))
         scaled = queries * weights
         t_tree, t_grnn = [], []
         for _ in range(REPEATS):
             start = time.perf_counter()
             for x in scaled:
-                tree.query(x, k=40)
+                tree.query(x, k=k)
             t_tree.append((time.perf_counter() - start) / len(scaled))
             start = time.perf_counter()
             for x in queries:
                 model.predict(x[None])
             t_grnn.append((time.perf_counter() - start) / len(queries))
     a, b = np.median(t_tree) * 1e6, np.median(t_grnn) * 1e6
-    print(f"N = {args.samples}, k = 40, {args.queries} single-point queries, median of {REPEATS}")
-    print(f"bare cKDTree.query(x, k=40):     {a:8.1f} us")
+    print(f"N = {args.samples}, k = {k}, {args.queries} single-point queries, median of {REPEATS}")
+    print(f"bare cKDTree.query(x, k={k}):     {a:8.1f} us")
     print(f"GRNNRegressor.predict(x[None]):  {b:8.1f} us")
     print(f"ratio predict / cKDTree:         {b / a:8.2f}")
 

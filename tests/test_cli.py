@@ -88,16 +88,13 @@ def test_reproduce_quick_writes_every_file(tmp_path, capsys):
     assert {r["controller"] for r in result["records"]} == {"asmm", "gsmm"}
     assert all(0.0 <= r["error_rate"] <= 1.0 for r in result["records"])
     assert all(r["n_samples"] == 0 for r in result["records"] if r["controller"] == "gsmm")
-    assert "12.5 %" in (out / "report.md").read_text()
+    gsmm = np.mean([r["error_rate"] for r in result["records"] if r["controller"] == "gsmm"])
+    assert f"| GSMM (true gradient) error rate | 12.5 % | {100 * gsmm:.1f} % |" in (out / "report.md").read_text()
     assert (out / "fig6_error_rate.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_animate_writes_the_video_bvh_figures_and_summary(tmp_path, capsys):
-    import json
-
     import bvhio
-
-    from asmm.cli import main
 
     out = tmp_path / "fig11"
     status = main(["animate", str(EXAMPLES / "figure11.yaml"), "--out", str(out), "--cache-dir", str(tmp_path / "cache"),
@@ -119,8 +116,6 @@ def test_animate_writes_the_video_bvh_figures_and_summary(tmp_path, capsys):
 
 
 def test_animate_reports_a_bad_gesture_file(tmp_path, capsys):
-    from asmm.cli import main
-
     bad = tmp_path / "bad.yaml"
     bad.write_text("gestures:\n  - targets:\n      - hand: right\n        shape: claw\n")
     assert main(["animate", str(bad), "--out", str(tmp_path / "o"), "--gsmm"]) == 2

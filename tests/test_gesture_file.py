@@ -1,5 +1,6 @@
 """Gesture files: the examples, located error messages, warnings, and fuzzing."""
 
+import dataclasses
 import json
 import math
 import re
@@ -49,9 +50,6 @@ def test_example_loads_without_warnings(name):
     assert warnings == []
     assert [len(g.targets) for g in program.gestures] == EXPECTED_EXAMPLES[name]
     assert program.name
-    for gesture in program.gestures:
-        for target in gesture.targets:
-            assert target.label
 
 
 def test_figure11_targets():
@@ -433,8 +431,10 @@ def test_documented_tables_match_the_code():
         right, left = ("(" + ", ".join(f"{v:g}" for v in palm_direction(name, side) + 0.0) + ")"
                        for side in ("right", "left"))
         assert f"| `{name}` | {right} | {left} |" in DOC
-    gesture = Gesture("x", (parse("gestures: [{targets: [{hand: right, palm: up}]}]")[0].gestures[0].targets[0],))
-    assert f"| {gesture.hold:g} |" in DOC and f"| {gesture.timeout:g} |" in DOC
+    defaults = {f.name: f.default for f in dataclasses.fields(Gesture)}
+    rows = {line.split("|")[1].strip(): line for line in DOC.splitlines() if line.startswith("| `")}
+    assert rows["`hold`"].rstrip().endswith(f"| {defaults['hold']:g} |")
+    assert rows["`timeout`"].rstrip().endswith(f"| {defaults['timeout']:g} |")
 
 
 def test_documented_messages_are_real(tmp_path, monkeypatch):

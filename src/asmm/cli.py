@@ -172,15 +172,13 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
-def _animate(program, args, warnings=()) -> int:
+def _animate(program, character, args, warnings=()) -> int:
     """Learn or load the wrist maps, play ``program`` and write the files (shared by demo and animate)."""
     from .animation import animate
     from .control.cache import wrist_maps
-    from .kinematics.body import Character
 
     for warning in warnings:
         print(f"asmm {args.command}: warning: {warning}", file=sys.stderr)
-    character = Character()
     maps = None
     if not args.gsmm:
         bars = {}
@@ -230,14 +228,17 @@ def _cmd_demo(args) -> int:
     from .animation import demo_program
     from .kinematics.body import Character
 
-    return _animate(demo_program(Character()), args)
+    character = Character()
+    return _animate(demo_program(character), character, args)
 
 
 def _cmd_animate(args) -> int:
     from .gestures import load_gesture_file
+    from .kinematics.body import Character
 
-    program, warnings = load_gesture_file(args.gesture_file)
-    return _animate(program, args, warnings)
+    character = Character()
+    program, warnings = load_gesture_file(args.gesture_file, character)
+    return _animate(program, character, args, warnings)
 
 
 def _add_animation_options(p) -> None:
@@ -250,6 +251,9 @@ def _add_animation_options(p) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``asmm`` command."""
+    from .control import LearningSettings, LoopParameters
+
+    learning, loop = LearningSettings(), LoopParameters()  # the defaults shown in the help
     parser = argparse.ArgumentParser(
         prog="asmm",
         description="Expressive gesture animation with learned sensory-motor models (GSMM, ASMM).",
@@ -261,7 +265,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=_positive_int, required=True, help="number N of samples to store")
     p.add_argument("--out", required=True, help="file to write (.npz)")
     p.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
-    p.add_argument("--neighbors", type=_positive_int, default=40, help="GRNN neighbours k (default 40)")
+    p.add_argument("--neighbors", type=_positive_int, default=learning.n_neighbors,
+                   help=f"GRNN neighbours k (default {learning.n_neighbors})")
     p.add_argument("--height", type=_finite, default=1.75, help="body height [m] (default 1.75)")
     p.set_defaults(func=_cmd_learn)
 
@@ -272,8 +277,10 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--gsmm", action="store_true", help="use the true gradient (GSMM)")
     p.add_argument("--start", type=_finite, nargs=7, metavar="DEG", help="initial joint angles [deg] (default: random)")
     p.add_argument("--seed", type=_seed, default=0, help="seed of the random start (default 0)")
-    p.add_argument("--tolerance", type=_nonnegative, default=0.05, help="reached below this distance [m] (default 0.05)")
-    p.add_argument("--max-steps", type=_positive_int, default=400, help="longest reach [steps] (default 400)")
+    p.add_argument("--tolerance", type=_nonnegative, default=loop.tolerance,
+                   help=f"reached below this distance [m] (default {loop.tolerance})")
+    p.add_argument("--max-steps", type=_positive_int, default=loop.max_steps,
+                   help=f"longest reach [steps] (default {loop.max_steps})")
     p.add_argument("--height", type=_finite, default=1.75, help="body height [m] (default 1.75)")
     p.add_argument("--out", help="write the trajectory to this CSV file")
     p.set_defaults(func=_cmd_reach)
@@ -286,7 +293,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_positive_int, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--seed", type=_seed, help="random seed (default 0)")
     p.add_argument("--tolerance", type=_nonnegative, help="reached below this distance [m] (default 0.05)")
-    p.add_argument("--direction-weight", type=_nonnegative, help="weight of da in W (default 2)")
+    p.add_argument("--direction-weight", type=_nonnegative,
+                   help=f"weight of da in W (default {learning.direction_weight:g})")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_reproduce)
 
@@ -309,10 +317,7 @@ def main(argv=None) -> int:
         args.out = "out/demo" if args.command == "demo" else str(Path("out") / Path(args.gesture_file).stem)
     try:
         return args.func(args)
-    except ASMMError as exc:
-        print(f"asmm {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
+    except (ASMMError, OSError) as exc:
         print(f"asmm {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -98,10 +98,7 @@ class ReproduceSettings:
         check_int(self.w_sweep_samples, "w_sweep_samples", minimum=self.learning.n_neighbors)
 
     def as_dict(self) -> dict:
-        d = asdict(self)
-        d["sizes"] = list(self.sizes)
-        d["w_sweep"] = list(self.w_sweep)
-        return d
+        return asdict(self)
 
 
 #: The reduced protocol of ``asmm reproduce --quick`` (a smoke test, seconds).
@@ -146,15 +143,13 @@ def _summary(result) -> dict:
 def _task_learn(settings: ReproduceSettings, run: int, learning: LearningSettings, key: int):
     with threadpool_limits(1):
         arm = human_arm(settings.height)
-        m = learn_asmm_map(arm, learning, rng=_stream(settings, key, run))
-        return m.inputs, m.outputs, m.settings
+        return learn_asmm_map(arm, learning, rng=_stream(settings, key, run))
 
 
-def _task_eval_asmm(settings: ReproduceSettings, run: int, inputs, outputs, map_settings, sizes):
+def _task_eval_asmm(settings: ReproduceSettings, run: int, m: ASMMMap, sizes):
     with threadpool_limits(1):
         arm = human_arm(settings.height)
         targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, run))
-        m = ASMMMap(inputs, outputs, arm.lower, arm.upper, map_settings, arm.name)
         records = []
         for n in sizes:
             result = ASMM(arm, m.regressor(n), settings.loop).reach_batch(targets, q0)
@@ -170,13 +165,12 @@ def _task_eval_gsmm(settings: ReproduceSettings, run: int):
         return [{"controller": "gsmm", "n_samples": 0, "run": run, **_summary(result)}]
 
 
-def _task_eval_sweep(settings: ReproduceSettings, weight: float, inputs, outputs, map_settings):
+def _task_eval_sweep(settings: ReproduceSettings, weight: float, m: ASMMMap):
     with threadpool_limits(1):
         arm = human_arm(settings.height)
         targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, 0))
-        m = ASMMMap(inputs, outputs, arm.lower, arm.upper, map_settings, arm.name)
         result = ASMM(arm, m.regressor(), settings.loop).reach_batch(targets, q0)
-        return {"direction_weight": weight, "n_samples": int(inputs.shape[0]), **_summary(result)}
+        return {"direction_weight": weight, "n_samples": m.n_samples, **_summary(result)}
 
 
 def _successive(loop, starts: np.ndarray, goals: np.ndarray):
@@ -192,14 +186,13 @@ def _successive(loop, starts: np.ndarray, goals: np.ndarray):
     return np.stack(all_reached, axis=1), curves
 
 
-def _task_fig9(settings: ReproduceSettings, inputs, outputs, map_settings):
+def _task_fig9(settings: ReproduceSettings, m: ASMMMap):
     with threadpool_limits(1):
         arm = human_arm(settings.height)
         rng = _stream(settings, 2)
         n = settings.fig9_tries
         starts = arm.random_configurations(n, rng)
         goals = arm.forward(arm.random_configurations(3 * n, rng)).reshape(n, 3, 3)
-        m = ASMMMap(inputs, outputs, arm.lower, arm.upper, map_settings, arm.name)
         r_asmm, c_asmm = _successive(ASMM(arm, m.regressor(), settings.loop), starts, goals)
         r_gsmm, c_gsmm = _successive(GSMM(arm, settings.loop), starts, goals)
         asmm_only = np.flatnonzero(r_asmm.all(1) & ~r_gsmm.all(1))
@@ -318,15 +311,13 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -
                 kind, key = pending.pop(future)
                 value = future.result()
                 if kind == "learn":
-                    inputs, outputs, map_settings = value
                     for chunk in chunks:
-                        pending[pool.submit(_task_eval_asmm, s, key, inputs, outputs, map_settings, chunk)] = ("asmm", key)
+                        pending[pool.submit(_task_eval_asmm, s, key, value, chunk)] = ("asmm", key)
                     if key == 0 and s.fig9_tries:
-                        pending[pool.submit(_task_fig9, s, inputs, outputs, map_settings)] = ("fig9", 0)
+                        pending[pool.submit(_task_fig9, s, value)] = ("fig9", 0)
                     tick(f"learned run {key}")
                 elif kind == "learn_sweep":
-                    inputs, outputs, map_settings = value
-                    pending[pool.submit(_task_eval_sweep, s, key, inputs, outputs, map_settings)] = ("sweep", key)
+                    pending[pool.submit(_task_eval_sweep, s, key, value)] = ("sweep", key)
                     tick(f"learned W sweep {key:g}")
                 elif kind in ("asmm", "gsmm"):
                     records.extend(value)

@@ -46,7 +46,7 @@ __all__ = ["load_gesture_file", "parse_gesture_text"]
 
 #: Largest gesture file read [bytes]; for text, the largest number of characters.
 MAX_FILE_SIZE = 2_000_000
-#: Most values (nodes, counting each use of an alias) a document may hold.
+#: Most value checks reading a document may take (each use of an alias counts again): a bound on the work.
 MAX_VALUES = 500_000
 #: Deepest chain of ``<<`` merge keys followed.
 _MAX_MERGE_DEPTH = 32
@@ -134,10 +134,6 @@ def load_gesture_file(path, character: Character | None = None) -> tuple[MotorPr
     except (OSError, ValueError) as error:
         reason = getattr(error, "strerror", None) or str(error)
         raise GestureFileError(f"{source}: cannot read the gesture file: {reason}") from None
-    if len(data) > MAX_FILE_SIZE:
-        raise GestureFileError(
-            f"{source}: expected a gesture file of at most {MAX_FILE_SIZE} bytes, got a larger file"
-        )
     return parse_gesture_text(data, character, source=source, _default_name=Path(source).stem)
 
 
@@ -218,7 +214,7 @@ def parse_gesture_text(
 def _as_text(text, source: str) -> str:
     if isinstance(text, (bytes, bytearray)):
         if len(text) > MAX_FILE_SIZE:
-            raise GestureFileError(f"{source}: expected a gesture file of at most {MAX_FILE_SIZE} bytes, got more")
+            raise GestureFileError(f"{source}: expected a gesture file of at most {MAX_FILE_SIZE} bytes, got a larger file")
         try:
             return bytes(text).decode("utf-8")
         except UnicodeDecodeError as error:

@@ -28,12 +28,24 @@ from .._validation import as_float_array, check_nonnegative, check_positive
 from ..control.loop import LoopParameters
 from ..errors import InvalidInputError
 from ..kinematics.hand import FINGER_NAMES
+from ..kinematics.presets import check_side
 from .targets import palm_direction
 
 __all__ = ["Expressivity", "EXPRESSIVITY_PRESETS", "HandTarget", "Gesture", "MotorProgram", "MAX_SECONDS"]
 
 #: Longest time [s] a target's ``at``, a path, a ``hold`` or a ``timeout`` may span.
 MAX_SECONDS = 600.0
+
+
+def _check_items(items, kind, name: str, empty: str) -> tuple:
+    """``items`` as a non-empty tuple of ``kind`` objects; ``empty`` is the message when there are none."""
+    items = tuple(items)
+    bad = [item for item in items if not isinstance(item, kind)]
+    if bad:
+        raise InvalidInputError(f"{name} must be {kind.__name__} objects, got {bad[0]!r}")
+    if not items:
+        raise InvalidInputError(empty)
+    return items
 
 
 def _check_seconds(value, name: str, strict: bool = False) -> float:
@@ -140,8 +152,7 @@ class HandTarget:
     sync: str | None = None
 
     def __post_init__(self):
-        if self.side not in ("right", "left"):
-            raise InvalidInputError(f"side must be 'right' or 'left', got {self.side!r}")
+        check_side(self.side)
         object.__setattr__(self, "at", _check_seconds(self.at, "at"))
         if self.position is not None and self.path is not None:
             raise InvalidInputError("a target has either a position or a path, not both")
@@ -211,12 +222,7 @@ class Gesture:
     timeout: float = 6.0
 
     def __post_init__(self):
-        targets = tuple(self.targets)
-        bad = [t for t in targets if not isinstance(t, HandTarget)]
-        if bad:
-            raise InvalidInputError(f"targets must be HandTarget objects, got {bad[0]!r}")
-        if not targets:
-            raise InvalidInputError(f"gesture {self.name!r} has no targets")
+        targets = _check_items(self.targets, HandTarget, "targets", f"gesture {self.name!r} has no targets")
         if not isinstance(self.expressivity, Expressivity):
             raise InvalidInputError(f"expressivity must be an Expressivity, got {self.expressivity!r}")
         object.__setattr__(self, "targets", tuple(sorted(targets, key=lambda t: t.at)))
@@ -232,10 +238,5 @@ class MotorProgram:
     name: str = ""
 
     def __post_init__(self):
-        gestures = tuple(self.gestures)
-        bad = [g for g in gestures if not isinstance(g, Gesture)]
-        if bad:
-            raise InvalidInputError(f"gestures must be Gesture objects, got {bad[0]!r}")
-        if not gestures:
-            raise InvalidInputError("a motor program needs at least one gesture")
+        gestures = _check_items(self.gestures, Gesture, "gestures", "a motor program needs at least one gesture")
         object.__setattr__(self, "gestures", gestures)

@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..kinematics.body import Character
 from ..kinematics.hand import FINGER_NAMES
+from ..kinematics.presets import check_side
 
 __all__ = [
     "HAND_SHAPES",
@@ -140,8 +141,7 @@ def palm_direction(name, side: str = "right") -> np.ndarray:
     InvalidInputError
         On an unknown name, or a vector that is not 3 finite numbers of non-zero length.
     """
-    if side not in ("right", "left"):
-        raise InvalidInputError(f"side must be 'right' or 'left', got {side!r}")
+    check_side(side)
     if isinstance(name, str):
         if name not in PALM_ORIENTATIONS:
             raise InvalidInputError(f"palm must be one of {sorted(PALM_ORIENTATIONS)} or [x, y, z], got {name!r}")

@@ -27,11 +27,10 @@ from .._validation import as_float_array, check_positive
 from ..errors import InvalidInputError
 from .chain import KinematicChain
 from .hand import FINGER_NAMES, human_finger
-from .presets import WRIST_FRAME, human_arm
+from .presets import SIDES, WRIST_FRAME, check_side, human_arm
 
 __all__ = ["Bone", "Character", "LANDMARK_FRACTIONS", "SIDES"]
 
-SIDES = ("right", "left")
 
 #: Heights of body landmarks as fractions of body height (Winter 2009, fig. 4.1).
 LANDMARK_FRACTIONS = {
@@ -138,7 +137,7 @@ class Character:
 
     def arm(self, side: str) -> KinematicChain:
         """The arm of ``side`` ("right" or "left")."""
-        return self.chains[f"{_side(side)}_arm"]
+        return self.chains[f"{check_side(side)}_arm"]
 
     def arm_reach(self, side: str) -> float:
         """Farthest the wrist centre of ``side`` gets from its shoulder [m]: upper arm plus forearm."""
@@ -147,7 +146,7 @@ class Character:
 
     def fingers(self, side: str) -> tuple:
         """The five finger chains of ``side``, thumb first."""
-        side = _side(side)
+        side = check_side(side)
         return tuple(self.chains[f"{side}_{f}"] for f in FINGER_NAMES)
 
     def landmark(self, name: str) -> float:
@@ -245,8 +244,3 @@ class Character:
         rest = {name: angles[None] for name, angles in self.rest_pose().items()}
         return {name: frames[0] for name, frames in self.bone_frames(rest).items()}
 
-
-def _side(side: str) -> str:
-    if side not in SIDES:
-        raise InvalidInputError(f"side must be 'right' or 'left', got {side!r}")
-    return side

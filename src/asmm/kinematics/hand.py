@@ -44,7 +44,7 @@ import numpy as np
 from .._validation import check_positive
 from ..errors import InvalidInputError
 from .chain import KinematicChain, rotation_matrices
-from .presets import HAND_FRACTION, mirror_chain
+from .presets import HAND_FRACTION, check_side, mirror_chain
 
 __all__ = ["FINGER_NAMES", "FINGER_JOINT_NAMES", "THUMB_JOINT_NAMES", "PALM_NORMALS", "human_finger", "human_hand"]
 
@@ -106,8 +106,7 @@ def human_finger(finger: str, height: float = 1.75, side: str = "right") -> Kine
     height = check_positive(height, "height")
     if finger not in FINGER_NAMES:
         raise InvalidInputError(f"finger must be one of {FINGER_NAMES}, got {finger!r}")
-    if side not in ("right", "left"):
-        raise InvalidInputError(f"side must be 'right' or 'left', got {side!r}")
+    check_side(side)
     hand_length = HAND_FRACTION * height
     breadth = HAND_BREADTH_FRACTION * height
     lengths = [f * hand_length for f in SEGMENT_FRACTIONS[finger]]

@@ -36,7 +36,7 @@ from .._validation import check_positive
 from ..errors import InvalidInputError
 from .chain import KinematicChain
 
-__all__ = ["human_arm", "arm_wrist_chain", "ARM_JOINT_NAMES", "ARM_RANGES_DEG", "WRIST_FRAME", "mirror_chain"]
+__all__ = ["human_arm", "arm_wrist_chain", "check_side", "ARM_JOINT_NAMES", "ARM_RANGES_DEG", "SIDES", "WRIST_FRAME", "mirror_chain"]
 
 #: Joint names of the arm preset, from the shoulder to the wrist.
 ARM_JOINT_NAMES = (
@@ -59,6 +59,9 @@ ARM_RANGES_DEG = (
     (-70.0, 80.0),
     (-30.0, 20.0),
 )
+
+#: The two sides of the body, the character's own right and left.
+SIDES = ("right", "left")
 
 #: Index of the arm joint frame whose origin is the wrist centre (the first wrist joint).
 WRIST_FRAME = 5
@@ -94,6 +97,19 @@ def mirror_chain(chain: KinematicChain, name: str) -> KinematicChain:
     )
 
 
+def check_side(side) -> str:
+    """``side`` if it is "right" or "left".
+
+    Raises
+    ------
+    InvalidInputError
+        Otherwise.
+    """
+    if side not in SIDES:
+        raise InvalidInputError(f"side must be 'right' or 'left', got {side!r}")
+    return side
+
+
 def human_arm(height: float = 1.75, side: str = "right") -> KinematicChain:
     """The 7-DOF human arm: shoulder 3, elbow 1, forearm 1, wrist 2.
 
@@ -123,8 +139,7 @@ def human_arm(height: float = 1.75, side: str = "right") -> KinematicChain:
     0.77
     """
     height = check_positive(height, "height")
-    if side not in ("right", "left"):
-        raise InvalidInputError(f"side must be 'right' or 'left', got {side!r}")
+    check_side(side)
     upper_arm = UPPER_ARM_FRACTION * height
     forearm = FOREARM_FRACTION * height
     hand = HAND_FRACTION * height

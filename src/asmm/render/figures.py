@@ -102,7 +102,7 @@ def plot_speed_profiles(motion: Motion, path, chains=("right_arm", "left_arm")) 
     InvalidInputError
         On a bad motion (or a single sample), path or chain name.
     """
-    motion = _check_motion(motion)
+    motion = _check_motion(motion, min_frames=2)
     path = _check_path(path, (".png",))
     if isinstance(chains, str):
         chains = (chains,)
@@ -111,16 +111,13 @@ def plot_speed_profiles(motion: Motion, path, chains=("right_arm", "left_arm")) 
         raise InvalidInputError("chains must name at least one chain, got an empty sequence")
     for chain in chains:
         _check_chain(motion, chain, "chains")
-    if motion.n_frames < 2:
-        raise InvalidInputError(f"motion must have at least 2 samples to plot speeds, got {motion.n_frames}")
     fig, axes = _figure(len(chains), 2.6)
     t_mid = _midpoints(motion.times)
     for k, (ax, chain) in enumerate(zip(axes, chains)):
         colour = _chain_colour(chain, k)
         speed = motion.speed(chain)
         ax.plot(t_mid, speed, color=colour, lw=1.8, label=f"{chain} {_point_name(chain)}")
-        top = float(np.nanmax(speed)) if np.isfinite(speed).any() else 1.0
-        ax.set_ylim(0.0, max(top, 1e-3) * 1.18)
+        ax.set_ylim(0.0, max(float(speed.max()), 1e-3) * 1.18)
         marks = [m for m in motion.targets if m.chain == chain]
         for i, mark in enumerate(marks):
             ax.axvline(mark.start, color="0.35", ls="--", lw=0.9, label="target handed over" if i == 0 else None)
@@ -219,11 +216,7 @@ def plot_expressivity(motions, path, chain: str = "right_arm") -> Path:
     if not isinstance(motions, dict) or not motions:
         raise InvalidInputError(f"motions must be a non-empty dict of label -> Motion, got {motions!r}")
     for label, motion in motions.items():
-        if not isinstance(motion, Motion):
-            raise InvalidInputError(f"motions[{label!r}] must be an asmm.motion.Motion, got {type(motion).__name__}")
-        _check_chain(motion, chain)
-        if motion.n_frames < 2:
-            raise InvalidInputError(f"motions[{label!r}] must have at least 2 samples, got {motion.n_frames}")
+        _check_chain(_check_motion(motion, f"motions[{label!r}]", min_frames=2), chain)
     path = _check_path(path, (".png",))
     fig, (speed_ax, dist_ax) = _figure(2, 2.8)
     n = len(motions)

@@ -679,8 +679,7 @@ class _Items:
         self.samples.append(samples)
 
     def arrays(self):
-        if not self.polys:
-            return None
+        """Everything collected, concatenated (a pose always gives limbs to draw)."""
         return (np.concatenate(self.polys), np.concatenate(self.face), np.concatenate(self.edge),
                 np.concatenate(self.width), np.concatenate(self.depth), np.concatenate(self.order),
                 np.concatenate(self.samples))
@@ -996,7 +995,7 @@ class FrameRenderer:
             items.add(polys, face, face, 0.0, 0.5 * (depth[0] + depth[1]), 0, samples)
 
     # -------------------------------------------------------------- floor shadows
-    def _dynamic_shadow(self, frames, pos):
+    def _dynamic_shadow(self, pos):
         s = self.scale
         caps = []
         for side in ("right", "left"):
@@ -1069,7 +1068,7 @@ class FrameRenderer:
 
         st = self.static
         buf = np.asarray(self._renderer.buffer_rgba())
-        self._background(self._dynamic_shadow(frames, pos), buf)
+        self._background(self._dynamic_shadow(pos), buf)
         renderer = self._renderer
         for coll, mask in ((self._back, behind), (None, None), (self._front, ~behind)):
             if coll is None:

@@ -46,9 +46,11 @@ MP4_CRF = 18
 
 
 # ---------------------------------------------------------------------- validation
-def _check_motion(motion) -> Motion:
+def _check_motion(motion, name: str = "motion", min_frames: int = 1) -> Motion:
     if not isinstance(motion, Motion):
-        raise InvalidInputError(f"motion must be an asmm.motion.Motion, got {type(motion).__name__}")
+        raise InvalidInputError(f"{name} must be an asmm.motion.Motion, got {type(motion).__name__}")
+    if motion.n_frames < min_frames:
+        raise InvalidInputError(f"{name} must have at least {min_frames} samples, got {motion.n_frames}")
     return motion
 
 
