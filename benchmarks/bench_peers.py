@@ -108,6 +108,8 @@ def machine_info() -> dict:
         "python": platform.python_version(),
         "numpy": np.__version__,
         "scipy": version("scipy"),
+        "pykdtree": version("pykdtree"),
+        "memory_gib": round(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30, 1),
         "asmm": ASMM_VERSION,
         "ikpy": version("ikpy"),
         "roboticstoolbox-python": version("roboticstoolbox-python"),

@@ -669,12 +669,12 @@ class _Reader:
     def wrist(self, wrist: _Wrist, side: str, mirror: bool, where: str):
         """(position, path, label) of a wrist target for one side, with out-of-reach warnings."""
         if wrist.kind == "path":
-            rows = []
+            rows, texts = [], []
             for k, (t, point, point_node) in enumerate(wrist.value):
-                position, _ = self.point(point, side, mirror, point_node, f"{where}.path[{k}]")
+                position, point_text = self.point(point, side, mirror, point_node, f"{where}.path[{k}]")
                 rows.append((t, *position))
-            first = self.point(wrist.value[0][1], side, mirror, None, "")[1]
-            last = self.point(wrist.value[-1][1], side, mirror, None, "")[1]
+                texts.append(point_text)
+            first, last = texts[0], texts[-1]
             n = len(rows)
             text = f"path from {first}" if n == 1 else f"path of {n} points, {first} to {last}"
             return None, np.array(rows, dtype=float), text
@@ -690,8 +690,7 @@ class _Reader:
             if mirror:
                 position[0] = -position[0]
             text = f"position {_fmt(position)}"
-        if node is not None:
-            self.check_reach(position, side, mirror, node, where)
+        self.check_reach(position, side, mirror, node, where)
         return position, text
 
     def check_reach(self, position, side: str, mirror: bool, node, where: str):
