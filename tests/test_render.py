@@ -233,3 +233,14 @@ def test_a_failed_video_leaves_nothing_behind(tmp_path, motion, monkeypatch):
     with pytest.raises(OSError, match="encoder gone"):
         write_video(motion, tmp_path / "m.mp4", fps=10, size=(160, 120))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_write_pngs_draws_several_stills(tmp_path, motion):
+    from asmm.render import write_pngs
+
+    paths = write_pngs(motion, [(tmp_path / "a.png", 0.0), (tmp_path / "b.png", 10.0)], size=(160, 120))
+    first, last = (iio.imread(p) for p in paths)
+    assert first.shape == last.shape == (120, 160, 3)
+    assert np.abs(first.astype(int) - last.astype(int)).sum() > 0  # the arm moved between them
+    with pytest.raises(InvalidInputError, match="must end in .png"):
+        write_pngs(motion, [(tmp_path / "c.jpg", 0.0)])

@@ -25,7 +25,7 @@ from .gestures.scheduler import Scheduler
 from .gestures.targets import hand_shape, palm_direction, place_position
 from .kinematics.body import SIDES, Character
 from .motion import Motion
-from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_png, write_videos
+from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_pngs, write_videos
 
 __all__ = ["AnimationResult", "demo_program", "animate"]
 
@@ -162,9 +162,10 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     if gif:
         files["gif"] = videos[1]
     if stills:
-        for i, caption in enumerate(motion.captions):
-            at = max(caption.start, min(caption.end, motion.times[-1]) - motion.dt)  # the gesture's last sample
-            files[f"still_{i + 1:02d}"] = write_png(motion, out / f"still_{i + 1:02d}.png", at, size=size)
+        names = [f"still_{i + 1:02d}" for i in range(len(motion.captions))]
+        times = [max(c.start, min(c.end, motion.times[-1]) - motion.dt) for c in motion.captions]  # last samples
+        paths = write_pngs(motion, [(out / f"{n}.png", t) for n, t in zip(names, times)], size=size)
+        files.update(zip(names, paths))
     summary = {
         "program": program.name,
         "duration_s": round(motion.duration, 3),

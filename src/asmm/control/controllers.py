@@ -27,11 +27,10 @@ import copy
 from typing import Callable
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from .._validation import as_float_array
 from ..errors import InvalidInputError
-from ..kinematics.chain import KinematicChain
+from ..kinematics.chain import KinematicChain, rotation_matrices
 from ..kinematics.presets import WRIST_FRAME, arm_wrist_chain
 from .asmm import ASMM
 from .gsmm import GSMM
@@ -349,13 +348,14 @@ class ArmController:
         exactly where it is either way).
         """
         frames = self.wrist.frames(q_pos)
-        axis = self.wrist.forward(q_pos) - self.arm.base[:3, 3]
+        wrist = frames[-1, :3, 3] + frames[-1, :3, :3] @ self.wrist.tool_offset
+        axis = wrist - self.arm.base[:3, 3]
         norm = float(np.linalg.norm(axis))
         if norm < 1e-9:
             return q_pos[:3]
-        turned = Rotation.from_rotvec(axis / norm * angle).as_matrix() @ frames[2, :3, :3]
-        euler = Rotation.from_matrix(self.arm.base[:3, :3].T @ turned).as_euler("XYZ")
-        a, b, c = euler
+        r = self.arm.base[:3, :3].T @ rotation_matrices(axis / norm, angle) @ frames[2, :3, :3]
+        # r = Rx(a) Ry(b) Rz(c): the intrinsic x, y, z angles in closed form
+        a, b, c = np.arctan2(-r[1, 2], r[2, 2]), np.arcsin(np.clip(r[0, 2], -1.0, 1.0)), np.arctan2(-r[0, 1], r[0, 0])
         candidates = np.array([[a, b, c], [a + np.pi, np.pi - b, c + np.pi]]) * self._shoulder_signs
         candidates = (candidates - q_pos[:3] + np.pi) % (2 * np.pi) - np.pi + q_pos[:3]  # nearest turn
         best = candidates[np.argmin(np.abs(candidates - q_pos[:3]).sum(axis=1))]

@@ -37,7 +37,7 @@ from ..errors import InvalidInputError
 from ..motion.motion import Motion
 from .scene import TRAIL_SECONDS, FrameRenderer, default_camera
 
-__all__ = ["render_frame", "render_frames", "write_video", "write_videos", "write_png", "VIDEO_SUFFIXES"]
+__all__ = ["render_frame", "render_frames", "write_video", "write_videos", "write_png", "write_pngs", "VIDEO_SUFFIXES"]
 
 #: File suffixes :func:`write_video` accepts.
 VIDEO_SUFFIXES = (".mp4", ".gif")
@@ -240,13 +240,37 @@ def write_png(motion: Motion, path, time: float, *, size=(640, 480)) -> Path:
     InvalidInputError
         On a bad argument or a missing folder.
     """
-    path = _check_path(path, (".png",))
-    image = render_frame(motion, time, size=size)
+    return write_pngs(motion, [(path, time)], size=size)[0]
+
+
+def write_pngs(motion: Motion, stills, *, size=(640, 480)) -> list:
+    """Write several pictures of ``motion`` as PNG files, drawn with one renderer.
+
+    Parameters
+    ----------
+    motion : Motion
+    stills : sequence of (path-like, float)
+        Each file to write (ending in ``.png``, in an existing folder) and the time [s] it shows.
+    size : tuple of 2 int
+        Image (width, height) [px].
+
+    Returns
+    -------
+    list of Path
+    """
     import imageio.v3 as iio
 
-    with atomic_write(path, "wb") as handle:
-        iio.imwrite(handle, image, extension=".png")
-    return path
+    motion = _check_motion(motion)
+    size = _check_size(size)
+    stills = [(_check_path(path, (".png",)), _check_time(time)) for path, time in stills]
+    player = _Player(motion, size)
+    written = []
+    for path, time in stills:
+        image = next(player.render(np.array([np.clip(time, motion.times[0], motion.times[-1])])))
+        with atomic_write(path, "wb") as handle:
+            iio.imwrite(handle, image, extension=".png")
+        written.append(path)
+    return written
 
 
 def write_video(motion: Motion, path, *, fps: float = 25, size=(640, 480), progress=None) -> Path:
