@@ -210,6 +210,7 @@ class ArmController:
         self._shoulder_signs = np.sign(np.diag(arm.axes[:3]))  # the shoulder turns about +-x, then +-y, then +-z
         self.target_position: np.ndarray | Callable | None = None
         self._path_start = 0.0
+        self._frames = None  # joint frames of the current q, computed when first asked for after a step
         self.target_palm: np.ndarray | None = None
 
     @property
@@ -253,14 +254,19 @@ class ArmController:
             return np.asarray(self.target_position(self._pos.elapsed - self._path_start), dtype=np.float64)
         return self.target_position
 
+    def frames(self) -> np.ndarray:
+        """Joint frames of the arm at its current angles, shape (7, 4, 4) (computed once per step)."""
+        if self._frames is None:
+            self._frames = self.arm.frames(self.q)
+        return self._frames
+
     def wrist_position(self) -> np.ndarray:
         """World position of the wrist centre [m], shape (3,)."""
-        return self.wrist.forward(self.q[:4])
+        return self.frames()[WRIST_FRAME, :3, 3]
 
     def palm_normal(self) -> np.ndarray:
         """World palm normal, shape (3,)."""
-        frames = self.arm.frames(self.q)
-        return frames[-1, :3, :3] @ self.palm_local
+        return self.frames()[-1, :3, :3] @ self.palm_local
 
     def time_on_target(self) -> float:
         """Time since the current position target (or path) was given [s]."""
@@ -310,6 +316,7 @@ class ArmController:
         target = self.current_target_position()
         q = self.q
         q4 = q[None, POSITION_JOINTS]
+        frames = self.frames() if self.target_palm is not None else None  # both sub-loops see the same pose
         direction = distance = None
         if target is not None:
             end, aux = self._position._observe(q4)
@@ -319,7 +326,6 @@ class ArmController:
         self._pos.step(direction, distance)
         direction = error = None
         if self.target_palm is not None:
-            frames = self.arm.frames(q)
             normal = frames[-1, :3, :3] @ self.palm_local
             error = normal - self.target_palm
             axes_world = np.einsum("jik,jk->ji", frames[PALM_JOINTS, :3, :3], self.arm.axes[PALM_JOINTS])  # (3, 3)
@@ -337,6 +343,7 @@ class ArmController:
                 self._palm.w[0] = self._palm.v[0] = 0.0
             else:
                 self._pos.q[:3] = shoulder
+        self._frames = None  # the angles have changed
 
     def _swivel(self, q_pos: np.ndarray, angle: float) -> np.ndarray:
         """Shoulder angles (3,) after turning the whole arm by ``angle`` [rad] about the shoulder-wrist line.
