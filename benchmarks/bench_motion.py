@@ -1,7 +1,7 @@
 """Motion quality of the character's reaches, and the accuracy of position and palm targets.
 
 Plays, with the scheduler and the learned wrist maps of ``asmm demo`` (ASMM,
-neutral expressivity, 50 Hz), a sequence of point-to-point reaches of the
+neutral expressivity, 50 Hz), and again with GSMM, a sequence of point-to-point reaches of the
 right arm: every place of the signing space and random points in front of
 the body, each reach starting at rest where the previous one ended.  For each
 reach, from the hand-over of its target to the next one, it measures on the
@@ -38,15 +38,28 @@ from pathlib import Path
 import numpy as np
 from scipy.signal import find_peaks
 
-from asmm.control.cache import wrist_maps
-from asmm.gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, MotorProgram
-from asmm.gestures.scheduler import Scheduler
-from asmm.gestures.targets import PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, palm_direction, place_position
-from asmm.kinematics.body import Character
-from asmm.control.controllers import ARM_PARAMETERS
 from asmm.animation import demo_program
+from asmm.control.cache import wrist_maps
+from asmm.control.controllers import ARM_PARAMETERS
 from asmm.gestures import load_gesture_file
-from asmm.gestures.targets import HAND_SHAPES, hand_shape
+from asmm.gestures.program import (
+    EXPRESSIVITY_PRESETS,
+    Gesture,
+    HandTarget,
+    MotorProgram,
+)
+from asmm.gestures.scheduler import Scheduler
+from asmm.gestures.targets import (
+    HAND_SHAPES,
+    PALM_ORIENTATIONS,
+    PLACE_DEPTHS,
+    PLACE_HEIGHTS,
+    PLACE_SIDES,
+    hand_shape,
+    palm_direction,
+    place_position,
+)
+from asmm.kinematics.body import Character
 from asmm.motion.posture import elbow_asymmetry, intrusion_frames, rest_error
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -103,6 +116,37 @@ def random_gestures(character, n, rng):
 def reachable_by(character, side, point):
     """Whether ``point`` is within 95 % of the wrist's full reach of ``side``."""
     return np.linalg.norm(point - character.arm(side).base[:3, 3]) < 0.95 * character.arm_reach(side)
+
+
+def point_to_point(scheduler, targets):
+    """Play the reaches one after the other; their speed profiles, Fitts' law and misses."""
+    program = MotorProgram([Gesture(f"reach {i}", [HandTarget("right", position=p)], hold=HOLD) for i, p in enumerate(targets)])
+    start = time.perf_counter()
+    motion = scheduler.run(program)
+    elapsed = time.perf_counter() - start
+    single, fractions, fitts_id, fitts_mt, reached, misses = [], [], [], [], 0, []
+    for mark, caption in zip(motion.targets, motion.captions):
+        part = motion.slice(mark.start, caption.end)
+        s = np.r_[0.0, part.speed("right_arm")]  # the hand is at rest at the hand-over
+        peaks, _ = find_peaks(np.r_[0.0, s, 0.0], prominence=0.05 * s.max())
+        single.append(len(peaks) == 1)
+        above = np.flatnonzero(s > 0.05 * s.max())
+        fractions.append((np.argmax(s) - above[0]) / max(1, above[-1] - above[0]))
+        d = np.linalg.norm(wrist(part) - mark.position, axis=1)
+        reached += mark.reached_at is not None
+        if mark.reached_at is None:
+            misses.append(d[-1])
+        for w in WIDTHS:
+            inside = np.flatnonzero(d < w)
+            if inside.size and d[0] > w:
+                fitts_id.append(np.log2(2 * d[0] / w))
+                fitts_mt.append(inside[0] * motion.dt)
+    fitts_id, fitts_mt = np.array(fitts_id), np.array(fitts_mt)
+    slope, intercept = np.polyfit(fitts_id, fitts_mt, 1)
+    residual = fitts_mt - (slope * fitts_id + intercept)
+    r2 = 1 - residual.var() / fitts_mt.var()
+    return {"scheduler": scheduler, "duration": motion.duration, "elapsed": elapsed, "reached": reached, "misses": misses,
+            "single": single, "fractions": np.array(fractions), "fitts": (slope, intercept, r2, len(fitts_id))}
 
 
 def power_law(character, scheduler):
@@ -173,32 +217,7 @@ def main():
 
     # ---------------------------------------------------------------- reaches
     targets = reach_targets(character, args.random, rng)
-    program = MotorProgram([Gesture(f"reach {i}", [HandTarget("right", position=p)], hold=HOLD) for i, p in enumerate(targets)])
-    start = time.perf_counter()
-    motion = scheduler.run(program)
-    elapsed = time.perf_counter() - start
-    single, fractions, fitts_id, fitts_mt, reached, misses = [], [], [], [], 0, []
-    for mark, caption in zip(motion.targets, motion.captions):
-        part = motion.slice(mark.start, caption.end)
-        s = np.r_[0.0, part.speed("right_arm")]  # the hand is at rest at the hand-over
-        peaks, _ = find_peaks(np.r_[0.0, s, 0.0], prominence=0.05 * s.max())
-        single.append(len(peaks) == 1)
-        above = np.flatnonzero(s > 0.05 * s.max())
-        fractions.append((np.argmax(s) - above[0]) / max(1, above[-1] - above[0]))
-        d = np.linalg.norm(wrist(part) - mark.position, axis=1)
-        reached += mark.reached_at is not None
-        if mark.reached_at is None:
-            misses.append(d[-1])
-        for w in WIDTHS:
-            inside = np.flatnonzero(d < w)
-            if inside.size and d[0] > w:
-                fitts_id.append(np.log2(2 * d[0] / w))
-                fitts_mt.append(inside[0] * motion.dt)
-    fitts_id, fitts_mt = np.array(fitts_id), np.array(fitts_mt)
-    slope, intercept = np.polyfit(fitts_id, fitts_mt, 1)
-    residual = fitts_mt - (slope * fitts_id + intercept)
-    r2 = 1 - residual.var() / fitts_mt.var()
-    fractions = np.array(fractions)
+    laws = {name: point_to_point(s, targets) for name, s in (("ASMM", scheduler), ("GSMM", Scheduler(character)))}
 
     # ---------------------------------------------------------------- palm accuracy
     reachable_places = [p for p in places() if reachable(character, place_position(character, p))]
@@ -234,16 +253,22 @@ def main():
         tol = ARM_PARAMETERS.tolerance
         expressive[name] = (v.max(), np.argmax(d < tol) * part.dt if (d < tol).any() else float("nan"), len(peaks))
 
-    print(f"## Point-to-point reaches of the right wrist (ASMM, {len(targets)} reaches, seed {args.seed})")
-    print(f"simulated {motion.duration:.1f} s of motion in {elapsed:.1f} s")
-    print(f"reached within {ARM_PARAMETERS.tolerance:g} m: {reached}/{len(targets)}"
-          + (f"; the others stopped {', '.join(f'{m * 100:.1f}' for m in misses)} cm away" if misses else ""))
-    print(f"single-peaked speed profiles: {np.mean(single) * 100:.1f} % ({sum(single)}/{len(single)})")
-    print(f"time of peak speed / movement time: median {np.median(fractions):.2f}, "
-          f"quartiles {np.quantile(fractions, 0.25):.2f}-{np.quantile(fractions, 0.75):.2f}")
-    print(f"Fitts: MT = {intercept:.3f} s + {slope:.3f} s/bit * log2(2D/W), R^2 = {r2:.3f} "
-          f"over {len(fitts_id)} (reach, W) pairs, W in {WIDTHS} m")
-    print()
+    for name, law in laws.items():
+        print(f"## Point-to-point reaches of the right wrist ({name}, {len(targets)} reaches, seed {args.seed})")
+        print(f"simulated {law['duration']:.1f} s of motion in {law['elapsed']:.1f} s")
+        print(f"reached within {ARM_PARAMETERS.tolerance:g} m: {law['reached']}/{len(targets)}"
+              + (f"; the others stopped {', '.join(f'{m * 100:.1f}' for m in law['misses'])} cm away" if law['misses'] else ""))
+        single, fractions = law["single"], law["fractions"]
+        print(f"single-peaked speed profiles: {np.mean(single) * 100:.1f} % ({sum(single)}/{len(single)})")
+        print(f"time of peak speed / movement time: median {np.median(fractions):.2f}, "
+              f"quartiles {np.quantile(fractions, 0.25):.2f}-{np.quantile(fractions, 0.75):.2f}")
+        slope, intercept, r2, n = law["fitts"]
+        print(f"Fitts: MT = {intercept:.3f} s + {slope:.3f} s/bit * log2(2D/W), R^2 = {r2:.3f} "
+              f"over {n} (reach, W) pairs, W in {WIDTHS} m")
+        beta, r2_power, n_power = power_law(character, law["scheduler"])
+        print(f"two-thirds power law, an ellipse tracked as a path: speed ~ R^{beta:.3f} (R^2 = {r2_power:.3f}, "
+              f"{n_power} samples of the second lap; people: exponent 1/3)")
+        print()
     print(f"## Position and palm targets ({len(palm_targets)}: the {len(reachable_places)} reachable places of "
           f"{len(places())} x {len(PALM_ORIENTATIONS)} palms, played in that order)")
     print(f"wrist error at the end of each gesture: median {np.median(pos_err) * 1000:.1f} mm, "
@@ -257,9 +282,6 @@ def main():
     for name, (peak, duration, n_peaks) in expressive.items():
         print(f"{name:10s} peak wrist speed {peak:.2f} m/s, within {ARM_PARAMETERS.tolerance:g} m after {duration:.2f} s, "
               f"{n_peaks} speed peak(s)")
-    beta, r2_power, n_power = power_law(character, scheduler)
-    print(f"two-thirds power law, an ellipse tracked as a path: speed ~ R^{beta:.3f} (R^2 = {r2_power:.3f}, "
-          f"{n_power} samples of the second lap; people: exponent 1/3)")
     print()
     posture_report(character, scheduler, args.gestures, rng)
 

@@ -45,3 +45,16 @@ def test_bad_input():
         ctrl.set_palm([0.0, 0.0, 0.0])
     with pytest.raises(InvalidInputError, match=r"target must have shape \(3,\)"):
         ctrl.set_position([0.1, 0.2])
+
+
+def test_a_blocked_reach_settles_by_the_stall_rule():
+    """A wrist target out of reach: the loop stops coming nearer and counts as settled, trembling or not."""
+    arm = CHARACTER.arm("right")
+    controller = ArmController(arm, None, PALM_NORMALS["right"])
+    controller.set_position(arm.base[:3, 3] + [0.0, 2.0, 0.0])  # two metres in front of the shoulder
+    steps = 0
+    while not controller.position_settled() and steps < 500:
+        controller.step()
+        steps += 1
+    assert controller.position_settled() and not controller.position_reached()
+    assert steps < 300

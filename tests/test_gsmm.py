@@ -134,3 +134,36 @@ def test_one_start_is_shared_by_every_target():
     np.testing.assert_array_equal(shared.q_final, each.q_final)
     with pytest.raises(InvalidInputError, match=r"q0 must have shape \(7,\) or \(4, 7\), got \(2, 7\)"):
         GSMM(arm).reach_batch(targets, q0[:2])
+
+
+def test_speed_in_the_sensory_space_makes_the_approach_more_alike_across_postures():
+    """With ``sensitivity`` the gain follows the observed progress: the time from 8 cm to 1 cm varies less."""
+    from asmm.kinematics.presets import arm_wrist_chain
+
+    wrist = arm_wrist_chain(human_arm())
+    rng = np.random.default_rng(3)
+    q0 = rng.uniform(wrist.lower, wrist.upper, size=(40, 4)) * 0.6
+    way = rng.normal(size=(40, 3))
+    targets = wrist.forward(q0) + 0.2 * way / np.linalg.norm(way, axis=1, keepdims=True)
+    spread = {}
+    for sensitivity in (0.0, 0.3):
+        params = LoopParameters(sensitivity=sensitivity, tolerance=0.005, max_steps=600, stall_distance=1e-6)
+        result = GSMM(wrist, params).reach_batch(targets, q0)
+        tail = [np.argmax(d < 0.01) - np.argmax(d < 0.08) for d in result.distance[result.reached]]
+        assert len(tail) >= 15
+        spread[sensitivity] = np.quantile(tail, 0.9) / np.quantile(tail, 0.1)
+    assert spread[0.3] < 0.75 * spread[0.0]
+
+
+def test_go_exponent_shapes_the_go_signal():
+    from asmm.control.loop import go_signal
+
+    p = LoopParameters(stiffness=10.0, onset=1.0, go_exponent=4.0)
+    assert float(go_signal(1.0, p)) == pytest.approx(5.0)  # half way at the onset, whatever the exponent
+    assert float(go_signal(0.5, p)) == pytest.approx(10.0 / 17.0)  # 0.5^4 / (0.5^4 + 1)
+    assert float(go_signal(0.5, p)) < float(go_signal(0.5, LoopParameters(stiffness=10.0, onset=1.0)))
+    for bad in (0.5, float("nan"), "4"):
+        with pytest.raises(InvalidInputError, match="go_exponent"):
+            LoopParameters(go_exponent=bad)
+    with pytest.raises(InvalidInputError, match="sensitivity"):
+        LoopParameters(sensitivity=-0.1)

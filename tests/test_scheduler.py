@@ -56,9 +56,11 @@ def test_coarticulation_takes_up_the_next_target_before_the_previous_is_reached(
 
 @pytest.mark.parametrize("sync", [None, "together"])
 def test_synchronised_hands_arrive_together(sync):
+    # a long reach and a short one: unsynchronised, the short one arrives first (Fitts' law: sooner, not in proportion)
+    near_rest = Scheduler(CHARACTER).controllers()["left_arm"].rest_wrist + [0.0, 0.06, 0.03]
     targets = [
         HandTarget("right", position=place("head right far"), sync=sync),
-        HandTarget("left", position=place("waist left near", ), sync=sync),
+        HandTarget("left", position=near_rest, sync=sync),
     ]
     motion = Scheduler(CHARACTER).run(MotorProgram([Gesture("both", targets)]))
     right, left = motion.targets

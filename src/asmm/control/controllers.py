@@ -57,8 +57,10 @@ POSTURE_STALL = 0.3
 #: Radius of the hand about the wrist centre kept out of the body [m] (at the reference height).
 _HAND_RADIUS = 0.03
 #: Neutral loop parameters of the arm position loop (distances in metres): the defaults of
-#: :class:`~asmm.control.settings.LoopParameters` 1.5 times faster, a movement of 30-50 cm taking about 1.5 s.
-ARM_PARAMETERS = LoopParameters(tolerance=0.02).time_scaled(1.5)
+#: :class:`~asmm.control.settings.LoopParameters` 1.5 times faster, with the speed in the sensory
+#: space (``sensitivity``, a typical 0.3 m of wrist travel per radian) and a GO signal that rises as
+#: ``t**4`` to half its height in 0.85 s: a movement of 30-50 cm takes about 1.2 s, its speed peaking near its middle.
+ARM_PARAMETERS = LoopParameters(tolerance=0.02, onset=1.275, go_exponent=4.0, sensitivity=0.3).time_scaled(1.5)
 #: Neutral loop parameters of the palm sub-loop (the error is a chord of the unit sphere, about radians).
 PALM_PARAMETERS = LoopParameters(max_speed=4.0, stiffness=14.0, onset=0.5, tolerance=np.radians(10.0))
 #: Neutral loop parameters of the finger loops (errors in radians).
@@ -74,6 +76,7 @@ class _SubLoop:
         self.state = LoopState.at_rest(np.clip(q0, model.lower, model.upper))
         self.has_target = False
         self.slow_steps = 0  # consecutive steps slower than SETTLED_SPEED
+        self.best = (np.inf, 0)  # smallest distance to the target and the step it was seen (the stall rule)
 
     @property
     def q(self) -> np.ndarray:
@@ -90,8 +93,13 @@ class _SubLoop:
         return float(self.state.steps[0]) * self.loop.params.dt
 
     def settled(self) -> bool:
-        """At rest after a target: slower than :data:`SETTLED_SPEED` for :data:`SETTLED_STEPS` steps once the GO signal is up."""
-        return self.elapsed > self.params.onset and self.slow_steps >= SETTLED_STEPS
+        """As near as it gets after a target, once the GO signal is up: slower than :data:`SETTLED_SPEED` for
+        :data:`SETTLED_STEPS` steps, or stalled (the distance has not shrunk by ``stall_distance`` for ``stall_steps``
+        steps, the stall rule of :class:`~asmm.control.loop.SensoryMotorLoop`: a loop held back by an obstacle
+        or a stop may creep or tremble without coming nearer)."""
+        p = self.params
+        stalled = self.has_target and int(self.state.steps[0]) - self.best[1] >= p.stall_steps
+        return self.elapsed > p.onset and (self.slow_steps >= SETTLED_STEPS or stalled)
 
     def retarget(self, params: LoopParameters, previous_reached: bool) -> None:
         """Take new parameters for a new target.
@@ -104,6 +112,8 @@ class _SubLoop:
         self.loop = SensoryMotorLoop(self.loop.direction_model, params)  # settled() reads the new onset
         if not self.has_target or previous_reached or self.settled():
             self.state.steps[:] = 0
+        self.state.new_target()
+        self.best = (np.inf, int(self.state.steps[0]))
         self.has_target = True
 
     def step(self, q_in: np.ndarray | None, target, model: DirectionModel | None = None) -> None:
@@ -116,7 +126,10 @@ class _SubLoop:
             self.loop.advance(self.state, np.zeros_like(self.state.q), np.zeros(1))
         else:
             q = self.state.q if q_in is None else q_in[None]
-            self.loop.advance(self.state, *model.direction(q, np.asarray(target, dtype=np.float64).reshape(1, -1)))
+            direction, distance = model.direction(q, np.asarray(target, dtype=np.float64).reshape(1, -1))
+            if distance[0] < self.best[0] - self.params.stall_distance:
+                self.best = (float(distance[0]), int(self.state.steps[0]))
+            self.loop.advance(self.state, direction, distance)
         self.slow_steps = self.slow_steps + 1 if float(np.linalg.norm(self.state.v)) < SETTLED_SPEED else 0
 
 

@@ -23,9 +23,21 @@ At every control step of length ``dt`` the loop observes the end point
    target (slope ``go(t)``, which damps the approach and stops the loop from
    chattering) and saturating at ``max_speed`` far from it.  ``go`` is the
    *GO signal* of Bullock and Grossberg's VITE model (Psychological Review
-   95(1), 1988): it grows from zero when a movement starts, so the hand
-   accelerates gradually and the end-point speed has a single bell-shaped
-   peak instead of starting at full speed.
+   95(1), 1988): it grows from zero when a movement starts (as ``t**2``, or
+   ``t**go_exponent``), so the hand accelerates gradually and the end-point
+   speed has a single bell-shaped peak instead of starting at full speed.
+
+   *Speed in the sensory space* (``sensitivity > 0``; off by default, as in
+   the paper).  A unit joint speed moves the end point by a different amount
+   in every posture, so with the gain above a reach's time course depends
+   on where the arm is, not only on the distance.  The loop then observes,
+   at each step, how much the distance shrank per radian the joints moved
+   (``progress``, from the errors it sees: no Jacobian) and multiplies the
+   gain by ``sensitivity / progress`` (within :data:`SPEED_FACTOR_RANGE`): the *end point*
+   approaches at the rate the gain asks for, ``sensitivity * go(t)`` per
+   second near the target, in every posture.  The distance then decays the
+   same way whatever the posture and the reach, which is what Fitts' law
+   asks of the movement time (Fitts, J. Exp. Psychol. 47(6), 1954).
 3. **Second-order filter.**  The joint velocity ``v`` follows ``u`` through a
    critically damped second-order low-pass filter, two equal first-order
    stages of time constant ``tau``::
@@ -58,15 +70,16 @@ REACHED, STALLED, MAX_STEPS = "reached", "stalled", "max_steps"
 
 
 def go_signal(elapsed, params: LoopParameters) -> np.ndarray:
-    """The GO signal ``stiffness t^2 / (t^2 + onset^2)`` [rad/s per m] at ``elapsed`` seconds.
+    """The GO signal ``stiffness t^n / (t^n + onset^n)`` [rad/s per m] at ``elapsed`` seconds, ``n = go_exponent``.
 
     Examples
     --------
     >>> float(go_signal(1.0, LoopParameters(stiffness=10.0, onset=1.0)))
     5.0
     """
-    t2 = np.square(elapsed)
-    return params.stiffness * t2 / (t2 + params.onset**2)
+    n = params.go_exponent
+    tn = np.square(elapsed) if n == 2.0 else np.power(elapsed, n)
+    return params.stiffness * tn / (tn + params.onset**n)
 
 
 def gain(distance, elapsed, params: LoopParameters) -> np.ndarray:
@@ -193,12 +206,27 @@ class LoopState:
         Joint velocity, the second stage [rad/s].
     steps : ndarray of int, shape (n,)
         Control steps since each row's target was given: the GO signal's clock.
+    progress : ndarray of shape (n,)
+        Observed decrease of the distance per radian of the loop's own joint motion [m/rad]
+        (NaN before the first observation); used when ``sensitivity > 0``.
+    seen : ndarray of shape (n, 2)
+        The distance seen at the previous step [m] and the length of that step [rad]
+        (NaN when there is none: a new target breaks the series).
     """
 
     q: np.ndarray
     w: np.ndarray
     v: np.ndarray
     steps: np.ndarray
+    progress: np.ndarray = None
+    seen: np.ndarray = None
+
+    def __post_init__(self):
+        n = self.q.shape[0]
+        if self.progress is None:
+            self.progress = np.full(n, np.nan)
+        if self.seen is None:
+            self.seen = np.full((n, 2), np.nan)
 
     @classmethod
     def at_rest(cls, q) -> "LoopState":
@@ -211,11 +239,17 @@ class LoopState:
 
     def rows(self, index) -> "LoopState":
         """Some rows, selected by an integer or boolean index array (a copy)."""
-        return LoopState(self.q[index], self.w[index], self.v[index], self.steps[index])
+        return LoopState(self.q[index], self.w[index], self.v[index], self.steps[index], self.progress[index], self.seen[index])
 
     def set_rows(self, index, other: "LoopState") -> None:
         """Write ``other`` into rows ``index``."""
         self.q[index], self.w[index], self.v[index], self.steps[index] = other.q, other.w, other.v, other.steps
+        self.progress[index], self.seen[index] = other.progress, other.seen
+
+    def new_target(self) -> None:
+        """A new target in every row: the distances seen so far do not compare with the next, the progress starts again."""
+        self.seen[:] = np.nan
+        self.progress[:] = np.nan
 
     def stop(self, joints) -> None:
         """Zero the filter (velocity and first stage) of some joints in every row."""
@@ -224,7 +258,7 @@ class LoopState:
 
     def copy(self) -> "LoopState":
         """An independent copy."""
-        return LoopState(self.q.copy(), self.w.copy(), self.v.copy(), self.steps.copy())
+        return LoopState(self.q.copy(), self.w.copy(), self.v.copy(), self.steps.copy(), self.progress.copy(), self.seen.copy())
 
 
 class SensoryMotorLoop:
@@ -288,8 +322,14 @@ class SensoryMotorLoop:
         """
         p = self.params
         speed = gain(distance, state.steps * p.dt, p)
+        if p.sensitivity > 0:
+            speed = speed * _speed_factor(state, distance, p.sensitivity)
+        q_before = state.q
         state.q, state.w, state.v = advance(state.q, state.w, state.v, direction, speed, self.lower, self.upper, p)
         state.steps = state.steps + 1
+        if p.sensitivity > 0:
+            moved = state.q - q_before
+            state.seen = np.c_[distance, np.sqrt(np.einsum("ni,ni->n", moved, moved))]
 
     def step(self, state: LoopState, target) -> np.ndarray:
         """Observe, then move: one control step towards ``target`` (in place).
@@ -464,3 +504,28 @@ def limit_and_normalise(direction: np.ndarray, q: np.ndarray, lower: np.ndarray,
 
 #: Least share of the direction's length that is rescaled to unit length (see ``limit_and_normalise``).
 _KEEP = 0.3
+
+#: Bounds of the speed factor ``sensitivity / progress`` (see the module docstring).
+SPEED_FACTOR_RANGE = (0.4, 1.6)
+#: Share of a new observation in the running estimate of the progress (an exponential average over a few steps).
+PROGRESS_SMOOTHING = 0.3
+#: A step shorter than this [rad] says too little about the progress to update it.
+_SHORTEST_OBSERVED_STEP = 1e-4
+
+
+def _speed_factor(state: LoopState, distance: np.ndarray, sensitivity: float) -> np.ndarray:
+    """Update ``state.progress`` with the last step's observed progress; the gain's factor ``sensitivity / progress``."""
+    last_distance, last_step = state.seen[:, 0], state.seen[:, 1]
+    observed = np.isfinite(last_distance) & (last_step > _SHORTEST_OBSERVED_STEP)
+    if observed.any():
+        seen = (last_distance[observed] - distance[observed]) / last_step[observed]
+        before = state.progress[observed]
+        state.progress = state.progress.copy()
+        state.progress[observed] = np.where(np.isfinite(before), before + PROGRESS_SMOOTHING * (seen - before), seen)
+    lo, hi = SPEED_FACTOR_RANGE
+    progress = np.where(np.isfinite(state.progress), state.progress, sensitivity)
+    factor = np.clip(sensitivity / np.maximum(progress, sensitivity / hi), lo, hi)
+    # little or no progress says the direction is poor (an obstacle, a stop), not that the posture is slow:
+    # below sensitivity / hi the factor falls back to 1 at no progress
+    weak = np.clip(progress * hi / sensitivity, 0.0, 1.0)
+    return np.where(progress < sensitivity / hi, 1.0 + (hi - 1.0) * weak, factor)

@@ -118,11 +118,19 @@ class LoopParameters:
         Final value of the GO signal, the slope of the gain near the target [rad/s per m].
     onset : float
         Time for the GO signal to reach half its final value [s].
+    go_exponent : float
+        How the GO signal rises, ``t**go_exponent / (t**go_exponent + onset**go_exponent)``
+        (>= 1; 2 is VITE's; a larger one holds the start back and brings the speed peak later).
     tau : float
         Time constant of each stage of the second-order filter [s].
     limit_margin : float
         Angle before a joint limit over which motion towards it is slowed down [rad];
         0 stops it only at the limit.
+    sensitivity : float
+        End-point displacement per radian of joint motion the gain is meant for [m/rad]:
+        when positive, the gain is scaled by ``sensitivity`` over the observed progress per
+        radian, so that the end point, not the joints, keeps the gain's time course in every
+        posture (:mod:`asmm.control.loop`); 0 (the paper's loop) scales nothing.
     tolerance : float
         A target is reached when the end point is nearer than this [m].
     max_steps : int
@@ -137,8 +145,10 @@ class LoopParameters:
     max_speed: float = 3.0
     stiffness: float = 16.0
     onset: float = 1.0
+    go_exponent: float = 2.0
     tau: float = 0.02
     limit_margin: float = 0.2
+    sensitivity: float = 0.0
     tolerance: float = 0.05
     max_steps: int = 400
     stall_steps: int = 50
@@ -148,6 +158,9 @@ class LoopParameters:
         for name in ("dt", "max_speed", "stiffness", "onset", "tau"):
             check_positive(getattr(self, name), name)
         check_nonnegative(self.limit_margin, "limit_margin")
+        check_nonnegative(self.sensitivity, "sensitivity")
+        if check_positive(self.go_exponent, "go_exponent") < 1.0:
+            raise InvalidInputError(f"go_exponent must be a finite number >= 1, got {self.go_exponent!r}")
         check_nonnegative(self.tolerance, "tolerance")
         check_nonnegative(self.stall_distance, "stall_distance")
         check_int(self.max_steps, "max_steps", minimum=1)
