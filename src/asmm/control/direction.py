@@ -34,7 +34,8 @@ import abc
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..kinematics.presets import DISTAL_JOINTS, WRIST_FRAME, check_arm
+from ..kinematics.chain import rotation_matrices
+from ..kinematics.presets import DISTAL_JOINTS, WRIST_FRAME, check_arm, swivel_shoulders
 from ..memory import GRNNRegressor
 from ..validation import as_float_array, as_points, as_rows, check_positive
 from .learned_map import ASMMMap
@@ -138,6 +139,14 @@ def _checked(value, shape) -> bool:
 
 #: Distal joints nearer than this to a stop [rad] do not take part in the palm's null space.
 _STOP_MARGIN = 0.05
+#: Step of the swivel turns the palm's look-ahead tries [rad], up to half a turn each way.
+_LOOK_SWIVEL_STEP = np.radians(10.0)
+#: Points of the look-ahead's grid over (forearm, wrist flexion, wrist deviation), each range inset by _STOP_MARGIN.
+_LOOK_GRID = (17, 11, 3)
+#: Cost of the look-ahead's joint travel, in palm chord per radian of ``[swivel, distal]`` distance.
+_LOOK_TRAVEL = 0.02
+#: Palm chord above the look-ahead's best over which the palm heads for that posture (faded in between).
+_LOOK_GAP = (0.1, 0.25)
 
 
 def _limits(chain) -> tuple[np.ndarray, np.ndarray]:
@@ -374,6 +383,14 @@ class PalmNormalGradient(DirectionModel):
         self.palm_local = normal / np.linalg.norm(normal)
         self.lower = np.r_[-np.inf, arm.lower[DISTAL_JOINTS]]
         self.upper = np.r_[np.inf, arm.upper[DISTAL_JOINTS]]
+        # the look-ahead's distal postures and their palm normals in the frame of the elbow
+        grid = [np.linspace(lo + _STOP_MARGIN, hi - _STOP_MARGIN, k)
+                for lo, hi, k in zip(arm.lower[DISTAL_JOINTS], arm.upper[DISTAL_JOINTS], _LOOK_GRID)]
+        self._look_q = np.stack(np.meshgrid(*grid, indexing="ij"), axis=-1).reshape(-1, 3)
+        rot = rotation_matrices(arm.axes[DISTAL_JOINTS][None], self._look_q)  # (m, 3, 3, 3)
+        self._look_normals = rot[:, 0] @ rot[:, 1] @ rot[:, 2] @ self.palm_local  # (m, 3)
+        k = int(np.ceil(np.pi / _LOOK_SWIVEL_STEP - 1e-9))
+        self._look_swivels = _LOOK_SWIVEL_STEP * np.arange(-k, k + 1)
 
     def normal_and_jacobian(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World palm normals (n, 3) and ``dn/d[swivel, q5, q6, q7]`` (n, 3, 4) from joint frames (n, 7, 4, 4)."""
@@ -385,12 +402,71 @@ class PalmNormalGradient(DirectionModel):
         dn = np.cross(np.concatenate([swivel[:, None], axes], axis=1), normal[:, None, :])  # (n, 4, 3)
         return normal, dn.transpose(0, 2, 1)
 
+    def look_ahead(self, q, frames, target) -> tuple[np.ndarray, float]:
+        """The posture nearest ``target`` among a grid of swivels and distal joints, for one arm pose.
+
+        None of the coordinates moves the wrist, so every candidate keeps the
+        wrist where it is; its palm normal is ``Rot(u, s) R_elbow R_5 R_6 R_7 n``
+        with the swivel ``s`` about the shoulder-wrist direction ``u``.  The
+        swivels tried are those reachable from the pose without leaving the
+        shoulder's range (:func:`~asmm.kinematics.presets.swivel_shoulders`, in
+        steps of 10 deg up to half a turn each way, stopping at the first step
+        out of range); the distal joints a grid within their limits.  The cost
+        is the palm chord plus :data:`_LOOK_TRAVEL` per radian of travel, so
+        of near-equal postures the nearer one wins (and keeps winning as the
+        arm heads for it).
+
+        Parameters
+        ----------
+        q : ndarray of shape (7,)
+            Joint angles [rad].
+        frames : ndarray of shape (7, 4, 4)
+            The arm's joint frames at ``q``.
+        target : ndarray of shape (3,)
+            Unit palm normal aimed at, world frame.
+
+        Returns
+        -------
+        goal : ndarray of shape (4,)
+            ``[swivel turn from q, forearm, wrist flexion, wrist deviation]`` of the best candidate [rad].
+        chord : float
+            Its palm error ``|n - n_c|``.
+        """
+        swivels = self._look_swivels
+        shoulders = swivel_shoulders(self.arm, q[:4], swivels)
+        inside = ~np.isnan(shoulders[:, 0])
+        middle = swivels.size // 2
+        inside[middle] = True  # the current pose
+        out = np.flatnonzero(~inside)
+        first = out[out < middle].max() + 1 if (out < middle).any() else 0
+        last = out[out > middle].min() if (out > middle).any() else swivels.size
+        swivels = swivels[first:last]
+        axis = frames[WRIST_FRAME, :3, 3] - self.arm.base[:3, 3]
+        axis = axis / max(float(np.linalg.norm(axis)), 1e-9)
+        elbow = rotation_matrices(axis[None], swivels) @ frames[3, :3, :3]  # (s, 3, 3)
+        cosine = (elbow.transpose(0, 2, 1) @ target) @ self._look_normals.T  # n.n_c of each (swivel, grid point)
+        chord = np.sqrt(np.maximum(2.0 - 2.0 * cosine, 0.0))  # (s, m)
+        travel = np.sqrt(swivels[:, None] ** 2 + np.sum((self._look_q - q[DISTAL_JOINTS]) ** 2, axis=1)[None, :])
+        s, m = np.unravel_index(np.argmin(chord + _LOOK_TRAVEL * travel), chord.shape)
+        return np.r_[swivels[s], self._look_q[m]], float(chord[s, m])
+
     def evaluate(self, q, target):
         frames = self.arm.frames(q)
         normal, jac = self.normal_and_jacobian(frames)
         err = normal - target
         direction = -np.einsum("nij,ni->nj", jac, err)
         size = np.einsum("ni,ni->n", err, err)
+        # far from the target, the gradient may lead into a stop or vanish (at the opposite normal): the palm
+        # heads straight (in joint space) for the look-ahead's best posture while it is much nearer the target
+        chord = np.sqrt(size)
+        for row in np.flatnonzero(chord > _LOOK_GAP[0]):
+            goal, best = self.look_ahead(q[row], frames[row], target[row])
+            x = np.clip((chord[row] - best - _LOOK_GAP[0]) / (_LOOK_GAP[1] - _LOOK_GAP[0]), 0.0, 1.0)
+            if x > 0.0:
+                way = goal - np.r_[0.0, q[row, DISTAL_JOINTS]]
+                way *= chord[row] / max(float(np.linalg.norm(way)), 1e-12)
+                w = x * x * (3.0 - 2.0 * x)
+                direction[row] = (1.0 - w) * direction[row] + w * way
         crowded = np.zeros(q.shape[0], dtype=bool)
         if self.posture is not None:  # a limb against the body: clearance comes before the palm
             crowded = np.array([self.posture.clearance(row, f) < 0.5 * self.posture.clearance_margin for row, f in zip(q, frames)])
