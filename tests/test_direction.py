@@ -149,3 +149,58 @@ def test_a_users_direction_model_drives_the_loop():
     np.testing.assert_allclose(result.q[-1], [1.0, 2.0], atol=1e-3)
     path = result.q / np.linalg.norm(result.q[-1])
     assert np.max(np.abs(np.cross(path, [1.0, 2.0] / np.sqrt(5.0)))) < 1e-9  # a straight path
+
+
+def _palm_up_after_palm_down(character, place):
+    """An arm (GSMM wrist, body volumes, natural posture) brought to ``place`` palm down, then asked for palm up."""
+    from asmm.control.controllers import ArmController
+    from asmm.gestures.targets import palm_direction, place_position
+    from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+
+    arm = character.arm("right")
+    body = body_ellipsoids(character.height, OBSTACLE_PARTS)
+    ctrl = ArmController(arm, None, PALM_NORMALS["right"], body=body, height=character.height)
+    wrist = place_position(character, place)
+    ctrl.set_position(wrist)
+    ctrl.set_palm(palm_direction("down"))
+    for _ in range(200):
+        ctrl.step()
+    assert ctrl.position_distance() < 0.02 and np.degrees(ctrl.palm_angle()) < 5.0
+    ctrl.set_palm(palm_direction("up"))
+    for _ in range(150):
+        ctrl.step()
+    return ctrl, wrist
+
+
+@pytest.mark.parametrize("place", ["shoulder right near", "chest right far", "chest centre far"])
+def test_palm_up_from_palm_down_is_reached_as_near_as_the_oracle(place):
+    # from palm down the gradient of |n - n_c|^2 nearly vanishes (at chest right far the forearm used to turn
+    # into its stop, 90 deg off): the look-ahead picks the turn with room
+    from asmm.experiments.palm_oracle import palm_oracle
+    from asmm.gestures.targets import palm_direction
+    from asmm.kinematics.body import Character
+
+    character = Character()
+    ctrl, wrist = _palm_up_after_palm_down(character, place)
+    best = palm_oracle(character, "right", wrist, palm_direction("up"), starts=8)
+    assert np.linalg.norm(ctrl.wrist_position() - wrist) < 0.02  # the palm did not move the wrist away
+    assert np.degrees(ctrl.palm_angle()) < best.palm_error + 5.0
+
+
+def test_the_look_ahead_keeps_the_wrist_and_beats_the_current_posture():
+    model = PalmNormalGradient(ARM, PALM_NORMALS["right"])
+    rng = np.random.default_rng(5)
+    for q in rng.uniform(ARM.lower, ARM.upper, size=(5, 7)):
+        frames = ARM.frames(q)
+        target = -(frames[-1, :3, :3] @ model.palm_local)  # the opposite normal: no gradient at all
+        goal, chord = model.look_ahead(q, frames, target)
+        assert goal.shape == (4,) and chord < 2.0
+        assert np.all(goal[1:] >= ARM.lower[DISTAL_JOINTS]) and np.all(goal[1:] <= ARM.upper[DISTAL_JOINTS])
+        shoulder = swivel_shoulder(ARM, q[POSITION_JOINTS], goal[0])
+        assert shoulder is not None  # a swivel the shoulder can take
+        moved = np.r_[shoulder, q[3], goal[1:]]
+        after = ARM.frames(moved)
+        assert np.allclose(after[5, :3, 3], frames[5, :3, 3], atol=1e-9)  # the wrist stays
+        assert np.linalg.norm(after[-1, :3, :3] @ model.palm_local - target) == pytest.approx(chord, abs=1e-9)
+        direction, distance = model.direction(q, target)
+        assert distance == pytest.approx(2.0) and np.linalg.norm(direction) == pytest.approx(1.0)
