@@ -16,12 +16,23 @@ against.  It prints
   run again with the wider limit), then every limit a pair presses widened
   together;
 * the places the wrist cannot reach at all within the ranges;
+* with ``--play``, the character against the oracle: the 120 targets played
+  as ``bench_motion.py`` plays them (scheduler, learned wrist maps, body
+  volumes, in that order, each from where the previous one ended), the palm
+  error at the end of each gesture, and how many pairs come within 5 deg of
+  the oracle; with, for the pairs that do not, the *swivel oracle*
+  (:func:`asmm.experiments.palm_oracle.swivel_oracle`: the best the palm
+  sub-loop can reach from the arm's final posture by the swivel and the
+  distal joints, the wrist where it is), which tells a miss of the palm
+  sub-loop from a posture the wrist's path decided (the other decomposition
+  of the shoulder) and from the body's volumes (the oracles consider only the
+  joint ranges);
 * the runtime.
 
 Body volumes are not considered, only the joint ranges: an error of the
 controllers above the oracle's is theirs, not the arm's.
 
-    python benchmarks/bench_palm_oracle.py [--starts 24] [--seed 0] [--widen 10]
+    python benchmarks/bench_palm_oracle.py [--starts 24] [--seed 0] [--widen 10] [--play]
 """
 
 import argparse
@@ -30,7 +41,7 @@ from collections import Counter
 
 import numpy as np
 
-from asmm.experiments.palm_oracle import WRIST_TOLERANCE, oracle_table, palm_oracle, reachable_places
+from asmm.experiments.palm_oracle import WRIST_TOLERANCE, oracle_table, palm_oracle, reachable_places, swivel_oracle
 from asmm.gestures.targets import PALM_ORIENTATIONS, palm_direction, place_position
 from asmm.kinematics.body import Character
 from asmm.kinematics.presets import ARM_JOINT_NAMES, ARM_RANGES_DEG
@@ -89,6 +100,7 @@ def main():
     parser.add_argument("--starts", type=int, default=24, help="random starts of each oracle call, besides the zero pose")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--widen", type=float, default=10.0, help="how far to widen a pressed limit [deg]")
+    parser.add_argument("--play", action="store_true", help="also play the targets with the character and compare")
     args = parser.parse_args()
     character = Character()
     places = reachable_places(character, "right")
@@ -163,9 +175,61 @@ def main():
                   f"held by {'; '.join(describe(limit) for limit in sorted(common)) or 'no single limit'}")
     else:
         print("The wrist reaches every place within the joint ranges.")
+    play_time = play(character, rows) if args.play else 0.0
     print()
     print(f"runtime: oracle table {oracle_time:.1f} s ({oracle_time / len(rows) * 1000:.0f} ms a pair), "
-          f"widened ranges {widen_time:.1f} s")
+          f"widened ranges {widen_time:.1f} s" + (f", playing and swivel oracles {play_time:.1f} s" if args.play else ""))
+
+
+def play(character, rows):
+    """Play the pairs of ``rows`` with the character (as bench_motion.py) and print how near the oracle it comes."""
+    from asmm.control.cache import wrist_maps
+    from asmm.gestures.program import Gesture, HandTarget, MotorProgram
+    from asmm.control.posture import SwivelPosture
+    from asmm.gestures.scheduler import Scheduler
+    from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+
+    start = time.perf_counter()
+    maps, _ = wrist_maps(character)
+    program = MotorProgram([
+        Gesture(f"{r.place}, palm {r.orientation}", [HandTarget("right", position=place_position(character, r.place),
+                                                                 palm=palm_direction(r.orientation), sync="t")], hold=1.0)
+        for r in rows
+    ])
+    motion = Scheduler(character, maps).run(program)
+    palms, angles = motion.palm_normals("right"), motion.q["right_arm"]
+    errors, finals = [], []
+    for r, caption in zip(rows, motion.captions):
+        i = int(np.searchsorted(motion.times, caption.end, side="right")) - 1  # the gesture's last sample
+        errors.append(float(np.degrees(np.arccos(np.clip(palms[i] @ palm_direction(r.orientation), -1.0, 1.0)))))
+        finals.append(angles[i])
+    errors = np.array(errors)
+    oracle = np.array([r.palm_error for r in rows])
+    near = errors <= oracle + THRESHOLD
+    print()
+    print(f"## The character against the oracle ({len(rows)} targets played in the order above, as bench_motion.py)")
+    print()
+    print(f"| palm | character (median) [deg] | oracle (median) [deg] | within {THRESHOLD:g} deg of the oracle |")
+    print("| --- | ---: | ---: | ---: |")
+    for name in PALM_ORIENTATIONS:
+        mine = [k for k, r in enumerate(rows) if r.orientation == name]
+        print(f"| {name} | {np.median(errors[mine]):.1f} | {np.median(oracle[mine]):.1f} | {near[mine].sum()}/{len(mine)} |")
+    print(f"all: within {THRESHOLD:g} deg of the oracle {near.sum()}/{len(rows)} ({near.mean() * 100:.1f} %), "
+          f"palm within 10 deg {np.mean(errors < 10.0) * 100:.1f} %, median {np.median(errors):.1f} deg")
+    print()
+    print(f"| place | palm | character [deg] | oracle [deg] | swivel oracle from the character's posture [deg] | why |")
+    print("| --- | --- | ---: | ---: | ---: | --- |")
+    arm = character.arm("right")
+    posture = SwivelPosture(arm, body_ellipsoids(character.height, OBSTACLE_PARTS), character.height)
+    for k in np.flatnonzero(~near):
+        r = rows[k]
+        mine = swivel_oracle(character, "right", finals[k], palm_direction(r.orientation)).palm_error
+        crowded = posture.clearance(finals[k], arm.frames(finals[k])) < posture.clearance_margin
+        why = (("the body: a limb within its clearance, the swivel kept off" if crowded else "the palm sub-loop")
+               if errors[k] > mine + THRESHOLD else
+               "the shoulder's decomposition (the wrist's path)" if mine > r.palm_error + THRESHOLD else "-")
+        print(f"| {r.place} | {r.orientation} | {errors[k]:.1f} | {r.palm_error:.1f} | {mine:.1f} | {why} |")
+    return time.perf_counter() - start
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from asmm.experiments.palm_oracle import (
     oracle_table,
     palm_oracle,
     reachable_places,
+    swivel_oracle,
 )
 from asmm.gestures.targets import palm_direction, place_position
 from asmm.kinematics.body import Character
@@ -146,3 +147,47 @@ def test_bad_table_input_is_refused(character):
         oracle_table(character, places=["elbow right near"])
     with pytest.raises(InvalidInputError, match="character must be a Character, got None"):
         reachable_places(None)
+
+
+def test_the_swivel_oracle_keeps_the_wrist_and_cannot_beat_the_oracle(character):
+    arm = character.arm("right")
+    rng = np.random.default_rng(7)
+    for q in rng.uniform(arm.lower, arm.upper, size=(3, 7)):
+        place, palm = wrist_and_palm(character, "right", q)
+        up = palm_direction("up")
+        mine = swivel_oracle(character, "right", q, up)
+        assert mine.wrist_error < 1e-9
+        wrist, normal = wrist_and_palm(character, "right", mine.q)
+        assert np.linalg.norm(wrist - place) < 1e-9 and angle(normal, up) == pytest.approx(mine.palm_error, abs=1e-9)
+        assert np.all(mine.q >= arm.lower) and np.all(mine.q <= arm.upper)
+        assert mine.palm_error <= angle(palm, up) + 1e-9  # no worse than staying
+        assert mine.palm_error >= palm_oracle(character, "right", place, up, starts=STARTS).palm_error - 0.1
+        assert swivel_oracle(character, "right", q, palm).palm_error < 0.5  # its own palm is reachable
+
+
+def test_the_swivel_oracle_cannot_change_the_shoulders_decomposition(character):
+    # the wrist above the right shoulder with the shoulder rotated in: palm outward needs the other stretch of the
+    # swivel circle (abduction near 160 deg), which the swivel cannot reach without moving the wrist
+    q = np.radians([112.0, 43.0, 69.0, 108.0, 80.0, 66.0, -5.0])
+    place, _ = wrist_and_palm(character, "right", q)
+    outward = palm_direction("outward")
+    assert palm_oracle(character, "right", place, outward, starts=STARTS).palm_error < 1.0
+    assert swivel_oracle(character, "right", q, outward).palm_error > 10.0
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(q=np.zeros(6)), r"q must have shape \(7,\), got \(6,\)"),
+        (dict(palm_normal=[0.0, 0.0, 0.0]), "palm_normal must be a non-zero vector"),
+        (dict(step=0.0), "step must be > 0, got 0.0"),
+        (dict(step="wide"), "step must be"),
+        (dict(side="up"), "side must be 'right' or 'left', got 'up'"),
+        (dict(character=3), "character must be a Character, got 3"),
+    ],
+)
+def test_bad_swivel_oracle_input_is_refused(character, kwargs, message):
+    args = dict(character=character, side="right", q=np.zeros(7), palm_normal=[0.0, 0.0, 1.0])
+    args.update(kwargs)
+    with pytest.raises(InvalidInputError, match=message):
+        swivel_oracle(**args)

@@ -39,13 +39,15 @@ from ..errors import InvalidInputError
 from ..gestures.targets import PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, palm_direction, place_position
 from ..kinematics.body import Character
 from ..kinematics.hand import PALM_NORMALS
-from ..kinematics.presets import WRIST_FRAME, check_side
-from ..validation import as_float_array, check_int, check_rng
+from ..kinematics.chain import rotation_matrices
+from ..kinematics.presets import DISTAL_JOINTS, POSITION_JOINTS, WRIST_FRAME, check_side, swivel_shoulders
+from ..validation import as_float_array, check_int, check_positive, check_rng
 
 __all__ = [
     "OracleResult",
     "OracleRow",
     "palm_oracle",
+    "swivel_oracle",
     "oracle_table",
     "named_places",
     "reachable_places",
@@ -252,6 +254,109 @@ def palm_oracle(character, side, place_position, palm_normal, starts=DEFAULT_STA
     q = q.copy()
     q.flags.writeable = False
     return OracleResult(palm_error=palm_error, wrist_error=wrist_error, q=q, at_limit=at_limit, limiting=limiting)
+
+
+#: Step of the swivel [rad] along which :func:`swivel_oracle` follows the shoulder.
+SWIVEL_STEP = np.radians(2.0)
+
+
+def swivel_oracle(character, side, q, palm_normal, step=SWIVEL_STEP) -> OracleResult:
+    """The smallest palm error the palm sub-loop can reach from a posture: by the swivel and the distal joints alone.
+
+    :func:`palm_oracle` searches every posture with the wrist at the place;
+    the palm sub-loop of :class:`~asmm.control.controllers.ArmController`
+    only turns the arm about the shoulder-wrist line (the swivel, carried out
+    by :func:`~asmm.kinematics.presets.swivel_shoulder`) and moves the three
+    distal joints.  The swivel is followed from ``q`` both ways in steps of
+    ``step`` while the shoulder stays within its range (up to a full turn):
+    the postures it passes are those the palm can reach without moving the
+    wrist.  A posture of :func:`palm_oracle` on the other decomposition of the
+    shoulder (a separate stretch of the swivel circle within the ranges) is
+    out of its reach: only another path of the wrist gets there.
+
+    Parameters
+    ----------
+    character : Character
+    side : {"right", "left"}
+    q : array_like of shape (7,)
+        The posture to start from [rad] (clipped to the joint limits).
+    palm_normal : array_like of shape (3,)
+        The direction the palm should face, world frame (normalised here).
+    step : float
+        Swivel step [rad], > 0.
+
+    Returns
+    -------
+    OracleResult
+        The best posture found; ``wrist_error`` is its wrist's distance from
+        the wrist of ``q`` (zero up to rounding); ``limiting`` is not
+        computed (empty).
+
+    Raises
+    ------
+    InvalidInputError
+        As :func:`palm_oracle`, and on a ``q`` that is not 7 finite numbers or a step that is not positive.
+
+    Examples
+    --------
+    >>> c = Character()
+    >>> q = np.radians([40.0, 10.0, 20.0, 90.0, 0.0, 0.0, 0.0])
+    >>> best = swivel_oracle(c, "right", q, [0.0, 0.0, 1.0])
+    >>> best.wrist_error < 1e-9, best.palm_error < 0.5
+    (True, True)
+    """
+    if not isinstance(character, Character):
+        raise InvalidInputError(f"character must be a Character, got {character!r}")
+    check_side(side)
+    arm = character.arm(side)
+    q = np.clip(as_float_array(q, "q", shape=(7,)), arm.lower, arm.upper)
+    target = as_float_array(palm_normal, "palm_normal", shape=(3,))
+    norm = float(np.linalg.norm(target))
+    if norm < 1e-9:
+        raise InvalidInputError(f"palm_normal must be a non-zero vector, got {target.tolist()}")
+    target = target / norm
+    step = check_positive(step, "step")
+    local = np.asarray(PALM_NORMALS[side], dtype=float)
+    lower, upper = arm.lower[DISTAL_JOINTS], arm.upper[DISTAL_JOINTS]
+    # the stretch of the swivel circle within the shoulder's range, followed from q
+    stretch = [q[POSITION_JOINTS].copy()]
+    for sense in (1.0, -1.0):
+        current, turned = q[POSITION_JOINTS].copy(), 0.0
+        while turned < 2.0 * np.pi:
+            shoulder = swivel_shoulders(arm, current, np.array([sense * step]))[0]
+            if np.isnan(shoulder[0]):
+                break
+            current = np.r_[shoulder, current[3]]
+            turned += step
+            stretch.append(current.copy())
+    stretch = np.array(stretch)
+    frames = arm.frames(np.c_[stretch, np.zeros((len(stretch), 3))])
+    # a grid of the distal joints scored at every swivel, the best few refined by bounded least squares
+    grid = [np.linspace(lo, hi, k) for lo, hi, k in zip(lower, upper, (33, 31, 11))]
+    mesh = np.stack(np.meshgrid(*grid, indexing="ij"), axis=-1).reshape(-1, 3)
+    rot = rotation_matrices(arm.axes[DISTAL_JOINTS][None], mesh)
+    normals = rot[:, 0] @ rot[:, 1] @ rot[:, 2] @ local  # in the elbow's frame
+    cosine = (frames[:, 3, :3, :3].transpose(0, 2, 1) @ target) @ normals.T  # (swivels, grid)
+    best = None
+    for k in np.argsort(-cosine.max(axis=1), kind="stable")[:6]:
+        elbow = frames[k, 3, :3, :3]
+
+        def residuals(x, elbow=elbow):
+            r = rotation_matrices(arm.axes[DISTAL_JOINTS], x)
+            return elbow @ r[0] @ r[1] @ r[2] @ local - target
+
+        x0 = np.clip(mesh[np.argmax(cosine[k])], lower + 1e-9 * (upper - lower), upper - 1e-9 * (upper - lower))
+        fit = least_squares(residuals, x0, bounds=(lower, upper), method="dogbox", xtol=1e-10, ftol=1e-10, gtol=1e-10)
+        error = _palm_angle(residuals(fit.x) + target, target)
+        if best is None or error < best[0]:
+            best = (error, np.r_[stretch[k], np.clip(fit.x, lower, upper)])
+    error, posture = best
+    wrist_error = float(np.linalg.norm(arm.frames(posture)[WRIST_FRAME, :3, 3] - arm.frames(q)[WRIST_FRAME, :3, 3]))
+    names = arm.joint_names
+    at_lower, at_upper = posture - arm.lower < LIMIT_TOLERANCE, arm.upper - posture < LIMIT_TOLERANCE
+    at_limit = tuple((names[i], "lower" if at_lower[i] else "upper") for i in np.flatnonzero(at_lower | at_upper))
+    posture.flags.writeable = False
+    return OracleResult(palm_error=error, wrist_error=wrist_error, q=posture, at_limit=at_limit, limiting=())
 
 
 def named_places() -> list:
