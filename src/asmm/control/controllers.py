@@ -228,7 +228,7 @@ class ArmController:
         body = tuple(body)
         self.position_model = gradient_model(self.wrist) if wrist_map is None else LearnedDirection(self.wrist, wrist_map)
         if body:
-            self.position_model = BodyAvoidance(self.position_model, body, radius=_HAND_RADIUS * height / REFERENCE_HEIGHT)
+            self.position_model = BodyAvoidance(self.position_model, body, radius=_HAND_RADIUS * height / REFERENCE_HEIGHT, height=height)
         self.posture_model = SwivelPosture(arm, body, height) if natural_posture else None
         self.palm_model = PalmNormalGradient(arm, palm_normal, posture=self.posture_model)
         self._rest_models = (AngleGradient(self.wrist), AngleGradient(self.palm_model))

@@ -42,6 +42,8 @@ _CACHE_SIZE = 512
 CLEARANCE = 0.04
 #: Room [rad] before a shoulder stop under which a posture counts as uncomfortable.
 _LIMIT_ROOM = 0.2
+#: Points sampled along each limb's axis for its gap to the body (body avoidance).
+_LIMB_SAMPLES = 5
 
 
 class SwivelPosture(DirectionModel):
@@ -200,29 +202,45 @@ class SwivelPosture(DirectionModel):
 
 
 class BodyAvoidance(DirectionModel):
-    """A position task kept out of the body: the wrist slides along it instead of passing through.
+    """A position task kept out of the body: the wrist slides along it, the upper arm and forearm are pushed off it.
 
-    The error towards the target, ``e = a_c - a``, loses the part that points
-    into a body volume once the wrist comes within ``margin`` of it (fully at
-    contact, smoothly before), and gains a push out of any volume the wrist is
-    inside; the wrapped model (ASMM's learned map or a gradient) then moves the
-    joints towards ``a + e``.  The distance is the true distance to the target.
+    Two sensory errors join the task's.  The hand: the error towards the
+    target, ``e = a_c - a``, loses the part that points into a body volume
+    once the wrist comes within ``margin`` of it (fully at contact, smoothly
+    before), and gains a push out of any volume the wrist is inside; the
+    wrapped model (ASMM's learned map or a gradient) then moves the joints
+    towards ``a + e``.  The limbs: the signed distance between each limb
+    capsule (upper arm, forearm) and the body volumes it must keep out of
+    (:meth:`limb_gaps`); within ``limb_margin`` of the body, the part of the
+    joint direction that closes that gap is taken away and a repulsion along
+    the gap's joint gradient is added, growing as the gap closes
+    (``limb_gain * (limb_margin - gap)`` metres of error, more inside).  The
+    distance is the true distance to the target (and the repulsion's size
+    while a limb is pushed).
 
     Parameters
     ----------
     model : DirectionModel
-        A position task (``target_dim == 3``) with a ``chain`` whose end point is the wrist.
+        A position task (``target_dim == 3``) with a ``chain`` whose end point is the wrist
+        (:func:`~asmm.kinematics.presets.arm_wrist_chain` of an arm, for the limbs).
     body : sequence of Ellipsoid
         The volumes to keep out of.
     radius : float
         Radius of the hand about the wrist centre [m].
     margin : float
-        Distance from the surface at which the avoidance starts [m].
+        Distance from the surface at which the hand's avoidance starts [m].
+    height : float
+        Body height [m], for the limb radii.
+    limb_margin : float
+        Clearance [m] of a limb under which its repulsion starts (:data:`CLEARANCE` by default).
+    limb_gain : float
+        Size of the limbs' repulsion against the wrist's error; 0 leaves the limbs out.
     """
 
     target_dim = 3
 
-    def __init__(self, model, body, radius: float = 0.03, margin: float = 0.05):
+    def __init__(self, model, body, radius: float = 0.03, margin: float = 0.05, height: float = REFERENCE_HEIGHT,
+                 limb_margin: float = CLEARANCE, limb_gain: float = 4.0):
         if not isinstance(model, DirectionModel) or model.target_dim != 3 or not hasattr(model, "chain"):
             raise InvalidInputError(f"model must be a position DirectionModel with a chain, got {model!r}")
         self.model = model
@@ -232,9 +250,69 @@ class BodyAvoidance(DirectionModel):
             raise InvalidInputError("body must list at least one Ellipsoid, got none")
         self.radius = check_nonnegative(radius, "radius")
         self.margin = check_positive(margin, "margin")
+        self.height = check_positive(height, "height")
+        self.limb_margin = check_positive(limb_margin, "limb_margin")
+        self.limb_gain = check_nonnegative(limb_gain, "limb_gain")
         self.n_inputs, self.n_dof = model.n_inputs, model.n_dof
         self.lower, self.upper = model.lower, model.upper
         self.name = f"{model.name}, body avoided"
+        # the limbs: only for a wrist chain of an arm (shoulder, shoulder, shoulder, elbow)
+        self._limbs = None
+        if self.limb_gain and getattr(self.chain, "n_dof", 0) == 4 and hasattr(self.chain, "frames"):
+            side = "left" if self.chain.base[0, 3] < 0 else "right"
+            upper_arm, forearm, _ = limb_capsules(side)
+            t = np.linspace(0.0, 1.0, _LIMB_SAMPLES)
+            radii = [np.interp(t, [0.0, 1.0], limb.radii(self.height)) for limb in (upper_arm, forearm)]
+            allowed = np.array([[e.name not in limb.attached for e in self.body] for limb in (upper_arm, forearm)])
+            self._limbs = (t, np.concatenate(radii), np.repeat(allowed, _LIMB_SAMPLES, axis=0))
+
+    def limb_gaps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The signed distance [m] of the upper arm and forearm to the body, and its joint gradient.
+
+        Parameters
+        ----------
+        q : ndarray of shape (n, 4)
+            Shoulder and elbow angles [rad].
+
+        Returns
+        -------
+        gap : ndarray of shape (n, 2)
+            Smallest clearance of the upper arm and of the forearm capsule from the volumes each keeps
+            out of (negative inside), over points sampled along the limb.
+        gradient : ndarray of shape (n, 2, 4)
+            ``d gap / d q`` [m/rad] at the nearest point (the joint move that opens each gap fastest).
+
+        Raises
+        ------
+        InvalidInputError
+            If the wrapped chain is not the wrist chain of an arm (no limbs to measure).
+        """
+        if self._limbs is None:
+            raise InvalidInputError(f"limb gaps need the wrist chain of an arm with limb_gain > 0, got {self.chain!r}")
+        t, radii, allowed = self._limbs
+        q = np.asarray(q, dtype=np.float64)
+        frames = self.chain.frames(q)  # (n, 4, 4, 4)
+        shoulder, elbow = frames[:, 0, :3, 3], frames[:, 3, :3, 3]
+        wrist = elbow + frames[:, 3, :3, :3] @ self.chain.tool_offset
+        k = t.size
+        points = np.concatenate([shoulder[:, None] + t[:, None] * (elbow - shoulder)[:, None],
+                                 elbow[:, None] + t[:, None] * (wrist - elbow)[:, None]], axis=1)  # (n, 2k, 3)
+        gap, normal = ellipsoid_gap(points, self.body)  # (n, 2k, m), (n, 2k, m, 3)
+        clearance = np.where(allowed, gap - radii[:, None], np.inf)
+        n, m = q.shape[0], len(self.body)
+        flat = clearance.reshape(n, 2, k * m)
+        nearest = np.argmin(flat, axis=2)  # (n, 2)
+        rows = np.arange(n)[:, None]
+        sample = np.arange(2)[None, :] * k + nearest // m
+        volume = nearest % m
+        best = flat[rows, np.arange(2)[None, :], nearest]
+        point = points[rows, sample]  # (n, 2, 3)
+        outward = normal[rows, sample, volume]  # (n, 2, 3)
+        axes = np.einsum("njik,jk->nji", frames[:, :, :3, :3], self.chain.axes)  # (n, 4, 3)
+        lever = point[:, :, None, :] - frames[:, None, :, :3, 3]  # (n, 2, 4, 3)
+        moves = np.cross(axes[:, None], lever)  # d point / d q_j, (n, 2, 4, 3)
+        moves[:, 0, 3] = 0.0  # the elbow does not move the upper arm
+        return best, np.einsum("nljk,nlk->nlj", moves, outward)
 
     def avoided_error(self, wrist: np.ndarray, error: np.ndarray) -> np.ndarray:
         """The error (n, 3) [m] with its part into the body removed near it, for wrist positions (n, 3).
@@ -262,5 +340,20 @@ class BodyAvoidance(DirectionModel):
         error = target - wrist
         distance = np.sqrt(np.einsum("ni,ni->n", error, error))
         direction, _ = self.model.direction(q, wrist + self.avoided_error(wrist, error))
-        return direction, distance
-
+        if self._limbs is None:
+            return direction, distance
+        gap, gradient = self.limb_gaps(q)  # (n, 2), (n, 2, 4)
+        near = gap < self.limb_margin
+        if not near.any():  # the limbs far from the body: the hand's avoidance alone
+            return direction, distance
+        weight = np.clip(1.0 - gap / self.limb_margin, 0.0, 1.0)
+        weight = weight * weight * (3.0 - 2.0 * weight)  # 0 at the margin, 1 at contact
+        size = np.sqrt(np.einsum("nlj,nlj->nl", gradient, gradient))
+        unit = np.where(size[..., None] > 1e-9, gradient / np.maximum(size, 1e-9)[..., None], 0.0)
+        raw = direction * distance[:, None]
+        for limb in np.argsort(gap.min(axis=0)):  # nearest limb first, each on what the other left
+            into = np.einsum("nj,nj->n", raw, unit[:, limb])
+            raw -= (weight[:, limb] * np.minimum(into, 0.0))[:, None] * unit[:, limb]
+        push = self.limb_gain * np.clip(self.limb_margin - gap, 0.0, None)  # [m], grows as the gap closes
+        raw += np.einsum("nl,nlj->nj", push, unit)
+        return raw, np.maximum(distance, np.sqrt(np.einsum("nl,nl->n", push, push)))
