@@ -164,3 +164,28 @@ def test_overlapping_volumes_take_the_inward_part_away_once():
     out = avoiding.avoided_error(wrist, error)
     assert -0.3 < out[0, 1] <= 1e-9  # reduced, never turned into a push away from the body
     assert np.linalg.norm(out) <= np.linalg.norm(error) + 1e-12
+
+
+def test_the_limbs_gap_gradient_opens_the_gap():
+    arm = CHARACTER.arm("right")
+    avoiding = BodyAvoidance(JacobianGradient(arm_wrist_chain(arm)), BODY, radius=0.03, height=CHARACTER.height)
+    q = np.radians([[60.0, -10.0, -40.0, 110.0]])  # the forearm across the chest
+    gap, gradient = avoiding.limb_gaps(q)
+    assert gap.shape == (1, 2) and gradient.shape == (1, 2, 4)
+    limb = int(np.argmin(gap[0]))
+    step = 1e-3 * gradient[0, limb] / np.linalg.norm(gradient[0, limb])
+    assert avoiding.limb_gaps(q + step)[0][0, limb] > gap[0, limb]
+
+
+def test_limb_gaps_need_an_arm_wrist_chain():
+    avoiding = BodyAvoidance(JacobianGradient(arm_wrist_chain(CHARACTER.arm("right"))), BODY, limb_gain=0.0)
+    with pytest.raises(InvalidInputError):
+        avoiding.limb_gaps(np.zeros((1, 4)))
+
+
+@pytest.mark.parametrize("place", ["chest centre near", "shoulder left near"])
+def test_the_forearm_and_upper_arm_stay_out_of_the_body_on_the_way_across_it(maps, place):
+    # from rest to a place in front of or across the chest, both hands (the path once went through the chest)
+    right = HandTarget("right", position=place_position(CHARACTER, place), palm=palm_direction("inward"), sync="s")
+    motion = Scheduler(CHARACTER, maps).run(MotorProgram([Gesture("across", [right, right.mirrored()])]))
+    assert not intrusion_frames(motion).any()

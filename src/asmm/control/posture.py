@@ -266,13 +266,17 @@ class BodyAvoidance(DirectionModel):
             allowed = np.array([[e.name not in limb.attached for e in self.body] for limb in (upper_arm, forearm)])
             self._limbs = (t, np.concatenate(radii), np.repeat(allowed, _LIMB_SAMPLES, axis=0))
 
-    def limb_gaps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def limb_gaps(self, q: np.ndarray, frames=None, gradient: bool = True):
         """The signed distance [m] of the upper arm and forearm to the body, and its joint gradient.
 
         Parameters
         ----------
         q : ndarray of shape (n, 4)
             Shoulder and elbow angles [rad].
+        frames : ndarray of shape (n, 4, 4, 4), optional
+            The wrist chain's joint frames at ``q`` when already known.
+        gradient : bool
+            Also give the gradient (only the gaps otherwise).
 
         Returns
         -------
@@ -280,7 +284,8 @@ class BodyAvoidance(DirectionModel):
             Smallest clearance of the upper arm and of the forearm capsule from the volumes each keeps
             out of (negative inside), over points sampled along the limb.
         gradient : ndarray of shape (n, 2, 4)
-            ``d gap / d q`` [m/rad] at the nearest point (the joint move that opens each gap fastest).
+            ``d gap / d q`` [m/rad] at the nearest point (the joint move that opens each gap fastest);
+            only when ``gradient`` is True.
 
         Raises
         ------
@@ -291,7 +296,7 @@ class BodyAvoidance(DirectionModel):
             raise InvalidInputError(f"limb gaps need the wrist chain of an arm with limb_gain > 0, got {self.chain!r}")
         t, radii, allowed = self._limbs
         q = np.asarray(q, dtype=np.float64)
-        frames = self.chain.frames(q)  # (n, 4, 4, 4)
+        frames = self.chain.frames(q) if frames is None else frames  # (n, 4, 4, 4)
         shoulder, elbow = frames[:, 0, :3, 3], frames[:, 3, :3, 3]
         wrist = elbow + frames[:, 3, :3, :3] @ self.chain.tool_offset
         k = t.size
@@ -303,16 +308,18 @@ class BodyAvoidance(DirectionModel):
         flat = clearance.reshape(n, 2, k * m)
         nearest = np.argmin(flat, axis=2)  # (n, 2)
         rows = np.arange(n)[:, None]
-        sample = np.arange(2)[None, :] * k + nearest // m
-        volume = nearest % m
         best = flat[rows, np.arange(2)[None, :], nearest]
+        if not gradient:
+            return best
+        sample = np.arange(2)[None, :] * k + nearest // m
         point = points[rows, sample]  # (n, 2, 3)
-        outward = normal[rows, sample, volume]  # (n, 2, 3)
+        outward = normal[rows, sample, nearest % m]  # (n, 2, 3)
         axes = np.einsum("njik,jk->nji", frames[:, :, :3, :3], self.chain.axes)  # (n, 4, 3)
         lever = point[:, :, None, :] - frames[:, None, :, :3, 3]  # (n, 2, 4, 3)
-        moves = np.cross(axes[:, None], lever)  # d point / d q_j, (n, 2, 4, 3)
-        moves[:, 0, 3] = 0.0  # the elbow does not move the upper arm
-        return best, np.einsum("nljk,nlk->nlj", moves, outward)
+        # d gap / d q_j = outward . (axis_j x lever_j) = (lever_j x outward) . axis_j
+        grad = np.einsum("nljk,njk->nlj", np.cross(lever, outward[:, :, None, :]), axes)
+        grad[:, 0, 3] = 0.0  # the elbow does not move the upper arm
+        return best, grad
 
     def avoided_error(self, wrist: np.ndarray, error: np.ndarray) -> np.ndarray:
         """The error (n, 3) [m] with its part into the body removed near it, for wrist positions (n, 3).
@@ -336,16 +343,21 @@ class BodyAvoidance(DirectionModel):
         return error + push
 
     def evaluate(self, q, target):
-        wrist = np.asarray(self.chain.forward(q), dtype=np.float64)
+        limbs = self._limbs is not None
+        if limbs:  # one pass over the joint frames for the wrist and the limbs
+            frames = self.chain.frames(q)
+            wrist = frames[:, -1, :3, 3] + frames[:, -1, :3, :3] @ self.chain.tool_offset
+        else:
+            wrist = np.asarray(self.chain.forward(q), dtype=np.float64)
         error = target - wrist
         distance = np.sqrt(np.einsum("ni,ni->n", error, error))
         direction, _ = self.model.direction(q, wrist + self.avoided_error(wrist, error))
-        if self._limbs is None:
+        if not limbs:
             return direction, distance
-        gap, gradient = self.limb_gaps(q)  # (n, 2), (n, 2, 4)
-        near = gap < self.limb_margin
-        if not near.any():  # the limbs far from the body: the hand's avoidance alone
+        gap = self.limb_gaps(q, frames, gradient=False)  # (n, 2)
+        if not (gap < self.limb_margin).any():  # the limbs far from the body: the hand's avoidance alone
             return direction, distance
+        gap, gradient = self.limb_gaps(q, frames)  # (n, 2), (n, 2, 4)
         weight = np.clip(1.0 - gap / self.limb_margin, 0.0, 1.0)
         weight = weight * weight * (3.0 - 2.0 * weight)  # 0 at the margin, 1 at contact
         size = np.sqrt(np.einsum("nlj,nlj->nl", gradient, gradient))
