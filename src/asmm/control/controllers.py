@@ -46,6 +46,8 @@ __all__ = ["AngleController", "ArmController", "SETTLED_SPEED", "REST_TOLERANCE"
 SETTLED_SPEED = 0.02
 #: Consecutive control steps below SETTLED_SPEED that make a loop settled (a turning point is not rest).
 SETTLED_STEPS = 5
+#: A stalled loop is settled while within this many times its tolerance (or stall distance) of its best distance.
+_STALL_BAND = 0.5
 #: Largest distance of every arm joint from its rest angle for a rest target to count as reached [rad].
 REST_TOLERANCE = np.radians(2.0)
 #: Smaller turns of the swivel [rad] are not carried out on the shoulder (a settled swivel's creep).
@@ -77,6 +79,7 @@ class _SubLoop:
         self.has_target = False
         self.slow_steps = 0  # consecutive steps slower than SETTLED_SPEED
         self.best = (np.inf, 0)  # smallest distance to the target and the step it was seen (the stall rule)
+        self.distance = np.inf  # the distance to the target seen at the last step
 
     @property
     def q(self) -> np.ndarray:
@@ -95,10 +98,12 @@ class _SubLoop:
     def settled(self) -> bool:
         """As near as it gets after a target, once the GO signal is up: slower than :data:`SETTLED_SPEED` for
         :data:`SETTLED_STEPS` steps, or stalled (the distance has not shrunk by ``stall_distance`` for ``stall_steps``
-        steps, the stall rule of :class:`~asmm.control.loop.SensoryMotorLoop`: a loop held back by an obstacle
-        or a stop may creep or tremble without coming nearer)."""
+        steps, the stall rule of :class:`~asmm.control.loop.SensoryMotorLoop`, and is still about as near as it has
+        been: a loop held back by an obstacle or a stop may creep or tremble without coming nearer; one that
+        moves away is not settled)."""
         p = self.params
-        stalled = self.has_target and int(self.state.steps[0]) - self.best[1] >= p.stall_steps
+        stalled = (self.has_target and int(self.state.steps[0]) - self.best[1] >= p.stall_steps
+                   and self.distance <= self.best[0] + _STALL_BAND * max(p.stall_distance, p.tolerance))
         return self.elapsed > p.onset and (self.slow_steps >= SETTLED_STEPS or stalled)
 
     def retarget(self, params: LoopParameters, previous_reached: bool) -> None:
@@ -127,8 +132,9 @@ class _SubLoop:
         else:
             q = self.state.q if q_in is None else q_in[None]
             direction, distance = model.direction(q, np.asarray(target, dtype=np.float64).reshape(1, -1))
-            if distance[0] < self.best[0] - self.params.stall_distance:
-                self.best = (float(distance[0]), int(self.state.steps[0]))
+            self.distance = float(distance[0])
+            if self.distance < self.best[0] - self.params.stall_distance:
+                self.best = (self.distance, int(self.state.steps[0]))
             self.loop.advance(self.state, direction, distance)
         self.slow_steps = self.slow_steps + 1 if float(np.linalg.norm(self.state.v)) < SETTLED_SPEED else 0
 

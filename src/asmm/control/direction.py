@@ -143,8 +143,10 @@ _STOP_MARGIN = 0.05
 _LOOK_SWIVEL_STEP = np.radians(10.0)
 #: Points of the look-ahead's grid over (forearm, wrist flexion, wrist deviation), each range inset by _STOP_MARGIN.
 _LOOK_GRID = (17, 11, 3)
-#: Cost of the look-ahead's joint travel, in palm chord per radian of ``[swivel, distal]`` distance.
-_LOOK_TRAVEL = 0.02
+#: Cost of a distal posture in the look-ahead, in palm chord per radian from the neutral (all zero) wrist.
+_LOOK_COMFORT = 0.02
+#: Weight of the swivel posture's cost (:meth:`~asmm.control.posture.SwivelPosture.scores`) in the look-ahead.
+_LOOK_POSTURE = 0.1
 #: Palm chord above the look-ahead's best over which the palm heads for that posture (faded in between).
 _LOOK_GAP = (0.1, 0.25)
 
@@ -412,9 +414,10 @@ class PalmNormalGradient(DirectionModel):
         shoulder's range (:func:`~asmm.kinematics.presets.swivel_shoulders`, in
         steps of 10 deg up to half a turn each way, stopping at the first step
         out of range); the distal joints a grid within their limits.  The cost
-        is the palm chord plus :data:`_LOOK_TRAVEL` per radian of travel, so
-        of near-equal postures the nearer one wins (and keeps winning as the
-        arm heads for it).
+        is the palm chord, plus :data:`_LOOK_COMFORT` per radian of the distal
+        joints from neutral, plus :data:`_LOOK_POSTURE` times the swivel
+        posture's cost of the elbow position: none of it depends on the path
+        the arm came by, so mirrored targets get mirrored postures.
 
         Parameters
         ----------
@@ -446,8 +449,11 @@ class PalmNormalGradient(DirectionModel):
         elbow = rotation_matrices(axis[None], swivels) @ frames[3, :3, :3]  # (s, 3, 3)
         cosine = (elbow.transpose(0, 2, 1) @ target) @ self._look_normals.T  # n.n_c of each (swivel, grid point)
         chord = np.sqrt(np.maximum(2.0 - 2.0 * cosine, 0.0))  # (s, m)
-        travel = np.sqrt(swivels[:, None] ** 2 + np.sum((self._look_q - q[DISTAL_JOINTS]) ** 2, axis=1)[None, :])
-        s, m = np.unravel_index(np.argmin(chord + _LOOK_TRAVEL * travel), chord.shape)
+        cost = chord + _LOOK_COMFORT * np.sqrt(np.sum(self._look_q**2, axis=1))[None, :]
+        if self.posture is not None:  # the natural elbow position for this wrist, whatever the path
+            posture = self.posture.scores(q, self.elbow_direction, frames, swivels)
+            cost = cost + _LOOK_POSTURE * np.where(np.isfinite(posture), posture, 10.0)[:, None]
+        s, m = np.unravel_index(np.argmin(cost), chord.shape)
         return np.r_[swivels[s], self._look_q[m]], float(chord[s, m])
 
     def evaluate(self, q, target):
