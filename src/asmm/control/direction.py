@@ -145,7 +145,7 @@ _LOOK_SWIVEL_STEP = np.radians(10.0)
 _LOOK_GRID = (17, 11, 3)
 #: Cost of a distal posture in the look-ahead, in palm chord per radian from the neutral (all zero) wrist.
 _LOOK_COMFORT = 0.02
-#: Weight of the swivel posture's cost (:meth:`~asmm.control.posture.SwivelPosture.scores`) in the look-ahead.
+#: Weight of the look-ahead's cost ``1 - cos`` of the turn from the natural elbow position, in palm chord.
 _LOOK_POSTURE = 0.1
 #: Palm chord above the look-ahead's best over which the palm heads for that posture (faded in between).
 _LOOK_GAP = (0.1, 0.25)
@@ -415,9 +415,11 @@ class PalmNormalGradient(DirectionModel):
         steps of 10 deg up to half a turn each way, stopping at the first step
         out of range); the distal joints a grid within their limits.  The cost
         is the palm chord, plus :data:`_LOOK_COMFORT` per radian of the distal
-        joints from neutral, plus :data:`_LOOK_POSTURE` times the swivel
-        posture's cost of the elbow position: none of it depends on the path
-        the arm came by, so mirrored targets get mirrored postures.
+        joints from neutral, plus :data:`_LOOK_POSTURE` times ``1 - cos`` of the
+        turn from the natural elbow position
+        (:meth:`~asmm.control.posture.SwivelPosture.swivel_error`): none of it
+        depends on the path the arm came by, so mirrored targets get mirrored
+        postures.
 
         Parameters
         ----------
@@ -450,9 +452,9 @@ class PalmNormalGradient(DirectionModel):
         cosine = (elbow.transpose(0, 2, 1) @ target) @ self._look_normals.T  # n.n_c of each (swivel, grid point)
         chord = np.sqrt(np.maximum(2.0 - 2.0 * cosine, 0.0))  # (s, m)
         cost = chord + _LOOK_COMFORT * np.sqrt(np.sum(self._look_q**2, axis=1))[None, :]
-        if self.posture is not None:  # the natural elbow position for this wrist, whatever the path
-            posture = self.posture.scores(q, self.elbow_direction, frames, swivels)
-            cost = cost + _LOOK_POSTURE * np.where(np.isfinite(posture), posture, 10.0)[:, None]
+        if self.posture is not None:  # away from the natural elbow position for this wrist, whatever the path
+            natural = self.posture.swivel_error(q, self.elbow_direction, frames)
+            cost = cost + _LOOK_POSTURE * (1.0 - np.cos(swivels - natural))[:, None]
         s, m = np.unravel_index(np.argmin(cost), chord.shape)
         return np.r_[swivels[s], self._look_q[m]], float(chord[s, m])
 

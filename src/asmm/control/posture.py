@@ -122,26 +122,23 @@ class SwivelPosture(DirectionModel):
         return (segment_gap(np.broadcast_to(shoulder, elbows.shape), elbows, r0, r1, parts_a, samples=5),
                 segment_gap(elbows, np.broadcast_to(wrist, elbows.shape), r2, r3, parts_f, samples=5))
 
-    def scores(self, q: np.ndarray, elbow_direction: np.ndarray, frames=None, turns=None) -> np.ndarray:
-        """The cost of turns of the swivel for one arm posture ``q`` (7,); inf where infeasible.
+    def scores(self, q: np.ndarray, elbow_direction: np.ndarray, frames=None) -> np.ndarray:
+        """The cost of each of the ``n_candidates`` turns of the swivel (evenly spaced over a turn from -pi,
+        relative to the current swivel) for one arm posture ``q`` (7,); inf where infeasible.
 
-        ``turns`` [rad] are relative to the current swivel (by default the ``n_candidates`` turns evenly
-        spaced over a turn from -pi); the cost of an elbow position depends only on where it is for the
-        wrist where it is, not on the posture it is seen from.  ``frames`` are the arm's joint frames at
-        ``q`` (7, 4, 4) when already known.
+        ``frames`` are the arm's joint frames at ``q`` (7, 4, 4) when already known.
         """
-        angles = self._angles if turns is None else np.asarray(turns, dtype=np.float64)
         shoulder, elbow, wrist = self._points(q, frames)
         axis = wrist - shoulder
         axis = axis / max(float(np.linalg.norm(axis)), 1e-9)
-        turns = rotation_matrices(axis, angles)  # (k, 3, 3)
+        turns = rotation_matrices(axis, self._angles)  # (k, 3, 3)
         elbows = shoulder + (turns @ (elbow - shoulder))  # (k, 3)
         radial = elbows - shoulder - np.outer((elbows - shoulder) @ axis, axis)
         cost = -(radial @ elbow_direction) / max(float(np.linalg.norm(radial[0])), 1e-9)
         if self.body and self.clearance_weight:
             for gap in self._limb_gaps(shoulder, elbows, wrist):
                 cost = cost + self.clearance_weight * (np.clip(self.clearance_margin - gap, 0.0, None) / self.clearance_margin) ** 2
-        shoulders = swivel_shoulders(self.arm, q[:4], angles)  # (k, 3), NaN beyond the limits
+        shoulders = swivel_shoulders(self.arm, q[:4], self._angles)  # (k, 3), NaN beyond the limits
         if self.limit_weight:
             room = np.minimum(shoulders - self.arm.lower[:3], self.arm.upper[:3] - shoulders)
             cost = cost + self.limit_weight * np.sum(np.clip(1.0 - room / _LIMIT_ROOM, 0.0, None) ** 2, axis=1)

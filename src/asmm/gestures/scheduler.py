@@ -305,12 +305,17 @@ def _position_reached(arm, path_end: float) -> bool:
     return arm.time_on_target() >= path_end - 1e-9 and arm.position_reached()
 
 
-def _unit_arrived(controller, unit: _Unit) -> bool:
-    """Reached, or come to rest as near as the loop gets (a palm orientation beyond the joint limits, say)."""
+def _unit_arrived(controller, unit: _Unit, posture: bool = True) -> bool:
+    """Reached, or come to rest as near as the loop gets (a palm orientation beyond the joint limits, say).
+
+    A wrist has arrived once the swivel has found its natural posture too (or comes no nearer), unless
+    ``posture`` is False (the synchronisation's prediction: the hands arrive together, the elbows settle after).
+    """
     part = unit.part
-    if part == "position":  # and the swivel at the natural posture (or as near as it gets)
-        return (_position_reached(controller, unit.path_end) or (
-            controller.time_on_target() >= unit.path_end and controller.position_settled())) and controller.posture_settled()
+    if part == "position":
+        wrist = _position_reached(controller, unit.path_end) or (
+            controller.time_on_target() >= unit.path_end and controller.position_settled())
+        return wrist and (not posture or controller.posture_settled())
     if part == "rest":
         return controller.rest_reached() or controller.rest_settled()
     if part == "palm":
@@ -334,7 +339,7 @@ def _dry_run(ctrl, handed: list, units: list, horizon: float, dt: float) -> dict
         for c in copies.values():
             c.step()
         for u in units:
-            if arrival[(u.chain, u.part)] is None and _unit_arrived(copies[u.chain], u):
+            if arrival[(u.chain, u.part)] is None and _unit_arrived(copies[u.chain], u, posture=False):
                 arrival[(u.chain, u.part)] = k * dt
         if all(v is not None for v in arrival.values()):
             break
