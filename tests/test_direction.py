@@ -148,7 +148,7 @@ def test_a_users_direction_model_drives_the_loop():
     assert result.reached and result.direction == "straight line"
     np.testing.assert_allclose(result.q[-1], [1.0, 2.0], atol=1e-3)
     path = result.q / np.linalg.norm(result.q[-1])
-    assert np.max(np.abs(np.cross(path, [1.0, 2.0] / np.sqrt(5.0)))) < 1e-9  # a straight path
+    assert np.max(np.abs(2.0 * path[:, 0] - path[:, 1])) < 1e-9  # a straight path along (1, 2)
 
 
 def _palm_up_after_palm_down(character, place):
@@ -204,3 +204,44 @@ def test_the_look_ahead_keeps_the_wrist_and_beats_the_current_posture():
         assert np.linalg.norm(after[-1, :3, :3] @ model.palm_local - target) == pytest.approx(chord, abs=1e-9)
         direction, distance = model.direction(q, target)
         assert distance == pytest.approx(2.0) and np.linalg.norm(direction) == pytest.approx(1.0)
+
+
+def test_the_look_ahead_picks_the_same_posture_whatever_the_swivel_it_starts_from():
+    """Mirrored or not, the palm's goal for a wrist and a palm target does not depend on the path: two postures of
+    one wrist that differ by a swivel turn (a multiple of the look-ahead's step) lead to the same goal posture."""
+    from asmm.control.posture import SwivelPosture
+
+    model = PalmNormalGradient(ARM, PALM_NORMALS["right"], posture=SwivelPosture(ARM))
+    rng = np.random.default_rng(2)
+    checked = 0
+    for _ in range(40):
+        q = np.radians([50.0, 10.0, 20.0, 80.0, 0.0, 0.0, 0.0]) + rng.normal(scale=0.15, size=7)
+        shoulder = swivel_shoulder(ARM, q[POSITION_JOINTS], np.radians(40.0))
+        if shoulder is None:
+            continue
+        other = np.r_[shoulder, q[3:]]
+        target = rng.normal(size=3)
+        target /= np.linalg.norm(target)
+        goals = []
+        for start in (q, other):
+            goal, _ = model.look_ahead(start, ARM.frames(start), target)
+            turned = swivel_shoulder(ARM, start[POSITION_JOINTS], goal[0])
+            goals.append(np.r_[turned, start[3], goal[1:]])
+        checked += 1
+        assert np.allclose(goals[0], goals[1], atol=1e-6)
+    assert checked >= 10
+
+
+def test_without_the_swivel_the_palm_turns_the_distal_joints_only():
+    from asmm.control.posture import SwivelPosture
+
+    q = np.radians([[50.0, 10.0, 20.0, 80.0, 10.0, 0.0, 0.0]])
+    target = np.array([[0.0, 0.0, 1.0]])
+    free = PalmNormalGradient(ARM, PALM_NORMALS["right"]).direction(q, target)[0]
+    alone = PalmNormalGradient(ARM, PALM_NORMALS["right"], swivel=False).direction(q, target)[0]
+    assert abs(free[0, 0]) > 1e-3 and alone[0, 0] == 0.0 and np.linalg.norm(alone[0, 1:]) > 0.5
+    posture = SwivelPosture(ARM)
+    carried = PalmNormalGradient(ARM, PALM_NORMALS["right"], posture=posture, swivel=False).direction(q, target)[0]
+    assert np.sign(carried[0, 0]) == np.sign(posture.swivel_error(q[0], posture.goal))  # the posture's turn
+    with pytest.raises(InvalidInputError, match="swivel"):
+        PalmNormalGradient(ARM, PALM_NORMALS["right"], swivel="no")

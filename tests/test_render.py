@@ -247,3 +247,14 @@ def test_write_pngs_draws_several_stills(tmp_path, motion):
     assert np.abs(first.astype(int) - last.astype(int)).sum() > 0  # the arm moved between them
     with pytest.raises(InvalidInputError, match="must end in .png"):
         write_pngs(motion, [(tmp_path / "c.jpg", 0.0)])
+
+
+def test_frames_rendered_by_worker_processes_are_the_ones_of_one_process(tmp_path, motion, monkeypatch):
+    from asmm.render import video, write_videos
+
+    monkeypatch.setattr(video, "_PARALLEL_FRAMES", 10**9)  # one process
+    (one,) = write_videos(motion, None, tmp_path / "one.gif", fps=20, size=(160, 120))
+    monkeypatch.setattr(video, "_PARALLEL_FRAMES", 2)
+    monkeypatch.setattr(video, "_FRAMES_PER_TASK", 3)  # several tasks, out of step with the frames
+    (many,) = write_videos(motion, None, tmp_path / "many.gif", fps=20, size=(160, 120))
+    assert one.read_bytes() == many.read_bytes()

@@ -40,7 +40,7 @@ from .learned_map import ASMMMap
 from .loop import LoopState, SensoryMotorLoop
 from .settings import LoopParameters
 
-__all__ = ["AngleController", "ArmController", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
+__all__ = ["AngleController", "ArmController", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "TRANSPORT_DISTANCE", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
 
 #: Joint speed [rad/s] below which a loop that had a target has come to rest (it has converged, or is stuck).
 SETTLED_SPEED = 0.02
@@ -56,6 +56,8 @@ _SMALLEST_TURN = 1e-6
 POSTURE_TOLERANCE = np.radians(15.0)
 #: Time [s] without a degree of progress after which the swivel comes no nearer its posture.
 POSTURE_STALL = 0.3
+#: Distance [m] of the wrist from its target beyond which the palm turns without the swivel (``transport_model``).
+TRANSPORT_DISTANCE = 0.1
 #: Radius of the hand about the wrist centre kept out of the body [m] (at the reference height).
 _HAND_RADIUS = 0.03
 #: Neutral loop parameters of the arm position loop (distances in metres): the defaults of
@@ -250,6 +252,10 @@ class ArmController:
             self.position_model = BodyAvoidance(self.position_model, body, radius=_HAND_RADIUS * height / REFERENCE_HEIGHT, height=height)
         self.posture_model = SwivelPosture(arm, body, height) if natural_posture else None
         self.palm_model = PalmNormalGradient(arm, palm_normal, posture=self.posture_model)
+        #: The palm while the wrist is carried to a far target: the distal joints turn it, the swivel keeps
+        #: the natural posture of the wrist where it is (a swivel chosen for the palm on the way would be
+        #: one for the wrong place, and may leave the shoulder against a stop there).
+        self.transport_model = PalmNormalGradient(arm, palm_normal, posture=self.posture_model, swivel=False)
         self._rest_models = (AngleGradient(self.wrist), AngleGradient(self.palm_model))
         self.resting = False
         self._posture_best = None  # (smallest swivel error [rad], when [s], current error [rad]), see _track_posture
@@ -426,7 +432,8 @@ class ArmController:
         self._pos.step(None, self.current_target_position())
         swivel_before = self._palm.q[0]
         if self.target_palm is not None:
-            self._palm.step(q, self.target_palm)
+            far = self.position_distance() > TRANSPORT_DISTANCE  # (NaN without a position target: not far)
+            self._palm.step(q, self.target_palm, self.transport_model if far else None)
         elif self.posture_model is not None:
             self._palm.step(q, self.posture_model.goal, self.posture_model)
         else:
@@ -459,6 +466,7 @@ class ArmController:
         The models hold no state of the arm; the posture's cache of scored wrist cells is shared
         too (a scoring depends on the wrist position, not on who asked).
         """
-        shared = (self.position_model, self.palm_model, self.posture_model, *self._rest_models, self.arm, self.wrist)
+        shared = (self.position_model, self.palm_model, self.transport_model, self.posture_model, *self._rest_models,
+                  self.arm, self.wrist)
         memo = {id(m): m for m in shared}
         return copy.deepcopy(self, memo)

@@ -146,7 +146,7 @@ _LOOK_GRID = (17, 11, 3)
 #: Cost of a distal posture in the look-ahead, in palm chord per radian from the neutral (all zero) wrist.
 _LOOK_COMFORT = 0.02
 #: Weight of the look-ahead's cost ``1 - cos`` of the turn from the natural elbow position, in palm chord.
-_LOOK_POSTURE = 0.1
+_LOOK_POSTURE = 0.5
 #: Palm chord above the look-ahead's best over which the palm heads for that posture (faded in between).
 _LOOK_GAP = (0.1, 0.25)
 
@@ -351,6 +351,9 @@ class PalmNormalGradient(DirectionModel):
         palm while a limb is within half its clearance of the body.
     elbow_direction : array_like of shape (3,), optional
         The target of ``posture`` (its side's preferred elbow direction by default).
+    swivel : bool
+        Whether the palm may turn the swivel; False leaves it to ``posture`` (the palm then turns with
+        the distal joints alone), as while the wrist is carried to a far target (the controller's choice).
 
     Attributes
     ----------
@@ -365,8 +368,11 @@ class PalmNormalGradient(DirectionModel):
     n_inputs = 7
     n_dof = 4
 
-    def __init__(self, arm, palm_normal, posture=None, elbow_direction=None):
+    def __init__(self, arm, palm_normal, posture=None, elbow_direction=None, swivel: bool = True):
         check_arm(arm)
+        if not isinstance(swivel, (bool, np.bool_)):
+            raise InvalidInputError(f"swivel must be True or False, got {swivel!r}")
+        self.swivel = bool(swivel)
         if posture is not None and not (isinstance(posture, DirectionModel) and posture.n_dof == self.n_dof
                                         and all(hasattr(posture, a) for a in ("clearance", "goal", "clearance_margin"))):
             raise InvalidInputError(f"posture must be a SwivelPosture of the arm, got {posture!r}")
@@ -437,7 +443,7 @@ class PalmNormalGradient(DirectionModel):
         chord : float
             Its palm error ``|n - n_c|``.
         """
-        swivels = self._look_swivels
+        swivels = self._look_swivels if self.swivel else np.zeros(1)
         shoulders = swivel_shoulders(self.arm, q[:4], swivels)
         inside = ~np.isnan(shoulders[:, 0])
         middle = swivels.size // 2
@@ -475,9 +481,12 @@ class PalmNormalGradient(DirectionModel):
                 way *= chord[row] / max(float(np.linalg.norm(way)), 1e-12)
                 w = x * x * (3.0 - 2.0 * x)
                 direction[row] = (1.0 - w) * direction[row] + w * way
-        crowded = np.zeros(q.shape[0], dtype=bool)
-        if self.posture is not None:  # a limb against the body: clearance comes before the palm
-            crowded = np.array([self.posture.clearance(row, f) < 0.5 * self.posture.clearance_margin for row, f in zip(q, frames)])
+        crowded = np.full(q.shape[0], not self.swivel)  # rows whose swivel is the posture's, not the palm's
+        if self.posture is None and not self.swivel:
+            direction[:, 0] = 0.0
+        if self.posture is not None:
+            if self.swivel:  # a limb against the body: clearance comes before the palm
+                crowded = np.array([self.posture.clearance(row, f) < 0.5 * self.posture.clearance_margin for row, f in zip(q, frames)])
             if crowded.any():  # the swivel is the posture's; the distal joints go on turning the palm
                 rows = np.flatnonzero(crowded)
                 wish, _ = self.posture.evaluate(q[rows], np.broadcast_to(self.elbow_direction, (rows.size, 3)), frames[rows])

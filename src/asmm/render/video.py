@@ -27,6 +27,8 @@ Examples
 from __future__ import annotations
 
 import contextlib
+import multiprocessing
+import os
 from pathlib import Path
 
 import numpy as np
@@ -125,6 +127,40 @@ class _Player:
             frames = character.bone_frames(self.angles(chunk))
             for k, time in enumerate(chunk):
                 yield self.frame(float(time), {name: f[k] for name, f in frames.items()})
+
+
+#: Frames rendered per task by the worker processes of :func:`_rendered`.
+_FRAMES_PER_TASK = 16
+#: Shorter videos are rendered in the calling process (starting workers would cost more).
+_PARALLEL_FRAMES = 64
+
+_worker_player = None  # the _Player of a worker process of _rendered
+
+
+def _start_worker(motion: Motion, size) -> None:
+    global _worker_player
+    _worker_player = _Player(motion, size)
+
+
+def _render_task(times: np.ndarray) -> list:
+    return list(_worker_player.render(times))
+
+
+def _rendered(motion: Motion, size, times: np.ndarray, player: _Player):
+    """Iterator of the pictures at ``times`` in order, rendered by up to one worker process per core.
+
+    The frames are the same as ``player.render(times)``: each worker draws whole frames with its own
+    :class:`_Player` of the same motion.  One core, or a short video, renders in this process.
+    """
+    workers = min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1), 4)
+    if workers < 2 or len(times) < _PARALLEL_FRAMES:
+        yield from player.render(times)
+        return
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    chunks = [times[i:i + _FRAMES_PER_TASK] for i in range(0, len(times), _FRAMES_PER_TASK)]
+    with multiprocessing.get_context(method).Pool(workers, _start_worker, (motion, size)) as pool:
+        for frames in pool.imap(_render_task, chunks):
+            yield from frames
 
 
 def _frame_times(motion: Motion, fps: float) -> np.ndarray:
@@ -375,7 +411,7 @@ def _write_both(motion, mp4: Path | None, gif: Path | None, fps, size, progress)
             palette = Image.fromarray(np.concatenate(samples + [swatch])).quantize(
                 colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
             lookup, colours = _palette_lookup(palette), palette.getpalette()
-        for k, frame in enumerate(player.render(times)):
+        for k, frame in enumerate(_rendered(motion, size, times, player)):
             if writer is not None:
                 writer.append_data(frame)
             if palette is not None and k % gif_every == 0:
