@@ -1,0 +1,48 @@
+"""Time the demo's MP4 and GIF drawn by one worker process per core against one process.
+
+Plays ``asmm demo``'s program (the cached wrist maps), then writes its MP4 and GIF with
+``asmm.render.write_videos`` twice: with the frames drawn in this process alone, and by the
+worker processes (the default); prints both times, their ratio and whether the GIFs are the same
+byte for byte.
+
+    python benchmarks/bench_video.py
+"""
+
+import tempfile
+import time
+from pathlib import Path
+
+from asmm.animation import demo_program
+from asmm.control.cache import wrist_maps
+from asmm.gestures.scheduler import Scheduler
+from asmm.kinematics.body import Character
+from asmm.render import video, write_videos
+
+
+def timed(motion, folder: Path, name: str) -> float:
+    start = time.perf_counter()
+    write_videos(motion, folder / f"{name}.mp4", folder / f"{name}.gif")
+    return time.perf_counter() - start
+
+
+def main():
+    character = Character()
+    maps, _ = wrist_maps(character)
+    motion = Scheduler(character, maps).run(demo_program(character))
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        parallel_frames = video._PARALLEL_FRAMES
+        video._PARALLEL_FRAMES = 10**9  # one process
+        one = timed(motion, folder, "one")
+        video._PARALLEL_FRAMES = parallel_frames
+        workers = timed(motion, folder, "workers")
+        same = (folder / "one.gif").read_bytes() == (folder / "workers.gif").read_bytes()
+    frames = len(video._frame_times(motion, 25))
+    print(f"demo: {motion.duration:.1f} s of motion, {frames} frames at 640x480 (MP4 25 fps, GIF half size and rate)")
+    print(f"one process: {one:.2f} s ({frames / one:.0f} frames/s)")
+    print(f"worker processes: {workers:.2f} s ({frames / workers:.0f} frames/s), {one / workers:.2f} x faster; "
+          f"GIFs identical: {same}")
+
+
+if __name__ == "__main__":
+    main()
