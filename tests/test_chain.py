@@ -96,3 +96,52 @@ def test_black_box_chain():
         BlackBoxChain(lambda q: q, lower=[-1, -1], upper=[1, 1])
     with pytest.raises(InvalidInputError, match="callable"):
         BlackBoxChain(3, lower=[-1], upper=[1])
+
+
+def _rotation(rpy):
+    """URDF's fixed-axis roll, pitch, yaw: Rz(yaw) Ry(pitch) Rx(roll)."""
+    from asmm.kinematics.chain import rotation_matrices
+
+    r, p, y = rpy
+    x, yy, z = np.eye(3)
+    return rotation_matrices(z, y) @ rotation_matrices(yy, p) @ rotation_matrices(x, r)
+
+
+def _robot_like_chain():
+    rng = np.random.default_rng(4)
+    n = 6
+    return KinematicChain(
+        axes=rng.normal(size=(n, 3)), offsets=rng.uniform(-0.2, 0.2, size=(n, 3)),
+        lower=np.full(n, -2.0), upper=np.full(n, 2.0), tool_offset=[0.05, 0.0, 0.1],
+        origin_rotations=[_rotation(rpy) for rpy in rng.uniform(-np.pi, np.pi, size=(n, 3))],
+        joint_types=("revolute", "revolute", "prismatic", "revolute", "revolute", "revolute"),
+    )
+
+
+def test_origin_rotations_and_a_prismatic_joint_keep_the_jacobian_exact():
+    chain = _robot_like_chain()
+    q = np.random.default_rng(5).uniform(-1.5, 1.5, size=(10, chain.n_dof))
+    jac = chain.jacobian(q)
+    h = 1e-6
+    for j in range(chain.n_dof):
+        step = np.zeros(chain.n_dof)
+        step[j] = h
+        numeric = (chain.forward(q + step) - chain.forward(q - step)) / (2 * h)
+        np.testing.assert_allclose(jac[:, :, j], numeric, atol=1e-7)
+
+
+def test_origin_rotation_turns_the_joint_frame():
+    # a joint about z whose frame is turned 90 deg about x turns about the parent's -y
+    turn = _rotation([np.pi / 2, 0.0, 0.0])
+    chain = KinematicChain(axes=[[0, 0, 1]], offsets=[[0, 0, 0]], lower=[-3], upper=[3], tool_offset=[1, 0, 0],
+                           origin_rotations=[turn])
+    np.testing.assert_allclose(chain.forward([np.pi / 2]), [0.0, 0.0, 1.0], atol=1e-12)
+    slide = KinematicChain(axes=[[0, 0, 1]], offsets=[[0, 0, 0.5]], lower=[0], upper=[1], joint_types=("prismatic",))
+    np.testing.assert_allclose(slide.forward([0.25]), [0.0, 0.0, 0.75], atol=1e-12)
+
+
+def test_bad_origins_and_joint_types_are_refused():
+    with pytest.raises(InvalidInputError, match="origin_rotations must be rotation matrices"):
+        KinematicChain(axes=[[0, 0, 1]], offsets=[[0, 0, 0]], lower=[-1], upper=[1], origin_rotations=[2 * np.eye(3)])
+    with pytest.raises(InvalidInputError, match="joint_types"):
+        KinematicChain(axes=[[0, 0, 1]], offsets=[[0, 0, 0]], lower=[-1], upper=[1], joint_types=("ball",))

@@ -20,6 +20,7 @@ __all__ = [
     "KinematicChain",
     "BlackBoxChain",
     "human_arm",
+    "load_urdf",
     "GRNNRegressor",
     "GSMM",
     "ASMM",
@@ -30,6 +31,7 @@ __all__ = [
 #: Names loaded on first use, so that ``import asmm`` stays light (scikit-learn is imported only with the GRNN).
 _LAZY = {
     "GRNNRegressor": "asmm.memory",
+    "load_urdf": "asmm.kinematics.urdf",
     "GSMM": "asmm.control",
     "ASMM": "asmm.control",
     "Character": "asmm.kinematics.body",

@@ -1,12 +1,15 @@
-"""Serial chains of revolute joints (paper section 3).
+"""Serial chains of revolute (and prismatic) joints (paper section 3).
 
 A chain maps a state ``q`` (joint angles, the *state space*) to the position of
 its end point (the *sensory space*): the forward map ``M`` of the paper.  Joint
-``i`` sits at ``offset_i`` in the frame of joint ``i - 1`` and turns about its
-unit ``axis_i``::
+``i`` sits at ``offset_i`` in the frame of joint ``i - 1``, its frame turned by
+``origin_rotation_i`` (the ``rpy`` of a URDF joint origin; identity by default),
+and turns about its unit ``axis_i`` (or slides along it, for a prismatic joint)::
 
-    T_world_joint[i] = T_world_joint[i-1] @ Trans(offset_i) @ Rot(axis_i, q_i)
+    T_world_joint[i] = T_world_joint[i-1] @ Trans(offset_i) @ Rot(origin_rotation_i) @ Rot(axis_i, q_i)
     end_point        = T_world_joint[-1] @ tool_offset
+
+(``Trans(axis_i * q_i)`` in place of ``Rot(axis_i, q_i)`` for a prismatic joint.)
 
 Every function is batched: ``q`` may be one configuration of shape
 ``(n_dof,)`` or many of shape ``(n, n_dof)``.
@@ -22,7 +25,10 @@ from ..validation import as_float_array
 from ..errors import InvalidInputError
 from .base import ChainBase
 
-__all__ = ["KinematicChain", "rotation_matrices"]
+__all__ = ["KinematicChain", "rotation_matrices", "JOINT_TYPES"]
+
+#: The kinds of joint a chain may have.
+JOINT_TYPES = ("revolute", "prismatic")
 
 
 def rotation_matrices(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
@@ -57,7 +63,7 @@ def rotation_matrices(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class KinematicChain(ChainBase):
-    """A serial chain of revolute joints with joint limits.
+    """A serial chain of revolute (or prismatic) joints with joint limits.
 
     Parameters
     ----------
@@ -76,6 +82,11 @@ class KinematicChain(ChainBase):
         One name per joint.
     name : str
         A name for the chain.
+    origin_rotations : array_like of shape (n_dof, 3, 3), optional
+        Rotation of each joint's frame relative to the previous one, applied after the offset and
+        before the joint's own motion (rotation matrices; identity by default).
+    joint_types : sequence of str, optional
+        ``"revolute"`` (angles in rad, the default) or ``"prismatic"`` (displacements in m) per joint.
 
     Raises
     ------
@@ -99,6 +110,8 @@ class KinematicChain(ChainBase):
     base: np.ndarray = field(default_factory=lambda: np.eye(4))
     joint_names: tuple = ()
     name: str = "chain"
+    origin_rotations: np.ndarray | None = None
+    joint_types: tuple = ()
 
     def __post_init__(self):
         axes = as_float_array(self.axes, "axes", ndim=2)
@@ -121,6 +134,17 @@ class KinematicChain(ChainBase):
         names = tuple(self.joint_names) if self.joint_names else tuple(f"joint{i}" for i in range(n))
         if len(names) != n:
             raise InvalidInputError(f"joint_names must have {n} entries, got {len(names)}")
+        if self.origin_rotations is None:
+            origins = np.broadcast_to(np.eye(3), (n, 3, 3))
+        else:
+            origins = as_float_array(self.origin_rotations, "origin_rotations", shape=(n, 3, 3))
+            error = np.abs(np.einsum("nij,nkj->nik", origins, origins) - np.eye(3)).max(axis=(1, 2))
+            if np.any(error > 1e-6) or np.any(np.linalg.det(origins) < 0):
+                bad = int(np.argmax((error > 1e-6) | (np.linalg.det(origins) < 0)))
+                raise InvalidInputError(f"origin_rotations must be rotation matrices, got a matrix that is not at joint {bad}")
+        types = tuple(self.joint_types) if self.joint_types else ("revolute",) * n
+        if len(types) != n or any(t not in JOINT_TYPES for t in types):
+            raise InvalidInputError(f"joint_types must be {n} of {JOINT_TYPES}, got {list(types)}")
         for attr, value in (
             ("axes", axes / norms[:, None]),
             ("offsets", offsets),
@@ -129,11 +153,19 @@ class KinematicChain(ChainBase):
             ("tool_offset", tool),
             ("base", base),
             ("joint_names", names),
+            ("origin_rotations", np.array(origins)),
+            ("joint_types", types),
         ):
             value = value if isinstance(value, tuple) else value.copy()
             if isinstance(value, np.ndarray):
                 value.flags.writeable = False
             object.__setattr__(self, attr, value)
+        # per joint, whether its origin rotation is not the identity (skipped in _frames when it is)
+        object.__setattr__(self, "_turned", tuple(bool(np.abs(r - np.eye(3)).max() > 0.0) for r in self.origin_rotations))
+
+    def __repr__(self) -> str:
+        kinds = "" if set(self.joint_types) == {"revolute"} else f", joint_types={self.joint_types!r}"
+        return f"KinematicChain(name={self.name!r}, n_dof={self.n_dof}, joint_names={self.joint_names!r}{kinds})"
 
     @property
     def n_dof(self) -> int:
@@ -154,7 +186,12 @@ class KinematicChain(ChainBase):
         p = np.broadcast_to(self.base[:3, 3], (n, 3))
         for i in range(self.n_dof):
             p = p + R @ self.offsets[i]
-            R = R @ rot[:, i]
+            if self._turned[i]:
+                R = R @ self.origin_rotations[i]
+            if self.joint_types[i] == "prismatic":
+                p = p + (R @ self.axes[i]) * q[:, i, None]
+            else:
+                R = R @ rot[:, i]
             frames[:, i, :3, :3] = R
             frames[:, i, :3, 3] = p
         frames[:, :, 3, :3] = 0.0
@@ -214,7 +251,7 @@ class KinematicChain(ChainBase):
     def jacobian(self, q) -> np.ndarray:
         """Analytic Jacobian ``dM/dq`` of the end point.
 
-        Column ``i`` is ``axis_world_i x (end_point - joint_position_i)``.
+        Column ``i`` is ``axis_world_i x (end_point - joint_position_i)`` (``axis_world_i`` for a prismatic joint).
 
         Parameters
         ----------
@@ -249,5 +286,9 @@ class KinematicChain(ChainBase):
         end = self._end_points(frames)
         axes_world = np.einsum("nijk,ik->nij", frames[:, :, :3, :3], self.axes)  # (n, n_dof, 3)
         lever = end[:, None, :] - frames[:, :, :3, 3]
-        jac = np.cross(axes_world, lever).transpose(0, 2, 1)
+        jac = np.cross(axes_world, lever)
+        prismatic = np.array([t == "prismatic" for t in self.joint_types])
+        if prismatic.any():  # a slide moves the end point along its axis
+            jac[:, prismatic] = axes_world[:, prismatic]
+        jac = jac.transpose(0, 2, 1)
         return (end[0], jac[0]) if single else (end, jac)
