@@ -9,14 +9,18 @@ from asmm.kinematics import mirror_chain
 @pytest.mark.parametrize("seed", range(5))
 def test_jacobian_matches_finite_differences(side, seed):
     arm = human_arm(side=side)
-    q = arm.random_configurations(4, seed)
-    jac = arm.jacobian(q)
+    _assert_jacobian_exact(arm, arm.random_configurations(4, seed), atol=1e-8)
+
+
+def _assert_jacobian_exact(chain, q, atol):
+    """The analytic Jacobian of ``chain`` at ``q`` (n, n_dof) against central differences of ``forward``."""
+    jac = chain.jacobian(q)
     h = 1e-6
-    for i in range(arm.n_dof):
-        dq = np.zeros(arm.n_dof)
+    for i in range(chain.n_dof):
+        dq = np.zeros(chain.n_dof)
         dq[i] = h
-        fd = (arm.forward(q + dq) - arm.forward(q - dq)) / (2 * h)
-        np.testing.assert_allclose(jac[:, :, i], fd, atol=1e-8)
+        fd = (chain.forward(q + dq) - chain.forward(q - dq)) / (2 * h)
+        np.testing.assert_allclose(jac[:, :, i], fd, atol=atol)
 
 
 def test_forward_is_batched_and_single():
@@ -120,14 +124,7 @@ def _robot_like_chain():
 
 def test_origin_rotations_and_a_prismatic_joint_keep_the_jacobian_exact():
     chain = _robot_like_chain()
-    q = np.random.default_rng(5).uniform(-1.5, 1.5, size=(10, chain.n_dof))
-    jac = chain.jacobian(q)
-    h = 1e-6
-    for j in range(chain.n_dof):
-        step = np.zeros(chain.n_dof)
-        step[j] = h
-        numeric = (chain.forward(q + step) - chain.forward(q - step)) / (2 * h)
-        np.testing.assert_allclose(jac[:, :, j], numeric, atol=1e-7)
+    _assert_jacobian_exact(chain, np.random.default_rng(5).uniform(-1.5, 1.5, size=(10, chain.n_dof)), atol=1e-7)
 
 
 def test_origin_rotation_turns_the_joint_frame():
