@@ -73,3 +73,29 @@ def test_asmm_refuses_a_map_learned_within_other_limits():
     other = BlackBoxChain(human_arm().forward, lower=human_arm().lower, upper=human_arm().upper + 0.1)
     with pytest.raises(InvalidInputError, match="learned within other limits"):
         ASMM(other, learned)
+
+
+def test_joint_sensitivity_measures_how_much_each_joint_moves_the_end_point(tmp_path):
+    from asmm import KinematicChain
+    from asmm.control.learned_map import ASMMMap
+    from asmm.control.learning import joint_sensitivity
+
+    # a planar arm of 1 m and 0.5 m links, then a joint about the tool's own axis: it moves nothing
+    chain = KinematicChain(axes=[[0, 0, 1], [0, 0, 1], [1, 0, 0]], offsets=[[0, 0, 0], [1, 0, 0], [0.5, 0, 0]],
+                           lower=[-1, -1, -1], upper=[1, 1, 1], tool_offset=[0.1, 0, 0])
+    scale = joint_sensitivity(chain, 0.01, np.random.default_rng(0))
+    assert scale.shape == (3,) and scale.mean() == pytest.approx(1.0)
+    assert scale[0] > scale[1] > 0 and scale[2] == pytest.approx(0.0, abs=1e-9)
+    learned = learn_asmm_map(chain, LearningSettings(n_samples=300, joint_scale="sensitivity"), rng=1)
+    assert isinstance(learned.settings.joint_scale, tuple) and len(learned.settings.joint_scale) == 3
+    np.testing.assert_allclose(learned.regressor().feature_weights[:3], learned.settings.joint_scale)
+    again = ASMMMap.load(learned.save(tmp_path / "m.npz"))
+    assert again.settings == learned.settings  # the measured metric travels with the map
+
+
+def test_joint_scale_is_checked():
+    for bad in ("wide", (1.0, -1.0), (), ("a", 1.0)):
+        with pytest.raises(InvalidInputError, match="joint_scale"):
+            LearningSettings(joint_scale=bad)
+    with pytest.raises(InvalidInputError, match="3 factors"):
+        LearningSettings(joint_scale=(1.0, 2.0)).feature_weights(3)

@@ -22,6 +22,8 @@ the result is the same, sample for sample, as one candidate at a time.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..errors import InvalidInputError
@@ -30,7 +32,7 @@ from ..validation import check_rng
 from .learned_map import ASMMMap
 from .settings import LearningSettings
 
-__all__ = ["learn_asmm_map", "draw_candidates"]
+__all__ = ["learn_asmm_map", "draw_candidates", "joint_sensitivity"]
 
 
 def draw_candidates(chain, n: int, step: float, rng: np.random.Generator):
@@ -60,6 +62,31 @@ def draw_candidates(chain, n: int, step: float, rng: np.random.Generator):
     return np.hstack([q[ok], da]), d[ok]
 
 
+#: Random states probed per joint by :func:`joint_sensitivity`.
+SENSITIVITY_PROBES = 1000
+
+
+def joint_sensitivity(chain, step: float, rng: np.random.Generator) -> np.ndarray:
+    """How much each joint moves the end point, relative to the others: shape (n_dof,), mean 1.
+
+    For :data:`SENSITIVITY_PROBES` random states within the limits, each joint alone is moved by
+    ``step`` (back from a limit when forward would cross it) and the end point's displacement
+    observed: the mean displacement per radian of each joint over the mean of all joints (no
+    Jacobian: only ``forward``).  A chain whose joints move nothing gives ones.
+    """
+    n = chain.n_dof
+    q = rng.uniform(chain.lower, chain.upper, size=(SENSITIVITY_PROBES, n))
+    a = chain.forward(q)
+    moved = np.empty(n)
+    for j in range(n):
+        probe = q.copy()
+        forward = probe[:, j] + step <= chain.upper[j]
+        probe[:, j] += np.where(forward, step, -step)
+        moved[j] = np.mean(np.linalg.norm(chain.forward(probe) - a, axis=1)) / step
+    mean = moved.mean()
+    return moved / mean if mean > 0 else np.ones(n)
+
+
 def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, progress=None) -> ASMMMap:
     """Grow an ASMM map with the naive GRNN learning algorithm.
 
@@ -81,6 +108,8 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
     if not isinstance(settings, LearningSettings):
         raise InvalidInputError(f"settings must be a LearningSettings, got {settings!r}")
     rng = check_rng(rng)
+    if settings.joint_scale == "sensitivity":
+        settings = replace(settings, joint_scale=tuple(joint_sensitivity(chain, settings.step, rng)))
     model = settings.regressor(chain.n_dof)
     sqrt_w = np.sqrt(model.feature_weights)
     k, eps, target = settings.n_neighbors, settings.epsilon, settings.n_samples

@@ -19,7 +19,10 @@ from ..errors import InvalidInputError
 from ..memory import DEFAULT_N_NEIGHBORS, GRNNRegressor
 from ..validation import check_int, check_nonnegative, check_positive
 
-__all__ = ["LearningSettings", "LoopParameters"]
+__all__ = ["LearningSettings", "LoopParameters", "JOINT_SCALES"]
+
+#: The named choices of ``LearningSettings.joint_scale``.
+JOINT_SCALES = ("uniform", "sensitivity")
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,12 @@ class LearningSettings:
         Size of the probing change ``step * d_i`` [rad].
     batch_size : int
         Candidates drawn and estimated together (does not change the result).
+    joint_scale : "uniform", "sensitivity" or tuple of float
+        Per-joint factors of ``joint_weight`` in ``W``: all 1 (``"uniform"``, the paper's metric);
+        ``"sensitivity"``, measured by the learning from probes of the chain (each joint's mean
+        end-point displacement per radian over the mean of all joints: a joint that barely moves
+        the end point barely counts in the distance between states), the map then holding the
+        measured tuple; or a tuple of ``n_dof`` factors >= 0.
     """
 
     n_samples: int = 85_000
@@ -55,6 +64,7 @@ class LearningSettings:
     epsilon: float = 0.1
     step: float = 0.01
     batch_size: int = 1024
+    joint_scale: str | tuple = "uniform"
 
     def __post_init__(self):
         check_int(self.n_samples, "n_samples", minimum=1)
@@ -71,10 +81,29 @@ class LearningSettings:
         check_nonnegative(self.epsilon, "epsilon")
         check_positive(self.step, "step")
         check_int(self.batch_size, "batch_size", minimum=1)
+        scale = self.joint_scale
+        if isinstance(scale, (list, tuple, np.ndarray)):
+            try:
+                scale = tuple(check_nonnegative(v, "joint_scale") for v in scale)
+            except TypeError:
+                raise InvalidInputError(f"joint_scale must be 'uniform', 'sensitivity' or numbers >= 0, got {self.joint_scale!r}") from None
+            if not scale:
+                raise InvalidInputError("joint_scale must not be empty")
+            object.__setattr__(self, "joint_scale", scale)
+        elif scale not in JOINT_SCALES:
+            raise InvalidInputError(f"joint_scale must be one of {JOINT_SCALES} or a tuple of numbers >= 0, got {scale!r}")
 
     def feature_weights(self, n_dof: int) -> np.ndarray:
-        """The diagonal of ``W`` for ``x = [q, da]``, shape (n_dof + 3,)."""
-        return np.concatenate([np.full(n_dof, self.joint_weight), np.full(3, self.direction_weight)])
+        """The diagonal of ``W`` for ``x = [q, da]``, shape (n_dof + 3,).
+
+        ``"sensitivity"`` counts as uniform here: the learning measures it and stores the tuple.
+        """
+        scale = np.ones(n_dof)
+        if isinstance(self.joint_scale, tuple):
+            if len(self.joint_scale) != n_dof:
+                raise InvalidInputError(f"joint_scale must have {n_dof} factors for {n_dof} joints, got {len(self.joint_scale)}")
+            scale = np.asarray(self.joint_scale)
+        return np.concatenate([self.joint_weight * scale, np.full(3, self.direction_weight)])
 
     def as_dict(self) -> dict:
         """The settings as a plain dictionary (for JSON)."""
@@ -95,6 +124,8 @@ class LearningSettings:
         unknown = sorted(set(values) - set(names))
         if unknown:
             raise InvalidInputError(f"settings must have only the keys {names}, got {unknown}")
+        if isinstance(values.get("joint_scale"), list):  # a tuple written as JSON
+            values = {**values, "joint_scale": tuple(values["joint_scale"])}
         return cls(**values)
 
     def regressor(self, n_dof: int) -> GRNNRegressor:
