@@ -142,3 +142,35 @@ def test_bad_origins_and_joint_types_are_refused():
         KinematicChain(axes=[[0, 0, 1]], offsets=[[0, 0, 0]], lower=[-1], upper=[1], origin_rotations=[2 * np.eye(3)])
     with pytest.raises(InvalidInputError, match="joint_types"):
         KinematicChain(axes=[[0, 0, 1]], offsets=[[0, 0, 0]], lower=[-1], upper=[1], joint_types=("ball",))
+
+
+def _planar(q):
+    c = np.cumsum(q, axis=1)
+    return np.stack([np.cos(c).sum(1), np.sin(c).sum(1), 0 * c[:, 0]], axis=1)
+
+
+def test_black_box_limits_as_pairs_and_continuous_joints():
+    chain = BlackBoxChain(_planar, [[-1.0, 1.0], [-np.inf, np.inf], [0.0, np.inf]])
+    np.testing.assert_allclose(chain.lower, [-1.0, -np.pi, 0.0])
+    np.testing.assert_allclose(chain.upper, [1.0, np.pi, 2 * np.pi])
+    with pytest.raises(InvalidInputError, match=r"shape \(n_dof, 2\)"):
+        BlackBoxChain(_planar, [-1.0, -1.0, -1.0])
+    with pytest.raises(InvalidInputError, match="NaN"):
+        BlackBoxChain(_planar, [-1.0, np.nan], [1.0, 1.0])
+
+
+def test_a_forward_of_one_configuration_is_named_and_can_be_looped():
+    def one(q):  # takes (n_dof,), returns (3,)
+        return _planar(np.asarray(q)[None])[0]
+
+    with pytest.raises(InvalidInputError, match="batched=False"):
+        BlackBoxChain(one, [-1, -1], [1, 1])
+
+    def fails(q):
+        return [np.cos(q[0]) + np.cos(q[0] + q[1]), 0.0, 0.0]  # a scalar maths function on a row
+
+    with pytest.raises(InvalidInputError, match="batched=False"):
+        BlackBoxChain(lambda q: float(q), [-1, -1], [1, 1])
+    chain = BlackBoxChain(one, [-1, -1], [1, 1], batched=False)
+    np.testing.assert_allclose(chain.forward(np.zeros((4, 2))), [[2.0, 0.0, 0.0]] * 4)
+    assert BlackBoxChain(fails, [-1, -1], [1, 1], batched=False).forward([0.0, 0.0])[0] == pytest.approx(2.0)

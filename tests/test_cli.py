@@ -131,3 +131,20 @@ def test_animate_reports_a_bad_gesture_file(tmp_path, capsys):
     assert main(["animate", str(bad), "--out", str(tmp_path / "o"), "--gsmm"]) == 2
     err = capsys.readouterr().err
     assert "bad.yaml, line 4" in err and "claw" in err and "Traceback" not in err
+
+
+def test_learn_a_urdf_robot(tmp_path, capsys):
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    from asmm.control import ASMMMap
+
+    urdf = Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf"
+    out = tmp_path / "iiwa.npz"
+    assert main(["learn", "--urdf", str(urdf), "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out)]) == 0
+    learned = ASMMMap.load(out)
+    assert learned.n_dof == 7 and learned.chain_name == "lbr_iiwa"
+    assert isinstance(learned.settings.joint_scale, tuple)  # measured, the default with --urdf
+    assert main(["learn", "--urdf", str(urdf), "--tip", "no_link", "--samples", "300", "--out", str(out)]) == 2
+    assert "tip (--tip) must be a link" in capsys.readouterr().err
+    assert main(["learn", "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out)]) == 2
+    assert "--urdf and --tip go together" in capsys.readouterr().err

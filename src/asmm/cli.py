@@ -46,6 +46,9 @@ _OPTIONS = {
     "fps": "--fps",
     "target": "--target",
     "q0": "--start",
+    "tip": "--tip",
+    "base": "--base",
+    "path": "--urdf",
 }
 
 
@@ -86,13 +89,22 @@ def _cmd_learn(args) -> int:
     from .control import LearningSettings, learn_asmm_map
     from .kinematics import human_arm
 
-    settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors)
+    if (args.urdf is None) != (args.tip is None) or (args.base is not None and args.urdf is None):
+        raise ASMMError("--urdf and --tip go together (and --base with them)")
+    scale = args.joint_scale or ("uniform" if args.urdf is None else "sensitivity")
+    settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors, joint_scale=scale)
     out = Path(args.out)
     if not out.parent.is_dir():  # checked before the learning, not only at the save
         raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
+    if args.urdf is not None:
+        from .kinematics.urdf import load_urdf
+
+        chain = load_urdf(args.urdf, tip=args.tip, base=args.base)
+    else:
+        chain = human_arm(args.height)
     progress = _Progress("learning", "samples")
     try:
-        learned = learn_asmm_map(human_arm(args.height), settings, rng=args.seed, progress=progress)
+        learned = learn_asmm_map(chain, settings, rng=args.seed, progress=progress)
     finally:
         progress.close()
     path = learned.save(out)
@@ -252,13 +264,19 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"asmm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("learn", help="learn an ASMM map of the arm preset and save it")
+    p = sub.add_parser("learn", help="learn an ASMM map of the arm preset (or of a URDF robot) and save it")
     p.add_argument("--samples", type=int, required=True, help="number N of samples to store")
     p.add_argument("--out", required=True, help="file to write (.npz)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--neighbors", type=int, default=learning.n_neighbors,
                    help=f"GRNN neighbours k (default {learning.n_neighbors})")
     p.add_argument("--height", type=float, default=1.75, help="body height [m] (default 1.75)")
+    p.add_argument("--urdf", help="learn the chain of this URDF robot instead of the arm (needs asmm[urdf])")
+    p.add_argument("--tip", help="with --urdf: the link whose origin is the end point")
+    p.add_argument("--base", help="with --urdf: the link the chain starts from (default: the root link)")
+    p.add_argument("--joint-scale", choices=("uniform", "sensitivity"),
+                   help="the metric over the joints: the paper's uniform one (default for the arm) or "
+                        "per-joint weights measured from probes (default with --urdf)")
     p.set_defaults(func=_cmd_learn)
 
     p = sub.add_parser("reach", help="one reach of the arm towards a target")
