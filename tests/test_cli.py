@@ -148,3 +148,13 @@ def test_learn_a_urdf_robot(tmp_path, capsys):
     assert "tip (--tip) must be a link" in capsys.readouterr().err
     assert main(["learn", "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out)]) == 2
     assert "--urdf and --tip go together" in capsys.readouterr().err
+
+
+def test_reach_with_a_relative_tolerance(capsys):
+    assert main(["reach", "--target", "0.3", "0.35", "1.2", "--gsmm", "--start", "10", "10", "0", "30", "0", "0", "0",
+                 "--tolerance", "5%"]) == 0
+    assert "reached" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_info:
+        main(["reach", "--target", "0", "0", "1", "--gsmm", "--tolerance", "5x"])
+    assert exit_info.value.code == 2
+    assert "share of the reach like 5%" in capsys.readouterr().err

@@ -167,3 +167,17 @@ def test_go_exponent_shapes_the_go_signal():
             LoopParameters(go_exponent=bad)
     with pytest.raises(InvalidInputError, match="sensitivity"):
         LoopParameters(sensitivity=-0.1)
+
+
+def test_a_tolerance_relative_to_the_reach():
+    arm = human_arm()
+    params = LoopParameters(tolerance="5%")
+    assert params.relative_tolerance == pytest.approx(0.05)
+    loop = GSMM(arm, params)
+    assert loop.params.tolerance == pytest.approx(0.05 * arm.reach())  # resolved for this chain, in metres
+    assert 0.6 < arm.reach() < 1.2
+    result = loop.reach(arm.forward(np.radians([40, 20, 0, 60, 0, 0, 0])), np.zeros(7))
+    assert result.reached and result.residual < loop.params.tolerance
+    for bad in ("5", "0%", "150%", "five%"):
+        with pytest.raises(InvalidInputError, match="tolerance"):
+            LoopParameters(tolerance=bad)

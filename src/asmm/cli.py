@@ -29,6 +29,16 @@ def _int_list(text: str) -> tuple:
         raise argparse.ArgumentTypeError(f"expected comma-separated integers like 1000,5000,85000, got {text!r}") from None
 
 
+def _tolerance(text: str):
+    """A distance in metres, or a share of the chain's reach like 5%."""
+    if text.strip().endswith("%"):
+        return text.strip()
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a distance in metres or a share of the reach like 5%, got {text!r}") from None
+
+
 #: The option that carries each library parameter, for error messages: "n_samples (--samples) must be ...".
 _OPTIONS = {
     "n_samples": "--samples",
@@ -286,8 +296,8 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--gsmm", action="store_true", help="use the true gradient (GSMM)")
     p.add_argument("--start", type=float, nargs=7, metavar="DEG", help="initial joint angles [deg] (default: random)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random start (default 0)")
-    p.add_argument("--tolerance", type=float, default=loop.tolerance,
-                   help=f"reached below this distance [m] (default {loop.tolerance})")
+    p.add_argument("--tolerance", type=_tolerance, default=loop.tolerance,
+                   help=f"reached below this distance [m], or a share of the reach like 5%% (default {loop.tolerance})")
     p.add_argument("--max-steps", type=int, default=loop.max_steps,
                    help=f"longest reach [steps] (default {loop.max_steps})")
     p.add_argument("--height", type=float, default=1.75, help="body height [m] (default 1.75)")
@@ -301,7 +311,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sizes", type=_int_list, help="comma-separated N values (default 16 sizes, 1000 to 85000)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--seed", type=int, help="random seed (default 0)")
-    p.add_argument("--tolerance", type=float, help="reached below this distance [m] (default 0.05)")
+    p.add_argument("--tolerance", type=_tolerance,
+                   help="reached below this distance [m], or a share of the arm's reach like 5%% (default 0.05)")
     p.add_argument("--direction-weight", type=float,
                    help=f"weight of da in W (default {learning.direction_weight:g})")
     p.add_argument("--out", required=True, help="output folder")

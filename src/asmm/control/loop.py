@@ -291,6 +291,12 @@ class SensoryMotorLoop:
         self.params = LoopParameters() if params is None else params
         if not isinstance(self.params, LoopParameters):
             raise InvalidInputError(f"params must be a LoopParameters, got {params!r}")
+        if self.params.relative_tolerance is not None:  # "5%": of this chain's reach
+            chain = getattr(direction_model, "chain", None)
+            if chain is None or not hasattr(chain, "reach"):
+                raise InvalidInputError(f"a relative tolerance ({self.params.tolerance}) needs a direction model with a "
+                                        f"chain, got {direction_model!r}")
+            self.params = self.params.resolved(chain.reach())
 
     def __repr__(self) -> str:
         chain = getattr(self.direction_model, "chain", None)

@@ -135,6 +135,19 @@ class LearningSettings:
         )
 
 
+def _percent(text: str) -> float:
+    """``"5%"`` -> 5.0, refusing anything but a number in (0, 100] followed by ``%``."""
+    value = None
+    if text.strip().endswith("%"):
+        try:
+            value = float(text.strip()[:-1])
+        except ValueError:
+            value = None
+    if value is None or not 0.0 < value <= 100.0:
+        raise InvalidInputError(f"tolerance must be a distance in metres or a share of the reach like '5%', got {text!r}")
+    return value
+
+
 @dataclass(frozen=True)
 class LoopParameters:
     """Settings of the sensory-motor loop.
@@ -162,8 +175,10 @@ class LoopParameters:
         when positive, the gain is scaled by ``sensitivity`` over the observed progress per
         radian, so that the end point, not the joints, keeps the gain's time course in every
         posture (:mod:`asmm.control.loop`); 0 (the paper's loop) scales nothing.
-    tolerance : float
-        A target is reached when the end point is nearer than this [m].
+    tolerance : float or str
+        A target is reached when the end point is nearer than this [m]; or a share of the
+        chain's reach, as a string such as ``"5%"`` (:meth:`~asmm.kinematics.base.ChainBase.reach`,
+        resolved by the loop that drives the chain).
     max_steps : int
         Longest trial [steps].
     stall_steps : int
@@ -180,7 +195,7 @@ class LoopParameters:
     tau: float = 0.02
     limit_margin: float = 0.2
     sensitivity: float = 0.0
-    tolerance: float = 0.05
+    tolerance: float | str = 0.05
     max_steps: int = 400
     stall_steps: int = 50
     stall_distance: float = 0.002
@@ -192,7 +207,10 @@ class LoopParameters:
         check_nonnegative(self.sensitivity, "sensitivity")
         if check_positive(self.go_exponent, "go_exponent") < 1.0:
             raise InvalidInputError(f"go_exponent must be a finite number >= 1, got {self.go_exponent!r}")
-        check_nonnegative(self.tolerance, "tolerance")
+        if isinstance(self.tolerance, str):
+            object.__setattr__(self, "tolerance", f"{_percent(self.tolerance):g}%")
+        else:
+            check_nonnegative(self.tolerance, "tolerance")
         check_nonnegative(self.stall_distance, "stall_distance")
         check_int(self.max_steps, "max_steps", minimum=1)
         check_int(self.stall_steps, "stall_steps", minimum=1)
@@ -216,6 +234,16 @@ class LoopParameters:
             onset=self.onset / factor,
             tau=self.tau / factor,
         )
+
+    @property
+    def relative_tolerance(self) -> float | None:
+        """The tolerance as a share of the reach (0.05 for ``"5%"``), None when it is in metres."""
+        return _percent(self.tolerance) / 100.0 if isinstance(self.tolerance, str) else None
+
+    def resolved(self, reach: float) -> "LoopParameters":
+        """These parameters with a relative tolerance turned into metres for a chain of ``reach`` [m]."""
+        share = self.relative_tolerance
+        return self if share is None else self.replace(tolerance=share * check_positive(reach, "reach"))
 
     @property
     def alpha(self) -> float:

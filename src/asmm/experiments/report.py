@@ -41,7 +41,7 @@ def render_report(result: dict, command: str) -> str:
         "configurations; the same targets and starts for ASMM at every N and for GSMM.",
         f"- Arm: the 7-DOF human arm preset for a body height of {s['height']} m (from the shoulder "
         f"to the tip of the hand {ARM_LENGTH_FRACTION * s['height']:.3f} m).",
-        f"- A target is reached when the end point is within **{loop['tolerance']} m** of it; a trial ends "
+        f"- A target is reached when the end point is within **{_tolerance(loop['tolerance'])}** of it; a trial ends "
         f"unreached when the best distance has not improved by {loop['stall_distance']} m for "
         f"{loop['stall_steps']} iterations, or after {loop['max_steps']} iterations.",
         f"- Loop: dt = {loop['dt']} s, gain g(d, t) = {loop['max_speed']} rad/s * tanh(go(t) d / "
@@ -159,3 +159,8 @@ def _discussion(e_mean, e_g, sizes, match, plateau, sweep, fig9) -> list:
         "lets more ASMM trials escape (it changes GSMM little, as its plateaus are true minima) and costs time."
     )
     return out
+
+
+def _tolerance(tolerance) -> str:
+    """``0.05`` -> ``0.05 m``; ``"5%"`` -> ``5% of the arm's reach``."""
+    return f"{tolerance} of the arm's reach" if isinstance(tolerance, str) else f"{tolerance} m"

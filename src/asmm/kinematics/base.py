@@ -24,6 +24,16 @@ class ChainBase:
     def _q(self, q) -> tuple[np.ndarray, bool]:
         return as_points(q, "q", self.n_dof)
 
+    def reach(self, n: int = 2000) -> float:
+        """The chain's reach [m]: the largest distance of the end point from the centre of its workspace.
+
+        Estimated from ``n`` states drawn uniformly within the limits with a fixed seed (the same
+        number every call): the end points' centroid, then the largest distance from it.
+        """
+        q = np.random.default_rng(0).uniform(self.lower, self.upper, size=(check_int(n, "n", minimum=1), self.n_dof))
+        ends = np.asarray(self.forward(q), dtype=np.float64)
+        return float(np.max(np.linalg.norm(ends - ends.mean(axis=0), axis=1)))
+
     def clip(self, q) -> np.ndarray:
         """``q`` clipped to the joint limits.
 
