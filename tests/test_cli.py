@@ -40,7 +40,7 @@ def test_reach_with_gsmm(capsys):
         (["reach", "--target", "0", "1", "--gsmm"], "expected 3 arguments"),
         (["reach", "--target", "0", "0", "1", "--gsmm", "--tolerance", "-0.1"], "tolerance (--tolerance) must be >= 0, got -0.1"),
         (["reach", "--target", "0", "0", "1", "--gsmm", "--max-steps", "0"], "max_steps (--max-steps) must be >= 1, got 0"),
-        (["reach", "--target", "0", "0", "1", "--gsmm", "--start", "1", "2"], "expected 7 arguments"),
+        (["reach", "--target", "0", "0", "1", "--gsmm", "--start", "1", "2"], "q0 (--start) must have shape (7,)"),
         (["reach", "--target", "0", "0", "1", "--gsmm", "--seed", "-1"], "rng (--seed) must be a non-negative seed, got -1"),
         (["learn", "--samples", "10", "--out", "x.npz"], "n_samples (--samples) must be >= n_neighbors=40, got 10"),
         (["learn", "--samples", "0", "--out", "x.npz"], "n_samples (--samples) must be >= 1, got 0"),
@@ -158,3 +158,18 @@ def test_reach_with_a_relative_tolerance(capsys):
         main(["reach", "--target", "0", "0", "1", "--gsmm", "--tolerance", "5x"])
     assert exit_info.value.code == 2
     assert "share of the reach like 5%" in capsys.readouterr().err
+
+
+def test_reach_a_urdf_robot_with_its_map(tmp_path, capsys):
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")
+    robot = ["--urdf", urdf, "--tip", "lbr_iiwa_link_7"]
+    model = str(tmp_path / "iiwa.npz")
+    assert main(["learn", *robot, "--samples", "300", "--out", model]) == 0
+    code = main(["reach", "--model", model, *robot, "--target", "0.3", "0.3", "0.8", "--start", *["10"] * 7])
+    assert code in (0, 1) and "ASMM (N=300)" in capsys.readouterr().out  # reached or not: it ran on the robot
+    assert main(["reach", "--model", model, "--target", "0.3", "0.3", "0.8"]) == 2  # the arm is not the robot
+    assert "learned within other limits" in capsys.readouterr().err
+    assert main(["reach", "--gsmm", *robot, "--target", "0.3", "0.3", "0.8", "--start", "0", "0", "0"]) == 2
+    assert "q0 (--start) must have shape (7,)" in capsys.readouterr().err

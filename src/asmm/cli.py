@@ -97,21 +97,13 @@ class _Progress:
 # ---------------------------------------------------------------------- commands
 def _cmd_learn(args) -> int:
     from .control import LearningSettings, learn_asmm_map
-    from .kinematics import human_arm
 
-    if (args.urdf is None) != (args.tip is None) or (args.base is not None and args.urdf is None):
-        raise ASMMError("--urdf and --tip go together (and --base with them)")
     scale = args.joint_scale or ("uniform" if args.urdf is None else "sensitivity")
     settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors, joint_scale=scale)
     out = Path(args.out)
     if not out.parent.is_dir():  # checked before the learning, not only at the save
         raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
-    if args.urdf is not None:
-        from .kinematics.urdf import load_urdf
-
-        chain = load_urdf(args.urdf, tip=args.tip, base=args.base)
-    else:
-        chain = human_arm(args.height)
+    chain = _chain(args)
     progress = _Progress("learning", "samples")
     try:
         learned = learn_asmm_map(chain, settings, rng=args.seed, progress=progress)
@@ -122,11 +114,23 @@ def _cmd_learn(args) -> int:
     return 0
 
 
-def _cmd_reach(args) -> int:
-    from .control import ASMM, GSMM, ASMMMap, LoopParameters
+def _chain(args):
+    """The chain of a command: the URDF robot of --urdf/--tip/--base, or the arm preset for --height."""
     from .kinematics import human_arm
 
-    arm = human_arm(args.height)
+    if (args.urdf is None) != (args.tip is None) or (args.base is not None and args.urdf is None):
+        raise ASMMError("--urdf and --tip go together (and --base with them)")
+    if args.urdf is None:
+        return human_arm(args.height)
+    from .kinematics.urdf import load_urdf
+
+    return load_urdf(args.urdf, tip=args.tip, base=args.base)
+
+
+def _cmd_reach(args) -> int:
+    from .control import ASMM, GSMM, ASMMMap, LoopParameters
+
+    arm = _chain(args)
     params = LoopParameters(tolerance=args.tolerance, max_steps=args.max_steps)
     if args.gsmm:
         loop = GSMM(arm, params)
@@ -262,6 +266,12 @@ def _add_animation_options(p) -> None:
     p.add_argument("--no-gif", action="store_true", help="skip the GIF")
 
 
+def _urdf_options(p) -> None:
+    p.add_argument("--urdf", help="the chain of this URDF robot instead of the arm (needs asmm[urdf])")
+    p.add_argument("--tip", help="with --urdf: the link whose origin is the end point")
+    p.add_argument("--base", help="with --urdf: the link the chain starts from (default: the root link)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``asmm`` command."""
     from .control import LearningSettings, LoopParameters
@@ -281,9 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--neighbors", type=int, default=learning.n_neighbors,
                    help=f"GRNN neighbours k (default {learning.n_neighbors})")
     p.add_argument("--height", type=float, default=1.75, help="body height [m] (default 1.75)")
-    p.add_argument("--urdf", help="learn the chain of this URDF robot instead of the arm (needs asmm[urdf])")
-    p.add_argument("--tip", help="with --urdf: the link whose origin is the end point")
-    p.add_argument("--base", help="with --urdf: the link the chain starts from (default: the root link)")
+    _urdf_options(p)
     p.add_argument("--joint-scale", choices=("uniform", "sensitivity"),
                    help="the metric over the joints: the paper's uniform one (default for the arm) or "
                         "per-joint weights measured from probes (default with --urdf)")
@@ -294,13 +302,15 @@ def build_parser() -> argparse.ArgumentParser:
     group = p.add_mutually_exclusive_group(required=True)
     group.add_argument("--model", help="a map written by 'asmm learn' (ASMM)")
     group.add_argument("--gsmm", action="store_true", help="use the true gradient (GSMM)")
-    p.add_argument("--start", type=float, nargs=7, metavar="DEG", help="initial joint angles [deg] (default: random)")
+    p.add_argument("--start", type=float, nargs="+", metavar="DEG",
+                   help="initial joint angles [deg], one per joint (default: random)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random start (default 0)")
     p.add_argument("--tolerance", type=_tolerance, default=loop.tolerance,
                    help=f"reached below this distance [m], or a share of the reach like 5%% (default {loop.tolerance})")
     p.add_argument("--max-steps", type=int, default=loop.max_steps,
                    help=f"longest reach [steps] (default {loop.max_steps})")
     p.add_argument("--height", type=float, default=1.75, help="body height [m] (default 1.75)")
+    _urdf_options(p)
     p.add_argument("--out", help="write the trajectory to this CSV file")
     p.set_defaults(func=_cmd_reach)
 
