@@ -3,7 +3,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from asmm import ModelFileError, human_arm
+from asmm import InvalidInputError, ModelFileError, human_arm
 from asmm.control import ASMMMap, LearningSettings, learn_asmm_map
 
 
@@ -123,3 +123,20 @@ def test_bad_settings_in_a_file_are_refused(tmp_path, small_map, change, message
     _rewrite_metadata(path, change)
     with pytest.raises(ModelFileError, match=message):
         ASMMMap.load(path)
+
+
+def test_joint_names_travel_with_the_map_and_guard_it(tmp_path):
+    from asmm import KinematicChain
+    from asmm.control import LearningSettings, learn_asmm_map
+    from asmm.control.direction import LearnedDirection
+
+    def chain(names):
+        return KinematicChain(axes=[[0, 0, 1], [0, 1, 0]], offsets=[[0, 0, 0], [0, 0, 1]], lower=[-1, -1],
+                              upper=[1, 1], tool_offset=[0, 0, 1], joint_names=names)
+
+    learned = learn_asmm_map(chain(("yaw", "pitch")), LearningSettings(n_samples=100), rng=0)
+    again = ASMMMap.load(learned.save(tmp_path / "m.npz"))
+    assert again.joint_names == ("yaw", "pitch")
+    LearnedDirection(chain(("yaw", "pitch")), again)  # the same joints: accepted
+    with pytest.raises(InvalidInputError, match="joints of"):
+        LearnedDirection(chain(("pitch", "yaw")), again)

@@ -307,6 +307,12 @@ class LearnedDirection(_PositionTask):
                     f"model must be learned within the joint limits of {getattr(chain, 'name', 'the chain')!r}, "
                     f"got a map of {model.chain_name!r} learned within other limits"
                 )
+            names = tuple(getattr(chain, "joint_names", ()) or ())
+            if model.joint_names and names and model.joint_names != names:
+                raise InvalidInputError(
+                    f"model must be learned for the joints of {getattr(chain, 'name', 'the chain')!r} {list(names)}, "
+                    f"got a map of {model.chain_name!r} for {list(model.joint_names)}"
+                )
             model = model.regressor()
         if not isinstance(model, GRNNRegressor) or not hasattr(model, "n_features_in_"):
             raise InvalidInputError(f"model must be an ASMMMap or a fitted GRNNRegressor, got {model!r}")

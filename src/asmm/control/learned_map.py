@@ -15,6 +15,7 @@ array          shape / dtype       content
 ``upper``      (n_dof,) f8
 ``metadata``   () unicode          JSON: ``format`` ("asmm-map"),
                                    ``format_version`` (2), ``chain_name``,
+                                   ``joint_names`` (a list; may be absent),
                                    ``settings`` (every field of
                                    :class:`~asmm.control.settings.LearningSettings`),
                                    ``n_candidates``, ``asmm_version``,
@@ -79,6 +80,9 @@ class ASMMMap:
     n_candidates : int
         Candidates the learning drew to store the ``N`` neurons (0 when unknown).
     chain_name : str
+    joint_names : tuple of str
+        The chain's joint names, when it has them (empty otherwise): a map is refused on a chain
+        whose joints are named otherwise.
     """
 
     inputs: np.ndarray
@@ -88,11 +92,16 @@ class ASMMMap:
     settings: LearningSettings = field(default_factory=LearningSettings)
     n_candidates: int = 0
     chain_name: str = "chain"
+    joint_names: tuple = ()
 
     def __post_init__(self):
         if not isinstance(self.settings, LearningSettings):
             raise InvalidInputError(f"settings must be a LearningSettings, got {self.settings!r}")
         check_int(self.n_candidates, "n_candidates", minimum=0)
+        names = tuple(self.joint_names)
+        if names and (len(names) != self.lower.shape[0] or not all(isinstance(n, str) for n in names)):
+            raise InvalidInputError(f"joint_names must be {self.lower.shape[0]} strings, got {list(names)!r}")
+        object.__setattr__(self, "joint_names", names)
         n_dof = self.lower.shape[0]
         if self.inputs.ndim != 2 or self.inputs.shape[1] != n_dof + 3:
             raise InvalidInputError(f"inputs must have shape (N, {n_dof + 3}), got {self.inputs.shape}")
@@ -140,6 +149,7 @@ class ASMMMap:
             "format": FORMAT_NAME,
             "format_version": FORMAT_VERSION,
             "chain_name": self.chain_name,
+            "joint_names": list(self.joint_names),
             "settings": self.settings.as_dict(),
             "n_candidates": int(self.n_candidates),
             "asmm_version": __version__,
@@ -201,6 +211,7 @@ class ASMMMap:
                 settings=LearningSettings.from_dict(settings),
                 n_candidates=n_candidates,
                 chain_name=str(meta.get("chain_name", "chain")),
+                joint_names=tuple(meta.get("joint_names") or ()),
             )
         except (InvalidInputError, TypeError) as exc:
             raise ModelFileError(f"model file {str(path)!r} is inconsistent: {exc}") from None

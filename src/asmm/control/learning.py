@@ -151,6 +151,7 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
         settings=settings,
         n_candidates=int(n_candidates),
         chain_name=str(getattr(chain, "name", "chain")),
+        joint_names=tuple(getattr(chain, "joint_names", ()) or ()),
     )
 
 
