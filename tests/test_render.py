@@ -256,5 +256,6 @@ def test_frames_rendered_by_worker_processes_are_the_ones_of_one_process(tmp_pat
     (one,) = write_videos(motion, None, tmp_path / "one.gif", fps=20, size=(160, 120))
     monkeypatch.setattr(video, "_PARALLEL_FRAMES", 2)
     monkeypatch.setattr(video, "_FRAMES_PER_TASK", 3)  # several tasks, out of step with the frames
+    monkeypatch.setattr(video, "_workers", lambda: 2)  # worker processes even on a one-core machine
     (many,) = write_videos(motion, None, tmp_path / "many.gif", fps=20, size=(160, 120))
     assert one.read_bytes() == many.read_bytes()

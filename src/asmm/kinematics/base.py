@@ -28,11 +28,16 @@ class ChainBase:
         """The chain's reach [m]: the largest distance of the end point from the centre of its workspace.
 
         Estimated from ``n`` states drawn uniformly within the limits with a fixed seed (the same
-        number every call): the end points' centroid, then the largest distance from it.
+        number every call): the end points' centroid, then the largest distance from it.  Computed
+        once per chain and ``n`` (a loop with a relative tolerance asks at every new target).
         """
-        q = np.random.default_rng(0).uniform(self.lower, self.upper, size=(check_int(n, "n", minimum=1), self.n_dof))
-        ends = np.asarray(self.forward(q), dtype=np.float64)
-        return float(np.max(np.linalg.norm(ends - ends.mean(axis=0), axis=1)))
+        n = check_int(n, "n", minimum=1)
+        known = self.__dict__.setdefault("_reaches", {})  # chains are immutable (KinematicChain is frozen)
+        if n not in known:
+            q = np.random.default_rng(0).uniform(self.lower, self.upper, size=(n, self.n_dof))
+            ends = np.asarray(self.forward(q), dtype=np.float64)
+            known[n] = float(np.max(np.linalg.norm(ends - ends.mean(axis=0), axis=1)))
+        return known[n]
 
     def clip(self, q) -> np.ndarray:
         """``q`` clipped to the joint limits.

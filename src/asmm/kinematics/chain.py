@@ -162,6 +162,7 @@ class KinematicChain(ChainBase):
             object.__setattr__(self, attr, value)
         # per joint, whether its origin rotation is not the identity (skipped in _frames when it is)
         object.__setattr__(self, "_turned", tuple(bool(np.abs(r - np.eye(3)).max() > 0.0) for r in self.origin_rotations))
+        object.__setattr__(self, "_prismatic", np.array([t == "prismatic" for t in types]))
 
     def __repr__(self) -> str:
         kinds = "" if set(self.joint_types) == {"revolute"} else f", joint_types={self.joint_types!r}"
@@ -188,7 +189,7 @@ class KinematicChain(ChainBase):
             p = p + R @ self.offsets[i]
             if self._turned[i]:
                 R = R @ self.origin_rotations[i]
-            if self.joint_types[i] == "prismatic":
+            if self._prismatic[i]:
                 p = p + (R @ self.axes[i]) * q[:, i, None]
             else:
                 R = R @ rot[:, i]
@@ -287,8 +288,7 @@ class KinematicChain(ChainBase):
         axes_world = np.einsum("nijk,ik->nij", frames[:, :, :3, :3], self.axes)  # (n, n_dof, 3)
         lever = end[:, None, :] - frames[:, :, :3, 3]
         jac = np.cross(axes_world, lever)
-        prismatic = np.array([t == "prismatic" for t in self.joint_types])
-        if prismatic.any():  # a slide moves the end point along its axis
-            jac[:, prismatic] = axes_world[:, prismatic]
+        if self._prismatic.any():  # a slide moves the end point along its axis
+            jac[:, self._prismatic] = axes_world[:, self._prismatic]
         jac = jac.transpose(0, 2, 1)
         return (end[0], jac[0]) if single else (end, jac)

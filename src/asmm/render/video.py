@@ -146,13 +146,18 @@ def _render_task(times: np.ndarray) -> list:
     return list(_worker_player.render(times))
 
 
+def _workers() -> int:
+    """Worker processes for the frames: one per core this process may use, at most 4."""
+    return min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1), 4)
+
+
 def _rendered(motion: Motion, size, times: np.ndarray, player: _Player):
     """Iterator of the pictures at ``times`` in order, rendered by up to one worker process per core.
 
     The frames are the same as ``player.render(times)``: each worker draws whole frames with its own
     :class:`_Player` of the same motion.  One core, or a short video, renders in this process.
     """
-    workers = min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1), 4)
+    workers = _workers()
     if workers < 2 or len(times) < _PARALLEL_FRAMES:
         yield from player.render(times)
         return
