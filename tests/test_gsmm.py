@@ -126,6 +126,31 @@ def test_motion_towards_a_near_limit_is_slowed_smoothly():
     np.testing.assert_allclose(np.linalg.norm(out, axis=1), 1.0)
 
 
+def test_limit_avoidance_pushes_joints_off_their_stops():
+    from asmm.control.loop import advance
+
+    lower, upper = np.array([-1.0, -1.0]), np.array([1.0, 1.0])
+    q = np.array([[0.999, 0.0], [0.999, 0.0]])  # joint 0 at its upper stop
+    direction = np.array([[0.0, 1.0], [0.0, 0.0]])  # row 1: at rest
+    zeros = np.zeros((2, 2))
+    params = LoopParameters(limit_avoidance=0.5, tau=1e-3)
+    q_new, _, v = advance(q, zeros, zeros, direction, np.ones(2), lower, upper, params)
+    assert v[0, 0] < 0 and v[0, 1] > 0  # pushed back from the stop while heading where the task says
+    np.testing.assert_array_equal(v[1], 0.0)  # a row at rest stays at rest
+    q_off, _, v_off = advance(q, zeros, zeros, direction, np.ones(2), lower, upper, params.replace(limit_avoidance=0.0))
+    assert v_off[0, 0] == 0.0
+    with pytest.raises(InvalidInputError, match="limit_avoidance"):
+        LoopParameters(limit_avoidance=-1.0)
+
+
+def test_limit_avoidance_lifts_the_reaches_that_stall_at_the_stops():
+    arm = human_arm()
+    targets, q0 = draw_trials(arm, 150, np.random.default_rng(4))
+    plain = GSMM(arm).reach_batch(targets, q0)
+    avoiding = GSMM(arm, LoopParameters(limit_avoidance=0.5)).reach_batch(targets, q0)
+    assert avoiding.reached.sum() >= plain.reached.sum() + 5
+
+
 def test_one_start_is_shared_by_every_target():
     arm = human_arm()
     targets, q0 = draw_trials(arm, 4, np.random.default_rng(2))

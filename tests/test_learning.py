@@ -6,11 +6,14 @@ from asmm.control import ASMM, GSMM, LearningSettings, learn_asmm_map
 from asmm.experiments import draw_trials
 
 
-def test_batching_does_not_change_what_is_learned():
+@pytest.mark.parametrize("novelty, epsilon", [("joint", 1.1), ("sensory", 0.3)])
+def test_batching_does_not_change_what_is_learned(novelty, epsilon):
     """Batches are resolved as if candidates came one at a time."""
+    from asmm.control.learning import _sensory_miss
+
     arm = human_arm()
     # a large epsilon so that acceptance depends on the estimates
-    common = dict(n_samples=300, n_neighbors=10, epsilon=1.1)
+    common = dict(n_samples=300, n_neighbors=10, epsilon=epsilon, novelty=novelty)
     many = learn_asmm_map(arm, LearningSettings(batch_size=4000, **common), rng=3)
     # replay the same candidate stream one candidate at a time
     from asmm.control.learning import draw_candidates
@@ -24,7 +27,8 @@ def test_batching_does_not_change_what_is_learned():
         if len(stored_x) == 300:
             break
         est = GRNNRegressor(n_neighbors=10, feature_weights=w, bandwidth=1.0).fit(np.array(stored_x), np.array(stored_d)).predict(xi[None])[0]
-        if np.linalg.norm(est - di) > 1.1:
+        miss = np.linalg.norm(est - di) if novelty == "joint" else _sensory_miss(arm, xi[None], est[None], 0.01)[0]
+        if miss > epsilon:
             stored_x.append(xi)
             stored_d.append(di)
     np.testing.assert_allclose(many.inputs, np.array(stored_x), rtol=0, atol=0)
@@ -59,6 +63,17 @@ def test_asmm_drives_a_black_box_chain():
     reference = GSMM(known).reach_batch(targets, q0)
     assert result.reached.mean() >= 0.6
     assert result.reached.mean() >= reference.reached.mean() - 0.15
+
+
+def test_the_sensory_novelty_test_selects():
+    """The paper's test stores every candidate of a redundant arm; the sensory one rejects most once the map knows."""
+    arm = human_arm()
+    paper = learn_asmm_map(arm, LearningSettings(n_samples=3000), rng=0)
+    sensory = learn_asmm_map(arm, LearningSettings(n_samples=3000, novelty="sensory", epsilon=0.3), rng=0)
+    assert paper.n_candidates == 3000
+    assert sensory.n_candidates > 1.5 * 3000  # about half the candidates rejected
+    with pytest.raises(InvalidInputError, match="novelty must be one of"):
+        LearningSettings(novelty="paper")
 
 
 def test_settings_are_checked():

@@ -10,6 +10,15 @@ Initialisation: a small ``epsilon``, a number of samples ``N``, ``i = 0``.
 4. If ``|d_hat - d_i| > epsilon``, store ``([q, da], d_i)`` as a new neuron and increment ``i``.
 5. Loop to 1 while ``i < N``.
 
+Step 4 compares joint changes, and a redundant chain reaches the same sensory change
+``da`` with many joint changes: the estimate is the mean of its neighbours' random
+``d_i``, so it misses any single one of them by more than a small ``epsilon`` and every
+candidate is stored (on a 7-DOF arm, ``n_candidates == n_samples``).
+``LearningSettings(novelty="sensory")`` asks instead what the estimate *does*: the chain
+is moved by ``step`` along the estimate and the candidate stored when the observed
+sensory change misses ``da`` by more than ``epsilon`` (one more probe of the chain per
+candidate; still no Jacobian).
+
 The memory only grows, so the map learned up to any ``n < N`` is the first
 ``n`` samples of the map learned up to ``N``.
 
@@ -113,6 +122,12 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
     model = settings.regressor(chain.n_dof)
     sqrt_w = np.sqrt(model.feature_weights)
     k, eps, target = settings.n_neighbors, settings.epsilon, settings.n_samples
+    if settings.novelty == "sensory":
+        def miss_of(x, d, estimate):
+            return _sensory_miss(chain, x, estimate, settings.step)
+    else:
+        def miss_of(x, d, estimate):
+            return np.linalg.norm(estimate - d, axis=1)
     stored_x, stored_d = [], []
     n_stored = n_candidates = 0
 
@@ -134,7 +149,7 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
             store(x[:start], d[:start])
         if n_stored >= k and n_stored < target and start < x.shape[0]:
             needed = target - n_stored
-            keep = _novel(model, x[start:], d[start:], sqrt_w, eps, settings.bandwidth)
+            keep = _novel(model, x[start:], d[start:], sqrt_w, eps, settings.bandwidth, miss_of)
             accepted = np.flatnonzero(keep)[:needed]
             used = accepted[-1] + 1 if accepted.size == needed else x.shape[0] - start
             n_candidates += int(used)
@@ -155,13 +170,34 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
     )
 
 
-def _novel(model: GRNNRegressor, x: np.ndarray, d: np.ndarray, sqrt_w: np.ndarray, eps: float, bandwidth: float) -> np.ndarray:
-    """Steps 3-4 for a batch, as if its candidates came one at a time: which are stored."""
+def _sensory_miss(chain, x: np.ndarray, estimate: np.ndarray, step: float) -> np.ndarray:
+    """How far the sensory change of a probe along each estimate is from the candidate's ``da``, shape (m,).
+
+    ``x`` holds ``[q, da]`` (m, n_dof + 3); the chain is moved from ``q`` by ``step`` along the
+    unit estimate (within the limits) and the unit end-point change compared with ``da``.
+    An estimate that moves nothing misses by 2, the most two unit vectors can.
+    """
+    n = chain.n_dof
+    q, da = x[:, :n], x[:, n:]
+    length = np.linalg.norm(estimate, axis=1, keepdims=True)
+    unit = estimate / np.where(length > 1e-12, length, 1.0)
+    probe = np.clip(q + step * unit, chain.lower, chain.upper)
+    moved = chain.forward(probe) - chain.forward(q)
+    size = np.linalg.norm(moved, axis=1, keepdims=True)
+    seen = moved / np.where(size > 1e-12, size, 1.0)
+    miss = np.linalg.norm(seen - da, axis=1)
+    return np.where((length[:, 0] > 1e-12) & (size[:, 0] > 1e-12), miss, 2.0)
+
+
+def _novel(model: GRNNRegressor, x: np.ndarray, d: np.ndarray, sqrt_w: np.ndarray, eps: float, bandwidth: float, miss_of) -> np.ndarray:
+    """Steps 3-4 for a batch, as if its candidates came one at a time: which are stored.
+
+    ``miss_of(x, d, estimate)`` is the novelty of each candidate (m,), compared with ``eps``.
+    """
     sq, idx = model.kneighbors(x)  # against the memory before the batch
     y = model.stored_y_
     estimate = nadaraya_watson(sq, y[idx], bandwidth)
-    miss = np.linalg.norm(estimate - d, axis=1)
-    keep = miss > eps
+    keep = miss_of(x, d, estimate) > eps
     xs = x * sqrt_w
     pair = np.einsum("id,id->i", xs, xs)[:, None] + np.einsum("jd,jd->j", xs, xs)[None, :] - 2.0 * xs @ xs.T
     pair = np.maximum(pair, 0.0)
@@ -173,11 +209,10 @@ def _novel(model: GRNNRegressor, x: np.ndarray, d: np.ndarray, sqrt_w: np.ndarra
         earlier = np.flatnonzero(near[j] & keep)
         earlier = earlier[earlier < j]
         if not earlier.size:
-            keep[j] = miss[j] > eps
-            continue
+            continue  # its estimate and decision stand
         all_sq = np.concatenate([sq[j], pair[j, earlier]])
         all_y = np.concatenate([y[idx[j]], d[earlier]])
         order = np.argsort(all_sq, kind="stable")[:k]
         est = nadaraya_watson(all_sq[order][None], all_y[order][None], bandwidth)[0]
-        keep[j] = np.linalg.norm(est - d[j]) > eps
+        keep[j] = miss_of(x[j:j + 1], d[j:j + 1], est[None])[0] > eps
     return keep

@@ -13,6 +13,18 @@ At every control step of length ``dt`` the loop observes the end point
    limit, so joints slow down smoothly before their stops instead of hitting
    them; the result is normalised again (by at most a factor 1/0.3, so that
    a command heading almost entirely into limits fades out).
+
+   *Joint-limit avoidance* (``limit_avoidance > 0``; off by default, as in
+   the paper).  Before the limits are applied, the unit direction gains a
+   term that pushes every joint back towards the middle of its range,
+   ``-limit_avoidance * s**3`` with ``s`` the joint's place in its range
+   (-1 at the lower limit, 1 at the upper), the gradient of a joint-range
+   cost as a secondary task (Liégeois, IEEE Trans. SMC 7(12), 1977) but
+   without a Jacobian to project it: the end-point loop corrects what it
+   moves.  It costs nothing near the middle of the ranges and keeps the
+   chain away from the corners of its joint box, where a reach otherwise
+   stalls with several joints pinned at their stops (robot arms with tight
+   limits).
 2. **Gain.**  The speed command is ``u = g(d, t) * direction`` [rad/s], with
    ``d = sqrt(E)`` [m] and ``t`` the time since the target was given [s]::
 
@@ -475,6 +487,8 @@ def advance(q, w, v, direction, speed, lower, upper, params: LoopParameters):
     -------
     q, w, v : new arrays of shape (n, n_dof)
     """
+    if params.limit_avoidance > 0:
+        direction = direction + params.limit_avoidance * _towards_the_middle(direction, q, lower, upper)
     u = speed[:, None] * limit_and_normalise(direction, q, lower, upper, params.limit_margin)
     alpha = params.alpha
     w = w + alpha * (u - w)
@@ -484,6 +498,18 @@ def advance(q, w, v, direction, speed, lower, upper, params: LoopParameters):
     w[clipped] = 0.0
     v[clipped] = 0.0
     return np.clip(q_new, lower, upper), w, v
+
+
+def _towards_the_middle(direction: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """The joint-limit avoidance term for a unit ``direction``: ``-s**3 * |direction|``, shape (n, n_dof).
+
+    ``s = (q - middle) / half range`` in [-1, 1]; scaled by the direction's length so that a
+    zero direction (rest) stays zero and the term's weight is relative to a unit direction.
+    """
+    middle, half = (upper + lower) / 2.0, (upper - lower) / 2.0
+    s = (q - middle) / np.where(half > 0, half, 1.0)
+    length = np.sqrt(np.einsum("ni,ni->n", direction, direction))
+    return -(s ** 3) * length[:, None]
 
 
 def limit_and_normalise(direction: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray, margin: float) -> np.ndarray:

@@ -23,6 +23,8 @@ __all__ = ["LearningSettings", "LoopParameters", "JOINT_SCALES"]
 
 #: The named choices of ``LearningSettings.joint_scale``.
 JOINT_SCALES = ("uniform", "sensitivity")
+#: The novelty tests of ``LearningSettings.novelty``.
+NOVELTY_TESTS = ("joint", "sensory")
 
 
 @dataclass(frozen=True)
@@ -43,7 +45,11 @@ class LearningSettings:
     direction_weight : float
         Diagonal entry of ``W`` for each coordinate of the unit direction ``da``.
     epsilon : float
-        Novelty threshold: keep a candidate when the estimate misses ``d_i`` by more.
+        Novelty threshold: keep a candidate when the estimate misses it by more.
+    novelty : "joint" or "sensory"
+        What the estimate must miss for a candidate to be stored: its joint change ``d_i``
+        (``"joint"``, the paper's step 4) or its sensory change ``da``, observed by moving the
+        chain along the estimate (``"sensory"``; see :mod:`asmm.control.learning`).
     step : float
         Size of the probing change ``step * d_i`` [rad].
     batch_size : int
@@ -62,6 +68,7 @@ class LearningSettings:
     joint_weight: float = 1.0
     direction_weight: float = 2.0
     epsilon: float = 0.1
+    novelty: str = "joint"
     step: float = 0.01
     batch_size: int = 1024
     joint_scale: str | tuple = "uniform"
@@ -79,6 +86,8 @@ class LearningSettings:
         if self.joint_weight == 0 and self.direction_weight == 0:
             raise InvalidInputError("joint_weight and direction_weight must not both be 0")
         check_nonnegative(self.epsilon, "epsilon")
+        if self.novelty not in NOVELTY_TESTS:
+            raise InvalidInputError(f"novelty must be one of {NOVELTY_TESTS}, got {self.novelty!r}")
         check_positive(self.step, "step")
         check_int(self.batch_size, "batch_size", minimum=1)
         scale = self.joint_scale
@@ -170,6 +179,10 @@ class LoopParameters:
     limit_margin : float
         Angle before a joint limit over which motion towards it is slowed down [rad];
         0 stops it only at the limit.
+    limit_avoidance : float
+        Weight, relative to the unit direction, of the term that pushes every joint towards the
+        middle of its range (:mod:`asmm.control.loop`); 0 (the paper's loop) adds nothing, 0.5
+        suits robot arms whose tight limits otherwise stall reaches.
     sensitivity : float
         End-point displacement per radian of joint motion the gain is meant for [m/rad]:
         when positive, the gain is scaled by ``sensitivity`` over the observed progress per
@@ -194,6 +207,7 @@ class LoopParameters:
     go_exponent: float = 2.0
     tau: float = 0.02
     limit_margin: float = 0.2
+    limit_avoidance: float = 0.0
     sensitivity: float = 0.0
     tolerance: float | str = 0.05
     max_steps: int = 400
@@ -204,6 +218,7 @@ class LoopParameters:
         for name in ("dt", "max_speed", "stiffness", "onset", "tau"):
             check_positive(getattr(self, name), name)
         check_nonnegative(self.limit_margin, "limit_margin")
+        check_nonnegative(self.limit_avoidance, "limit_avoidance")
         check_nonnegative(self.sensitivity, "sensitivity")
         if check_positive(self.go_exponent, "go_exponent") < 1.0:
             raise InvalidInputError(f"go_exponent must be a finite number >= 1, got {self.go_exponent!r}")
