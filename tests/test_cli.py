@@ -80,18 +80,14 @@ def test_missing_and_corrupt_model(tmp_path, capsys):
     assert "truncated or not an asmm map" in capsys.readouterr().err
 
 
+REPRODUCE_OUTPUTS = {"results.json", "fig6_error_rate.png", "fig7_time_to_target.png", "fig8_residual_distance.png",
+                     "fig9_successive_targets.png", "report.md"}
+
+
 def test_reproduce_quick_writes_every_file(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["reproduce", "--quick", "--workers", "1", "--out", str(out)]) == 0
-    names = {p.name for p in out.iterdir()}
-    assert names == {
-        "results.json",
-        "fig6_error_rate.png",
-        "fig7_time_to_target.png",
-        "fig8_residual_distance.png",
-        "fig9_successive_targets.png",
-        "report.md",
-    }
+    assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS
     result = json.loads((out / "results.json").read_text())
     keys = {"controller", "n_samples", "run", "n_targets", "error_rate", "mean_time_to_target", "mean_residual_distance"}
     assert all(set(r) == keys for r in result["records"])
@@ -173,3 +169,40 @@ def test_reach_a_urdf_robot_with_its_map(tmp_path, capsys):
     assert "learned within other limits" in capsys.readouterr().err
     assert main(["reach", "--gsmm", *robot, "--target", "0.3", "0.3", "0.8", "--start", "0", "0", "0"]) == 2
     assert "q0 (--start) must have shape (7,)" in capsys.readouterr().err
+
+
+def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")
+    robot = ["--urdf", urdf, "--tip", "lbr_iiwa_link_7"]
+    out = tmp_path / "iiwa"
+    tiny = ["--quick", "--runs", "1", "--targets", "6", "--sizes", "60,100", "--workers", "1"]
+    assert main(["reproduce", *tiny, *robot, "--out", str(out)]) == 0
+    assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS
+    result = json.loads((out / "results.json").read_text())
+    assert result["settings"]["urdf"] == urdf and result["settings"]["learning"]["joint_scale"] == "sensitivity"
+    reach = result["chain"]["reach"]
+    report = (out / "report.md").read_text()
+    assert "on the robot `lbr_iiwa`" in report and "`lbr_iiwa`, 7 DOF" in report
+    assert f"reach {reach:.3f} m" in report and f"{0.05 * reach:.3g} m (5% of the reach)" in report
+    # the options change the robot's defaults
+    import asmm.experiments
+
+    given = []
+    monkeypatch.setattr(asmm.experiments, "reproduce", lambda settings, *a, **k: given.append(settings) or [])
+    assert main(["reproduce", *tiny, *robot, "--tolerance", "0.1", "--joint-scale", "uniform", "--out", str(out)]) == 0
+    assert given[0].loop.tolerance == 0.1 and given[0].learning.joint_scale == "uniform"
+    assert main(["reproduce", "--height", "1.6", "--out", str(out)]) == 0  # the arm's height
+    assert given[1].height == 1.6 and given[1].urdf is None and given[1].learning.joint_scale == "uniform"
+    capsys.readouterr()
+    # refused before any work, with the option named
+    for argv, message in (
+        ([*robot, "--height", "1.8"], "--height is the body height of the arm preset and does not apply to a URDF robot"),
+        (["--urdf", urdf, "--tip", "no_link"], "tip (--tip) must be a link"),
+        (["--urdf", str(tmp_path / "none.urdf"), "--tip", "x"], "path (--urdf) must be an existing URDF file"),
+        (["--tip", "lbr_iiwa_link_7"], "--urdf and --tip go together"),
+    ):
+        assert main(["reproduce", *tiny, *argv, "--out", str(tmp_path / "refused")]) == 2
+        assert message in capsys.readouterr().err
+    assert not (tmp_path / "refused").exists()

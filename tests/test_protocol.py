@@ -1,5 +1,10 @@
 import json
+import os
 
+import pytest
+
+from asmm.control import LoopParameters
+from asmm.errors import InvalidInputError
 from asmm.experiments import QUICK, ReproduceSettings, run_protocol
 
 
@@ -19,3 +24,49 @@ def test_error_rate_falls_with_more_samples():
     records = run_protocol(settings, workers=1).records
     mean = lambda n: sum(r["error_rate"] for r in records if r["controller"] == "asmm" and r["n_samples"] == n) / 2  # noqa: E731
     assert mean(4000) < mean(200)
+
+
+def _iiwa():
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    return os.path.join(pybullet_data.getDataPath(), "kuka_iiwa/model.urdf")
+
+
+def test_a_urdf_robot_same_results_serial_or_parallel():
+    tiny = dict(runs=2, n_targets=8, sizes=(100, 200), w_sweep=(2.0,), w_sweep_samples=100, fig9_tries=3)
+    settings = ReproduceSettings(**tiny, urdf=_iiwa(), tip="lbr_iiwa_link_7")
+    assert settings.chain() is settings.chain()  # loaded once per process
+    serial = run_protocol(settings, workers=1).to_json()
+    parallel = run_protocol(settings, workers=2).to_json()
+    assert json.dumps(serial, sort_keys=True) == json.dumps(parallel, sort_keys=True)
+    s, chain = serial["settings"], serial["chain"]
+    assert (s["urdf"], s["tip"], s["base"], s["height"]) == (_iiwa(), "lbr_iiwa_link_7", None, None)
+    assert s["learning"]["joint_scale"] == "sensitivity" and s["loop"]["tolerance"] == "5%"  # a robot's defaults
+    assert chain["name"] == "lbr_iiwa" and chain["n_dof"] == 7
+    assert chain["tolerance"] == pytest.approx(0.05 * chain["reach"]) and 0.9 < chain["reach"] < 1.3
+    assert {r["controller"] for r in serial["records"]} == {"asmm", "gsmm"}
+
+
+def test_the_arm_keeps_its_defaults():
+    settings = ReproduceSettings(**QUICK)
+    assert (settings.height, settings.urdf, settings.loop, settings.learning.joint_scale) == (
+        1.75, None, LoopParameters(), "uniform")
+    chosen = ReproduceSettings(**QUICK, urdf=_iiwa(), tip="lbr_iiwa_link_7", loop=LoopParameters(tolerance=0.03))
+    assert chosen.loop.tolerance == 0.03 and chosen.learning.joint_scale == "sensitivity"
+
+
+@pytest.mark.parametrize(
+    "chain, message",
+    [
+        (dict(height=1.8, tip="lbr_iiwa_link_7", urdf="IIWA"), "height is the arm preset's body height"),
+        (dict(urdf="IIWA"), "tip must name a link of the URDF robot, got None"),
+        (dict(urdf="IIWA", tip="no_link"), "tip must be a link of"),
+        (dict(tip="lbr_iiwa_link_7"), "tip must be given with urdf"),
+        (dict(urdf="/no/such.urdf", tip="lbr_iiwa_link_7"), "path must be an existing URDF file"),
+    ],
+)
+def test_a_bad_chain_is_refused(chain, message):
+    if chain.get("urdf") == "IIWA":
+        chain = {**chain, "urdf": _iiwa()}
+    with pytest.raises(InvalidInputError, match=message):
+        ReproduceSettings(**QUICK, **chain)

@@ -59,6 +59,8 @@ _OPTIONS = {
     "tip": "--tip",
     "base": "--base",
     "path": "--urdf",
+    "urdf": "--urdf",
+    "joint_scale": "--joint-scale",
 }
 
 
@@ -120,8 +122,10 @@ def _chain(args):
 
     if (args.urdf is None) != (args.tip is None) or (args.base is not None and args.urdf is None):
         raise ASMMError("--urdf and --tip go together (and --base with them)")
+    if args.urdf is not None and args.height is not None:
+        raise ASMMError("--height is the body height of the arm preset and does not apply to a URDF robot (--urdf)")
     if args.urdf is None:
-        return human_arm(args.height)
+        return human_arm() if args.height is None else human_arm(args.height)
     from .kinematics.urdf import load_urdf
 
     return load_urdf(args.urdf, tip=args.tip, base=args.base)
@@ -164,18 +168,20 @@ def _write_trajectory(path: Path, arm, result) -> None:
 
 
 def _cmd_reproduce(args) -> int:
-    from .control import LearningSettings, LoopParameters
     from .experiments import QUICK, ReproduceSettings, reproduce
 
-    base = dict(QUICK) if args.quick else {}
+    _chain(args)  # the chain's options checked before any work, as learn and reach do
+    protocol = dict(QUICK) if args.quick else {}
     for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
         if value is not None:
-            base[key] = value
-    learning = LearningSettings()  # n_samples follows the largest size
-    if args.direction_weight is not None:
-        learning = replace(learning, direction_weight=args.direction_weight)
-    loop = LoopParameters() if args.tolerance is None else LoopParameters(tolerance=args.tolerance)
-    settings = ReproduceSettings(**base, learning=learning, loop=loop)
+            protocol[key] = value
+    # the learning and the loop default to the chain's (the paper's for the arm); options change them
+    settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base)
+    learning = {k: v for k, v in (("direction_weight", args.direction_weight), ("joint_scale", args.joint_scale)) if v is not None}
+    changes = {"learning": replace(settings.learning, **learning)} if learning else {}
+    if args.tolerance is not None:
+        changes["loop"] = replace(settings.loop, tolerance=args.tolerance)
+    settings = replace(settings, **changes)
     progress = _Progress("reproduce", "tasks")
     command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm reproduce"
     try:
@@ -266,7 +272,15 @@ def _add_animation_options(p) -> None:
     p.add_argument("--no-gif", action="store_true", help="skip the GIF")
 
 
-def _urdf_options(p) -> None:
+def _joint_scale_option(p) -> None:
+    p.add_argument("--joint-scale", choices=("uniform", "sensitivity"),
+                   help="the metric over the joints: the paper's uniform one (default for the arm) or "
+                        "per-joint weights measured from probes (default with --urdf)")
+
+
+def _chain_options(p) -> None:
+    """--height for the arm preset, or --urdf, --tip and --base for a robot (read by :func:`_chain`)."""
+    p.add_argument("--height", type=float, help="body height of the arm [m] (default 1.75; not with --urdf)")
     p.add_argument("--urdf", help="the chain of this URDF robot instead of the arm (needs asmm[urdf])")
     p.add_argument("--tip", help="with --urdf: the link whose origin is the end point")
     p.add_argument("--base", help="with --urdf: the link the chain starts from (default: the root link)")
@@ -290,11 +304,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--neighbors", type=int, default=learning.n_neighbors,
                    help=f"GRNN neighbours k (default {learning.n_neighbors})")
-    p.add_argument("--height", type=float, default=1.75, help="body height [m] (default 1.75)")
-    _urdf_options(p)
-    p.add_argument("--joint-scale", choices=("uniform", "sensitivity"),
-                   help="the metric over the joints: the paper's uniform one (default for the arm) or "
-                        "per-joint weights measured from probes (default with --urdf)")
+    _chain_options(p)
+    _joint_scale_option(p)
     p.set_defaults(func=_cmd_learn)
 
     p = sub.add_parser("reach", help="one reach of the arm towards a target")
@@ -309,12 +320,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"reached below this distance [m], or a share of the reach like 5%% (default {loop.tolerance})")
     p.add_argument("--max-steps", type=int, default=loop.max_steps,
                    help=f"longest reach [steps] (default {loop.max_steps})")
-    p.add_argument("--height", type=float, default=1.75, help="body height [m] (default 1.75)")
-    _urdf_options(p)
+    _chain_options(p)
     p.add_argument("--out", help="write the trajectory to this CSV file")
     p.set_defaults(func=_cmd_reach)
 
-    p = sub.add_parser("reproduce", help="the experiments of paper section 6.3: results, figures and report")
+    p = sub.add_parser("reproduce", help="the experiments of paper section 6.3 (on the arm or a URDF robot): "
+                                         "results, figures and report")
     p.add_argument("--quick", action="store_true", help="a reduced protocol for smoke tests")
     p.add_argument("--runs", type=int, help="learning runs (default 5)")
     p.add_argument("--targets", type=int, help="targets per run (default 250)")
@@ -322,9 +333,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--seed", type=int, help="random seed (default 0)")
     p.add_argument("--tolerance", type=_tolerance,
-                   help="reached below this distance [m], or a share of the arm's reach like 5%% (default 0.05)")
+                   help="reached below this distance [m], or a share of the chain's reach like 5%% "
+                        "(default 0.05 for the arm, 5%% with --urdf)")
     p.add_argument("--direction-weight", type=float,
                    help=f"weight of da in W (default {learning.direction_weight:g})")
+    _joint_scale_option(p)
+    _chain_options(p)
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_reproduce)
 

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from ..render.figures import save_figure
 
-__all__ = ["write_figures", "aggregate"]
+__all__ = ["write_figures", "aggregate", "chain_label"]
 
 _METRICS = {
     "error_rate": ("fig6_error_rate.png", "Error rate (fraction of targets not reached)", "Figure 6: error rate"),
@@ -45,6 +45,13 @@ def aggregate(records: list, metric: str) -> tuple[np.ndarray, np.ndarray, np.nd
     return np.array(sizes), np.array(low), np.array(mean), np.array(high), gsmm
 
 
+def chain_label(result: dict) -> str:
+    """A short name of a protocol's chain, as in ``"human arm, 7 DOF"`` or ``"lbr_iiwa, 7 DOF"``."""
+    chain = result["chain"]
+    name = "human arm" if result["settings"].get("urdf") is None else chain["name"]
+    return f"{name}, {chain['n_dof']} DOF"
+
+
 def _subplots(figsize):
     fig = Figure(figsize=figsize)
     FigureCanvasAgg(fig)
@@ -56,6 +63,7 @@ def write_figures(result: dict, out_dir) -> list[Path]:
     out_dir = Path(out_dir)
     written = []
     records = result["records"]
+    about = chain_label(result)
     for metric, (name, ylabel, title) in _METRICS.items():
         sizes, low, mean, high, gsmm = aggregate(records, metric)
         fig, ax = _subplots((6.4, 4.2))
@@ -68,7 +76,7 @@ def write_figures(result: dict, out_dir) -> list[Path]:
             ax.axhspan(gsmm["min"], gsmm["max"], color="tab:red", alpha=0.08)
         ax.set_xlabel("Number of learning samples N")
         ax.set_ylabel(ylabel)
-        ax.set_title(title)
+        ax.set_title(f"{title} ({about})")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         path = out_dir / name
@@ -88,7 +96,7 @@ def write_figures(result: dict, out_dir) -> list[Path]:
         ax.set_yscale("log")
         ax.set_xlabel("Time [s] (each target follows the end of the previous reach)")
         ax.set_ylabel("E = |M(q) - a_c|^2 [m^2]")
-        ax.set_title(f"Figure 9: three successive targets (try {fig9['chosen']})")
+        ax.set_title(f"Figure 9: three successive targets (try {fig9['chosen']}; {about})")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         path = out_dir / "fig9_successive_targets.png"

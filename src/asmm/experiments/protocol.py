@@ -1,6 +1,7 @@
 """The protocol of paper section 6.3, regenerated (figures 6 to 9).
 
-For each of ``runs`` learning runs, an ASMM map of the arm is grown to the
+The chain is the paper's human arm, or any URDF robot (``urdf``, ``tip``, ``base``).
+For each of ``runs`` learning runs, an ASMM map of the chain is grown to the
 largest size of the sweep; since the memory only grows, its first ``N``
 samples are the map learned up to ``N``, so one run serves every size.  Each
 run draws ``n_targets`` random targets (end points of random configurations,
@@ -18,9 +19,10 @@ in ``workers`` processes.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import functools
 import os
 import platform
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -30,6 +32,7 @@ from ..validation import check_int
 from ..control import ASMM, GSMM, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
 from ..errors import InvalidInputError
 from ..kinematics import human_arm
+from ..kinematics.urdf import load_urdf
 
 __all__ = ["ReproduceSettings", "QUICK", "run_protocol", "draw_trials", "ProtocolResult"]
 
@@ -50,12 +53,20 @@ class ReproduceSettings:
         Numbers of learning samples N evaluated, ascending (paper: 1,000 to 85,000).
     seed : int
         Seed of every random stream.
-    height : float
-        Body height of the arm preset [m].
-    learning : LearningSettings
-        Learning settings; ``n_samples`` is set to ``max(sizes)``.
-    loop : LoopParameters
-        The sensory-motor loop shared by ASMM and GSMM.
+    height : float, optional
+        Body height of the arm preset [m]; 1.75 by default, and refused with ``urdf``.
+    urdf : str, optional
+        A URDF file: the protocol runs on this robot instead of the human arm.
+    tip : str, optional
+        With ``urdf`` (and required by it): the link whose origin is the end point.
+    base : str, optional
+        With ``urdf``: the link the chain starts from (the robot's root link by default).
+    learning : LearningSettings, optional
+        Learning settings; ``n_samples`` is set to ``max(sizes)``.  By default the paper's
+        (uniform joint metric) for the arm, and ``joint_scale="sensitivity"`` for a URDF robot.
+    loop : LoopParameters, optional
+        The sensory-motor loop shared by ASMM and GSMM.  By default a tolerance of 0.05 m for
+        the arm and of ``"5%"`` of the chain's reach for a URDF robot.
     w_sweep : tuple of float
         Weights of ``da`` in ``W`` for the sensitivity table.
     w_sweep_samples : int
@@ -68,14 +79,18 @@ class ReproduceSettings:
     n_targets: int = 250
     sizes: tuple = DEFAULT_SIZES
     seed: int = 0
-    height: float = 1.75
-    learning: LearningSettings = field(default_factory=LearningSettings)
-    loop: LoopParameters = field(default_factory=LoopParameters)
+    height: float | None = None
+    urdf: str | None = None
+    tip: str | None = None
+    base: str | None = None
+    learning: LearningSettings | None = None
+    loop: LoopParameters | None = None
     w_sweep: tuple = (0.005, 0.05, 0.5, 2.0, 8.0)
     w_sweep_samples: int = 20000
     fig9_tries: int = 100
 
     def __post_init__(self):
+        self._resolve_chain()
         check_int(self.runs, "runs", minimum=1)
         check_int(self.n_targets, "n_targets", minimum=1)
         check_int(self.seed, "seed", minimum=0)
@@ -97,8 +112,54 @@ class ReproduceSettings:
             object.__setattr__(self, "learning", replace(self.learning, n_samples=sizes[-1]))
         check_int(self.w_sweep_samples, "w_sweep_samples", minimum=self.learning.n_neighbors)
 
+    def _resolve_chain(self):
+        """Check the chain's source and fill in the defaults that depend on it."""
+        robot = self.urdf is not None
+        if robot:
+            if self.height is not None:
+                raise InvalidInputError(f"height is the arm preset's body height and does not apply to a URDF robot "
+                                        f"(urdf={self.urdf!r}), got {self.height!r}")
+            for name in ("tip", "base"):
+                link = getattr(self, name)
+                if not isinstance(link, str) and not (name == "base" and link is None):
+                    raise InvalidInputError(f"{name} must name a link of the URDF robot, got {link!r}")
+            object.__setattr__(self, "urdf", os.fspath(self.urdf))
+        else:
+            for name in ("tip", "base"):
+                if getattr(self, name) is not None:
+                    raise InvalidInputError(f"{name} must be given with urdf (the human arm has no links to choose), "
+                                            f"got {getattr(self, name)!r}")
+            if self.height is None:
+                object.__setattr__(self, "height", 1.75)
+        if self.learning is None:
+            object.__setattr__(self, "learning", LearningSettings(joint_scale="sensitivity") if robot else LearningSettings())
+        if self.loop is None:
+            object.__setattr__(self, "loop", LoopParameters(tolerance="5%") if robot else LoopParameters())
+        for name, kind in (("learning", LearningSettings), ("loop", LoopParameters)):
+            if not isinstance(getattr(self, name), kind):
+                raise InvalidInputError(f"{name} must be a {kind.__name__}, got {getattr(self, name)!r}")
+        self.chain()  # a bad file or link is refused here, not in a worker
+
+    def chain(self):
+        """The chain the protocol drives: the URDF robot, or the human arm preset.
+
+        Loaded once per process (every task of a run asks for it).
+
+        Returns
+        -------
+        KinematicChain
+        """
+        return _load_chain(self.urdf, self.tip, self.base, self.height)
+
     def as_dict(self) -> dict:
         return asdict(self)
+
+
+@functools.lru_cache(maxsize=8)
+def _load_chain(urdf, tip, base, height):
+    if urdf is None:
+        return human_arm(height)
+    return load_urdf(urdf, tip=tip, base=base)
 
 
 #: The reduced protocol of ``asmm reproduce --quick`` (a smoke test, seconds).
@@ -142,13 +203,13 @@ def _summary(result) -> dict:
 
 def _task_learn(settings: ReproduceSettings, run: int, learning: LearningSettings, key: int):
     with threadpool_limits(1):
-        arm = human_arm(settings.height)
+        arm = settings.chain()
         return learn_asmm_map(arm, learning, rng=_stream(settings, key, run))
 
 
 def _task_eval_asmm(settings: ReproduceSettings, run: int, m: ASMMMap, sizes):
     with threadpool_limits(1):
-        arm = human_arm(settings.height)
+        arm = settings.chain()
         targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, run))
         records = []
         for n in sizes:
@@ -159,7 +220,7 @@ def _task_eval_asmm(settings: ReproduceSettings, run: int, m: ASMMMap, sizes):
 
 def _task_eval_gsmm(settings: ReproduceSettings, run: int):
     with threadpool_limits(1):
-        arm = human_arm(settings.height)
+        arm = settings.chain()
         targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, run))
         result = GSMM(arm, settings.loop).reach_batch(targets, q0)
         return [{"controller": "gsmm", "n_samples": 0, "run": run, **_summary(result)}]
@@ -167,7 +228,7 @@ def _task_eval_gsmm(settings: ReproduceSettings, run: int):
 
 def _task_eval_sweep(settings: ReproduceSettings, weight: float, m: ASMMMap):
     with threadpool_limits(1):
-        arm = human_arm(settings.height)
+        arm = settings.chain()
         targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, 0))
         result = ASMM(arm, m.regressor(), settings.loop).reach_batch(targets, q0)
         return {"direction_weight": weight, "n_samples": m.n_samples, **_summary(result)}
@@ -188,7 +249,7 @@ def _successive(loop, starts: np.ndarray, goals: np.ndarray):
 
 def _task_fig9(settings: ReproduceSettings, m: ASMMMap):
     with threadpool_limits(1):
-        arm = human_arm(settings.height)
+        arm = settings.chain()
         rng = _stream(settings, 2)
         n = settings.fig9_tries
         starts = arm.random_configurations(n, rng)
@@ -238,15 +299,20 @@ class ProtocolResult:
         Error rate against the weight of ``da`` in ``W``.
     fig9 : dict or None
         The successive-target experiment.
+    chain : dict or None
+        The chain driven: ``name``, ``n_dof``, ``joint_names``, ``reach`` [m] and the
+        ``tolerance`` in metres it was given.
     """
 
     settings: dict
     records: list
     w_sweep: list
     fig9: dict | None
+    chain: dict | None = None
 
     def to_json(self) -> dict:
-        return {"settings": self.settings, "records": self.records, "w_sweep": self.w_sweep, "fig9": self.fig9}
+        return {"settings": self.settings, "chain": self.chain, "records": self.records, "w_sweep": self.w_sweep,
+                "fig9": self.fig9}
 
 
 class _SerialExecutor:
@@ -332,7 +398,20 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -
     sweep_rows.sort(key=lambda r: r["direction_weight"])
     meta = s.as_dict()
     meta["versions"] = _versions()
-    return ProtocolResult(settings=meta, records=records, w_sweep=sweep_rows, fig9=fig9)
+    return ProtocolResult(settings=meta, records=records, w_sweep=sweep_rows, fig9=fig9, chain=_describe(s))
+
+
+def _describe(settings: ReproduceSettings) -> dict:
+    """What the report says of the chain: its name, joints, reach [m] and tolerance [m]."""
+    chain = settings.chain()
+    reach = chain.reach()
+    return {
+        "name": chain.name,
+        "n_dof": int(chain.n_dof),
+        "joint_names": list(chain.joint_names),
+        "reach": reach,
+        "tolerance": float(settings.loop.resolved(reach).tolerance),
+    }
 
 
 def _versions() -> dict:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..kinematics.presets import FOREARM_FRACTION, HAND_FRACTION, UPPER_ARM_FRACTION
-from .figures import aggregate
+from .figures import aggregate, chain_label
 
 ARM_LENGTH_FRACTION = UPPER_ARM_FRACTION + FOREARM_FRACTION + HAND_FRACTION
 
@@ -27,9 +27,10 @@ def render_report(result: dict, command: str) -> str:
     sizes, e_lo, e_mean, e_hi, e_g = aggregate(records, "error_rate")
     _, _, t_mean, _, t_g = aggregate(records, "mean_time_to_target")
     _, _, r_mean, _, r_g = aggregate(records, "mean_residual_distance")
-    loop, learning = s["loop"], s["learning"]
+    loop, learning, chain = s["loop"], s["learning"], result["chain"]
+    robot = s.get("urdf") is not None
     lines = [
-        "# ASMM experiments (paper section 6.3), regenerated",
+        "# ASMM experiments (paper section 6.3), regenerated" + (f" on the robot `{chain['name']}`" if robot else ""),
         "",
         f"Produced by `{command}` with asmm {s['versions']['asmm']} "
         f"(Python {s['versions']['python']}, numpy {s['versions']['numpy']}, {s['versions']['machine']}).",
@@ -39,9 +40,8 @@ def render_report(result: dict, command: str) -> str:
         f"- {s['runs']} learning runs; in each, {s['n_targets']} random targets (end points of random "
         "configurations within the joint limits, so every target is reachable) and random initial "
         "configurations; the same targets and starts for ASMM at every N and for GSMM.",
-        f"- Arm: the 7-DOF human arm preset for a body height of {s['height']} m (from the shoulder "
-        f"to the tip of the hand {ARM_LENGTH_FRACTION * s['height']:.3f} m).",
-        f"- A target is reached when the end point is within **{_tolerance(loop['tolerance'])}** of it; a trial ends "
+        _chain_line(s, chain),
+        f"- A target is reached when the end point is within **{_tolerance(loop['tolerance'], chain)}** of it; a trial ends "
         f"unreached when the best distance has not improved by {loop['stall_distance']} m for "
         f"{loop['stall_steps']} iterations, or after {loop['max_steps']} iterations.",
         f"- Loop: dt = {loop['dt']} s, gain g(d, t) = {loop['max_speed']} rad/s * tanh(go(t) d / "
@@ -49,7 +49,7 @@ def render_report(result: dict, command: str) -> str:
         f"rad/s per m, second-order filter with two stages of tau = {loop['tau']} s, joints slowed within "
         f"{loop['limit_margin']} rad of their limits.",
         f"- GRNN: k = {learning['n_neighbors']} neighbours, relative bandwidth h = {learning['bandwidth']}, "
-        f"W = diag({learning['joint_weight']} on each joint angle [rad], {learning['direction_weight']} on each "
+        f"W = diag({_joint_weights(learning)}, {learning['direction_weight']} on each "
         "coordinate of the unit direction da).",
         f"- Learning: epsilon = {learning['epsilon']}, probing step = {learning['step']} rad, sizes N = "
         f"{', '.join(str(n) for n in s['sizes'])}; seed {s['seed']}.",
@@ -78,7 +78,7 @@ def render_report(result: dict, command: str) -> str:
         "",
         "## The paper beside ours",
         "",
-        "| quantity | paper | here |",
+        f"| quantity | paper (its human arm) | here ({chain_label(result)}) |",
         "|---|---|---|",
         f"| ASMM error rate for N >= 60,000 | about 5 % | {_pct(plateau) if big else 'n/a (no N >= 60,000 in this run)'} |",
         f"| GSMM (true gradient) error rate | 12.5 % | {_pct(e_g['mean'])} |",
@@ -93,7 +93,7 @@ def render_report(result: dict, command: str) -> str:
             "## Sensitivity to the weight of da in W",
             "",
             f"Each row learns its own map of N = {sweep[0]['n_samples']} samples with that weight (the "
-            "joint weight stays 1) and reaches run 0's targets.",
+            "joints' part of W as above) and reaches run 0's targets.",
             "",
             "| weight on da | error rate | time to target [it] |",
             "|---:|---:|---:|",
@@ -141,7 +141,7 @@ def _discussion(e_mean, e_g, sizes, match, plateau, sweep, fig9) -> list:
     if match is not None:
         out.append(
             f"- ASMM first matches GSMM's error rate at N = {match}, to be compared with about 9,000 in the "
-            "paper. The exact figure depends on the arm's limits, the loop's gain and stall rule, and on W, "
+            "paper. The exact figure depends on the chain's limits, the loop's gain and stall rule, and on W, "
             "none of which the paper states fully."
         )
     if sweep:
@@ -161,6 +161,35 @@ def _discussion(e_mean, e_g, sizes, match, plateau, sweep, fig9) -> list:
     return out
 
 
-def _tolerance(tolerance) -> str:
-    """``0.05`` -> ``0.05 m``; ``"5%"`` -> ``5% of the arm's reach``."""
-    return f"{tolerance} of the arm's reach" if isinstance(tolerance, str) else f"{tolerance} m"
+def _chain_line(s: dict, chain: dict) -> str:
+    """The protocol's line on the chain: the arm preset and its height, or the robot and its file."""
+    reach = (f"reach {chain['reach']:.3f} m, the largest distance of the end point from the centre of its "
+             "workspace")
+    if s.get("urdf") is None:
+        return (f"- Arm: the {chain['n_dof']}-DOF human arm preset (`{chain['name']}`) for a body height of "
+                f"{s['height']} m (from the shoulder to the tip of the hand {ARM_LENGTH_FRACTION * s['height']:.3f} m; "
+                f"{reach}).")
+    links = f"from its link `{s['base']}`" if s.get("base") else "from its root link"
+    joints = ", ".join(f"`{name}`" for name in chain["joint_names"])
+    return (f"- Robot: `{chain['name']}`, {chain['n_dof']} DOF ({joints}), read from the URDF file "
+            f"`{s['urdf']}` {links} to the origin of `{s['tip']}` (the end point); {reach}.")
+
+
+def _tolerance(tolerance, chain: dict) -> str:
+    """The tolerance in metres and as a share of the chain's reach, as the settings gave it first."""
+    metres, share = chain["tolerance"], 100.0 * chain["tolerance"] / chain["reach"]
+    if isinstance(tolerance, str):  # "5%"
+        return f"{metres:.3g} m ({tolerance} of the reach)"
+    return f"{metres:g} m ({share:.1f} % of the reach)"
+
+
+def _joint_weights(learning: dict) -> str:
+    """The joints' part of W as words: the paper's uniform weight or the measured per-joint one."""
+    scale = learning["joint_scale"]
+    if scale == "uniform":
+        return f"{learning['joint_weight']} on each joint angle [rad]"
+    if scale == "sensitivity":
+        how = "its sensitivity measured in each run (mean end-point displacement per radian over the joints' mean)"
+    else:
+        how = "the factors " + ", ".join(f"{v:.3g}" for v in scale)
+    return f"{learning['joint_weight']} on each joint angle [rad] times {how}"
