@@ -8,7 +8,7 @@ import os
 import numpy as np
 import pytest
 
-from asmm import InvalidInputError, load_urdf
+from asmm import InvalidInputError, KinematicChain, human_arm, load_urdf, write_urdf
 
 pybullet = pytest.importorskip("pybullet")
 pybullet_data = pytest.importorskip("pybullet_data")
@@ -31,12 +31,9 @@ def client():
     pybullet.disconnect(cid)
 
 
-@pytest.mark.parametrize("name", sorted(ARMS))
-def test_forward_kinematics_matches_pybullet(client, name):
-    tip, n_dof = ARMS[name]
-    chain = load_urdf(_path(name), tip=tip)
-    assert chain.n_dof == n_dof
-    robot = pybullet.loadURDF(_path(name), useFixedBase=True, physicsClientId=client)
+def _pybullet_matches(client, path, chain, tip):
+    """Assert that pybullet's forward kinematics of the URDF file ``path`` is ``chain.forward`` to 1e-6 m."""
+    robot = pybullet.loadURDF(str(path), useFixedBase=True, physicsClientId=client)
     index = {pybullet.getJointInfo(robot, j, physicsClientId=client)[1].decode(): j
              for j in range(pybullet.getNumJoints(robot, physicsClientId=client))}
     tip_index = next(j for j in index.values()
@@ -48,6 +45,47 @@ def test_forward_kinematics_matches_pybullet(client, name):
         state = pybullet.getLinkState(robot, tip_index, computeForwardKinematics=True, physicsClientId=client)
         np.testing.assert_allclose(chain.forward(q), state[4], atol=1e-6)  # the link frame's origin
     pybullet.removeBody(robot, physicsClientId=client)
+
+
+@pytest.mark.parametrize("name", sorted(ARMS))
+def test_forward_kinematics_matches_pybullet(client, name):
+    tip, n_dof = ARMS[name]
+    chain = load_urdf(_path(name), tip=tip)
+    assert chain.n_dof == n_dof
+    _pybullet_matches(client, _path(name), chain, tip)
+
+
+def _turned_chain():
+    """Two revolute joints with turned origins and a prismatic one, on a base that is moved and turned."""
+    base = np.eye(4)
+    base[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    base[:3, 3] = [0.1, -0.2, 0.3]
+    tilt = np.array([[1.0, 0.0, 0.0], [0.0, 0.6, -0.8], [0.0, 0.8, 0.6]])
+    return KinematicChain(axes=[[0, 0, 1], [0, 1, 1], [1, 0, 0]], offsets=[[0, 0, 0.1], [0.3, 0, 0], [0, 0.2, 0]],
+                          lower=[-2, -1.5, 0.0], upper=[2, 1.5, 0.25], tool_offset=[0.05, 0.0, 0.1], base=base,
+                          joint_names=("turn", "tilt", "slide"), name="turned & slid",
+                          origin_rotations=[np.eye(3), tilt, tilt.T], joint_types=("revolute", "revolute", "prismatic"))
+
+
+@pytest.mark.parametrize("make", [human_arm, _turned_chain, lambda: load_urdf(_path("franka_panda/panda.urdf"), tip="panda_link8")])
+def test_written_urdf_reads_back_as_the_same_chain(client, tmp_path, make):
+    chain = make()
+    path = write_urdf(chain, tmp_path / "chain.urdf")
+    copy = load_urdf(path, tip="tip")
+    assert copy.joint_names == chain.joint_names and copy.joint_types == chain.joint_types
+    assert copy.name == chain.name
+    np.testing.assert_array_equal(copy.lower, chain.lower)
+    np.testing.assert_array_equal(copy.upper, chain.upper)
+    q = chain.random_configurations(50, rng=1)
+    np.testing.assert_allclose(copy.forward(q), chain.forward(q), atol=1e-12)
+    _pybullet_matches(client, path, chain, "tip")  # another reader of the file agrees
+
+
+def test_write_urdf_refuses_what_it_cannot_name(tmp_path):
+    with pytest.raises(InvalidInputError, match="must be a KinematicChain"):
+        write_urdf("arm", tmp_path / "x.urdf")
+    with pytest.raises(InvalidInputError, match="link names must differ"):
+        write_urdf(human_arm(), tmp_path / "x.urdf", tip_link="base")
 
 
 def test_limits_names_and_a_continuous_joint(tmp_path):

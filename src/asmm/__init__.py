@@ -21,6 +21,7 @@ __all__ = [
     "BlackBoxChain",
     "human_arm",
     "load_urdf",
+    "write_urdf",
     "GRNNRegressor",
     "GSMM",
     "ASMM",
@@ -32,6 +33,7 @@ __all__ = [
 _LAZY = {
     "GRNNRegressor": "asmm.memory",
     "load_urdf": "asmm.kinematics.urdf",
+    "write_urdf": "asmm.kinematics.urdf",
     "GSMM": "asmm.control",
     "ASMM": "asmm.control",
     "Character": "asmm.kinematics.body",

@@ -12,18 +12,23 @@
   the last one (the tip link's origin is the end point);
 * ``floating`` and ``planar`` joints, which a serial chain of one-coordinate joints cannot hold,
   are refused.
+
+:func:`write_urdf` does the converse: it writes a :class:`~asmm.kinematics.chain.KinematicChain`
+(the human arm, say) as a URDF file that other kinematics libraries can read, and that
+:func:`load_urdf` reads back as the same forward map.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
 from ..errors import InvalidInputError
 from .chain import KinematicChain
 
-__all__ = ["load_urdf"]
+__all__ = ["load_urdf", "write_urdf"]
 
 #: URDF joint types and the chain's joint type they become (None: folded in).
 _TYPES = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic", "fixed": None}
@@ -117,3 +122,87 @@ def load_urdf(path, tip: str, base: str | None = None, name: str | None = None) 
     return KinematicChain(axes=axes, offsets=offsets, lower=lower, upper=upper, tool_offset=pending[:3, 3],
                           joint_names=tuple(names), name=name or robot.name or path.stem,
                           origin_rotations=rotations, joint_types=tuple(types))
+
+
+def _rpy(rotation: np.ndarray) -> np.ndarray:
+    """URDF roll, pitch, yaw of a rotation matrix: ``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)``."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(rotation).as_euler("xyz")  # extrinsic x, y, z: URDF's convention
+
+
+def _numbers(values) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def write_urdf(chain: KinematicChain, path, base_link: str = "base", tip_link: str = "tip") -> Path:
+    """Write a chain as a URDF file.
+
+    The links are ``base_link``, one per joint (``<joint name>_link``) and ``tip_link``, whose origin
+    is the chain's end point. Each moving joint carries its offset, origin rotation (as ``rpy``),
+    axis and limits (the first one's origin also the chain's ``base`` transform), and a last fixed
+    joint, ``<tip_link>_joint``, the tool offset. No inertia or geometry is written: the file
+    describes kinematics only.
+
+    Parameters
+    ----------
+    chain : KinematicChain
+        The chain; its joint names become the URDF joint names.
+    path : path-like
+        The file to write.
+    base_link, tip_link : str
+        Names of the first and last links (to pass as ``load_urdf(path, tip=tip_link)``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``chain`` is not a :class:`KinematicChain`, or two links or two joints would have the same name.
+
+    Examples
+    --------
+    >>> import tempfile, numpy as np
+    >>> from asmm import human_arm, load_urdf
+    >>> arm = human_arm()
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     copy = load_urdf(write_urdf(arm, folder + "/arm.urdf"), tip="tip")
+    >>> q = arm.random_configurations(5, rng=0)
+    >>> bool(np.abs(copy.forward(q) - arm.forward(q)).max() < 1e-12)
+    True
+    """
+    if not isinstance(chain, KinematicChain):
+        raise InvalidInputError(f"chain must be a KinematicChain, got {chain!r}")
+    links = [base_link] + [f"{name}_link" for name in chain.joint_names] + [tip_link]
+    joints = list(chain.joint_names) + [f"{tip_link}_joint"]
+    for kind, names in (("link", links), ("joint", joints)):
+        if len(set(names)) != len(names):
+            raise InvalidInputError(f"{kind} names must differ, got {names}")
+    lines = [f"<robot name={quoteattr(chain.name)}>"]
+    lines += [f"  <link name={quoteattr(link)}/>" for link in links]
+
+    def joint(name, kind, parent, child, xyz, rotation, extra=()):
+        lines.append(f"  <joint name={quoteattr(name)} type=\"{kind}\">")
+        lines.append(f"    <parent link={quoteattr(parent)}/>")
+        lines.append(f"    <child link={quoteattr(child)}/>")
+        lines.append(f"    <origin xyz=\"{_numbers(xyz)}\" rpy=\"{_numbers(_rpy(rotation))}\"/>")
+        lines.extend(f"    {line}" for line in extra)
+        lines.append("  </joint>")
+
+    for i, name in enumerate(chain.joint_names):
+        origin = np.eye(4)
+        origin[:3, :3], origin[:3, 3] = chain.origin_rotations[i], chain.offsets[i]
+        if i == 0:  # the base transform goes into the first joint's origin
+            origin = chain.base @ origin
+        limit = (f"<limit lower=\"{float(chain.lower[i])!r}\" upper=\"{float(chain.upper[i])!r}\" "
+                 f"effort=\"1.0\" velocity=\"1.0\"/>")
+        joint(name, chain.joint_types[i], links[i], links[i + 1], origin[:3, 3], origin[:3, :3],
+              (f"<axis xyz=\"{_numbers(chain.axes[i])}\"/>", limit))
+    joint(f"{tip_link}_joint", "fixed", links[-2], tip_link, chain.tool_offset, np.eye(3))
+    lines.append("</robot>")
+    path = Path(path)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
