@@ -10,9 +10,12 @@ the chain's reach (``LoopParameters(tolerance="5%")``, which the loop resolves w
 random states).
 
 * ASMM with maps of N samples learned by the paper's naive algorithm, with the uniform metric and
-  with the per-joint metric measured from probes (``joint_scale="sensitivity"``), all targets in
-  one batch (time per target: the batch's time over 250); the learning time on its own.
-* GSMM (the chain's true Jacobian), the same batch.
+  with the per-joint metric measured from probes (``joint_scale="sensitivity"``), driving the
+  paper's loop and the loop with joint-limit avoidance (``ROBOT_LOOP``: ``limit_avoidance=0.5``);
+  at the sizes of ``--novelty-sizes``, also the map grown with the novelty test in the sensory
+  space (``novelty="sensory", epsilon=0.2``), with its acceptance rate; all targets in one batch
+  (time per target: the batch's time over 250); the learning time on its own.
+* GSMM (the chain's true Jacobian), the same batch, with both loops.
 * ikpy: ``Chain.from_urdf_file`` along the links from the base to the tip, then
   ``inverse_kinematics(target, initial_position=start)`` (position only; SciPy ``least_squares``
   within the joint bounds), its default settings.
@@ -27,7 +30,7 @@ kinematics is compared with the chain's on 20 random states; more than 1e-6 m ap
 Peers solve one target per call, and each call is timed (one untimed call first).
 
     python benchmarks/bench_chains.py [--chains kuka,panda,human] [--sizes 5000,20000,85000]
-                                      [--targets 250] [--seed 0]
+                                      [--novelty-sizes 5000,20000] [--targets 250] [--seed 0]
 
 The markdown table goes to stdout, progress and the forward-kinematics checks to stderr.
 """
@@ -44,7 +47,7 @@ import warnings
 import numpy as np
 
 from asmm import human_arm, load_urdf, write_urdf
-from asmm.control import ASMM, GSMM, LearningSettings, LoopParameters, learn_asmm_map
+from asmm.control import ASMM, GSMM, ROBOT_LOOP, LearningSettings, LoopParameters, learn_asmm_map
 from asmm.experiments import draw_trials
 
 from bench_peers import import_failure, log, machine_info
@@ -58,6 +61,11 @@ CHAINS = {
 TOLERANCE = "5%"  # of each chain's reach
 FK_CHECK_TOL = 1e-6  # largest allowed distance between a peer's forward kinematics and the chain's [m]
 LIMIT_EPS = 1e-9  # a joint beyond its limit by more than this [rad] is outside the limits
+#: the loops compared: the paper's, and the one with joint-limit avoidance (both at 5 % of the reach)
+LOOPS = {"paper loop": LoopParameters(tolerance=TOLERANCE), "limit avoidance": ROBOT_LOOP}
+#: the learnings compared: (label, LearningSettings fields)
+LEARNINGS = (("uniform `W`", dict(joint_scale="uniform")), ("per-joint `W`", dict(joint_scale="sensitivity")),
+             ("per-joint `W`, sensory novelty", dict(joint_scale="sensitivity", novelty="sensory", epsilon=0.2)))
 RTB_VARIANTS = {"roboticstoolbox ik_LM": {}, "roboticstoolbox ik_LM, one search": {"slimit": 1}}
 
 
@@ -174,6 +182,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--chains", default=",".join(CHAINS), help=f"comma-separated, of {', '.join(CHAINS)}")
     parser.add_argument("--sizes", default="5000,20000,85000", help="comma-separated N")
+    parser.add_argument("--novelty-sizes", default="5000,20000", help="comma-separated N also learned with the sensory novelty test")
     parser.add_argument("--targets", type=int, default=250)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
@@ -182,12 +191,13 @@ def main(argv=None) -> int:
         parser.error(f"--chains must name some of {', '.join(CHAINS)}, got {args.chains!r}")
     try:
         sizes = [int(size) for size in args.sizes.split(",")]
+        novelty_sizes = {int(size) for size in args.novelty_sizes.split(",") if size.strip()}
     except ValueError:
-        parser.error(f"--sizes must be comma-separated integers, got {args.sizes!r}")
+        parser.error(f"--sizes and --novelty-sizes must be comma-separated integers, got {args.sizes!r}, {args.novelty_sizes!r}")
     if args.targets < 1:
         parser.error("--targets must be >= 1")
 
-    params = LoopParameters(tolerance=TOLERANCE)
+    params = LOOPS["paper loop"]
     lines = ["| chain | DOF | reach [m] | tolerance [m] | method | N | reached | learning [s] | reaching [ms/target] | notes |",
              "|---|---:|---:|---:|---|---:|---:|---:|---:|---|"]
     with tempfile.TemporaryDirectory() as folder:
@@ -207,18 +217,25 @@ def main(argv=None) -> int:
                 print(lines[-1], file=sys.stderr, flush=True)
 
             for n in sizes:
-                for metric in ("uniform", "sensitivity"):
-                    log(f"  ASMM {metric}, N = {n:,}: learning ...")
+                for label, fields in LEARNINGS:
+                    if "novelty" in fields and n not in novelty_sizes:
+                        continue
+                    log(f"  ASMM {label}, N = {n:,}: learning ...")
                     begin = time.perf_counter()
-                    learned = learn_asmm_map(chain, LearningSettings(n_samples=n, joint_scale=metric), rng=args.seed + 1)
+                    learned = learn_asmm_map(chain, LearningSettings(n_samples=n, **fields), rng=args.seed + 1)
                     learning = time.perf_counter() - begin
-                    begin = time.perf_counter()
-                    result = ASMM(chain, learned, params).reach_batch(targets, starts)
-                    line(f"ASMM, {metric} `W`", f"{n:,}", result.reached, f"{learning:.1f}",
-                         (time.perf_counter() - begin) / len(targets) * 1000)
-            begin = time.perf_counter()
-            result = GSMM(chain, params).reach_batch(targets, starts)
-            line("GSMM (true gradient)", "-", result.reached, "-", (time.perf_counter() - begin) / len(targets) * 1000)
+                    notes = f"{n / learned.n_candidates * 100:.0f} % of the candidates stored"
+                    for loop_name, loop in LOOPS.items():
+                        if fields["joint_scale"] == "uniform" and loop is not params:
+                            continue  # the paper's metric with the paper's loop only
+                        begin = time.perf_counter()
+                        result = ASMM(chain, learned, loop).reach_batch(targets, starts)
+                        line(f"ASMM, {label}, {loop_name}", f"{n:,}", result.reached, f"{learning:.1f}",
+                             (time.perf_counter() - begin) / len(targets) * 1000, notes)
+            for loop_name, loop in LOOPS.items():
+                begin = time.perf_counter()
+                result = GSMM(chain, loop).reach_batch(targets, starts)
+                line(f"GSMM (true gradient), {loop_name}", "-", result.reached, "-", (time.perf_counter() - begin) / len(targets) * 1000)
             for peer, rows in (("ikpy", ikpy_rows), ("roboticstoolbox", rtb_rows)):
                 failure = import_failure(peer)
                 if failure:

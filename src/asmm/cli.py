@@ -101,7 +101,8 @@ def _cmd_learn(args) -> int:
     from .control import LearningSettings, learn_asmm_map
 
     scale = args.joint_scale or ("uniform" if args.urdf is None else "sensitivity")
-    settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors, joint_scale=scale)
+    settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors, joint_scale=scale,
+                                novelty=args.novelty, epsilon=args.epsilon)
     out = Path(args.out)
     if not out.parent.is_dir():  # checked before the learning, not only at the save
         raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
@@ -132,10 +133,10 @@ def _chain(args):
 
 
 def _cmd_reach(args) -> int:
-    from .control import ASMM, GSMM, ASMMMap, LoopParameters
+    from .control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LoopParameters
 
     arm = _chain(args)
-    params = LoopParameters(tolerance=args.tolerance, max_steps=args.max_steps)
+    params = _loop(ROBOT_LOOP if args.urdf else LoopParameters(), args).replace(max_steps=args.max_steps)
     if args.gsmm:
         loop = GSMM(arm, params)
         name = "GSMM"
@@ -154,6 +155,12 @@ def _cmd_reach(args) -> int:
         _write_trajectory(Path(args.out), arm, result)
         print(f"wrote {args.out}")
     return 0 if result.reached else 1
+
+
+def _loop(defaults, args):
+    """The chain's loop ``defaults`` with the --tolerance and --limit-avoidance given."""
+    given = {k: v for k, v in (("tolerance", args.tolerance), ("limit_avoidance", args.limit_avoidance)) if v is not None}
+    return defaults.replace(**given) if given else defaults
 
 
 def _write_trajectory(path: Path, arm, result) -> None:
@@ -179,8 +186,7 @@ def _cmd_reproduce(args) -> int:
     settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base)
     learning = {k: v for k, v in (("direction_weight", args.direction_weight), ("joint_scale", args.joint_scale)) if v is not None}
     changes = {"learning": replace(settings.learning, **learning)} if learning else {}
-    if args.tolerance is not None:
-        changes["loop"] = replace(settings.loop, tolerance=args.tolerance)
+    changes["loop"] = _loop(settings.loop, args)
     settings = replace(settings, **changes)
     progress = _Progress("reproduce", "tasks")
     command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm reproduce"
@@ -278,6 +284,16 @@ def _joint_scale_option(p) -> None:
                         "per-joint weights measured from probes (default with --urdf)")
 
 
+def _loop_options(p) -> None:
+    """--tolerance and --limit-avoidance, whose defaults are the chain's (read by :func:`_loop`)."""
+    p.add_argument("--tolerance", type=_tolerance,
+                   help="reached below this distance [m], or a share of the chain's reach like 5%% "
+                        "(default 0.05 for the arm, 5%% with --urdf)")
+    p.add_argument("--limit-avoidance", type=float, metavar="WEIGHT",
+                   help="push the joints towards the middle of their ranges with this weight "
+                        "(default 0, the paper's loop, for the arm; 0.5 with --urdf)")
+
+
 def _chain_options(p) -> None:
     """--height for the arm preset, or --urdf, --tip and --base for a robot (read by :func:`_chain`)."""
     p.add_argument("--height", type=float, help="body height of the arm [m] (default 1.75; not with --urdf)")
@@ -304,6 +320,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--neighbors", type=int, default=learning.n_neighbors,
                    help=f"GRNN neighbours k (default {learning.n_neighbors})")
+    p.add_argument("--novelty", choices=("joint", "sensory"), default=learning.novelty,
+                   help="what a candidate must be new in to be stored: its joint change (the paper's test, "
+                        "default) or the sensory change the map's estimate makes")
+    p.add_argument("--epsilon", type=float, default=learning.epsilon,
+                   help=f"novelty threshold (default {learning.epsilon:g})")
     _chain_options(p)
     _joint_scale_option(p)
     p.set_defaults(func=_cmd_learn)
@@ -316,8 +337,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", type=float, nargs="+", metavar="DEG",
                    help="initial joint angles [deg], one per joint (default: random)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random start (default 0)")
-    p.add_argument("--tolerance", type=_tolerance, default=loop.tolerance,
-                   help=f"reached below this distance [m], or a share of the reach like 5%% (default {loop.tolerance})")
+    _loop_options(p)
     p.add_argument("--max-steps", type=int, default=loop.max_steps,
                    help=f"longest reach [steps] (default {loop.max_steps})")
     _chain_options(p)
@@ -332,9 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sizes", type=_int_list, help="comma-separated N values (default 16 sizes, 1000 to 85000)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--seed", type=int, help="random seed (default 0)")
-    p.add_argument("--tolerance", type=_tolerance,
-                   help="reached below this distance [m], or a share of the chain's reach like 5%% "
-                        "(default 0.05 for the arm, 5%% with --urdf)")
+    _loop_options(p)
     p.add_argument("--direction-weight", type=float,
                    help=f"weight of da in W (default {learning.direction_weight:g})")
     _joint_scale_option(p)

@@ -19,7 +19,7 @@ from ..errors import InvalidInputError
 from ..memory import DEFAULT_N_NEIGHBORS, GRNNRegressor
 from ..validation import check_int, check_nonnegative, check_positive
 
-__all__ = ["LearningSettings", "LoopParameters", "JOINT_SCALES"]
+__all__ = ["LearningSettings", "LoopParameters", "JOINT_SCALES", "NOVELTY_TESTS", "ROBOT_LOOP"]
 
 #: The named choices of ``LearningSettings.joint_scale``.
 JOINT_SCALES = ("uniform", "sensitivity")
@@ -264,3 +264,9 @@ class LoopParameters:
     def alpha(self) -> float:
         """Smoothing factor of each filter stage, ``1 - exp(-dt / tau)``."""
         return float(1.0 - np.exp(-self.dt / self.tau))
+
+
+#: The loop's defaults for a robot arm (a URDF chain): a tolerance of 5 % of its reach, and joint-limit
+#: avoidance, which lifts the reaches of the KUKA iiwa and the Franka Panda that stall with joints
+#: pinned at their stops (docs/chains.md).  The human arm keeps the paper's loop, ``LoopParameters()``.
+ROBOT_LOOP = LoopParameters(tolerance="5%", limit_avoidance=0.5)

@@ -29,7 +29,7 @@ from threadpoolctl import threadpool_limits
 
 from .. import __version__
 from ..validation import check_int
-from ..control import ASMM, GSMM, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
+from ..control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
 from ..errors import InvalidInputError
 from ..kinematics import human_arm
 from ..kinematics.urdf import load_urdf
@@ -134,7 +134,7 @@ class ReproduceSettings:
         if self.learning is None:
             object.__setattr__(self, "learning", LearningSettings(joint_scale="sensitivity") if robot else LearningSettings())
         if self.loop is None:
-            object.__setattr__(self, "loop", LoopParameters(tolerance="5%") if robot else LoopParameters())
+            object.__setattr__(self, "loop", ROBOT_LOOP if robot else LoopParameters())
         for name, kind in (("learning", LearningSettings), ("loop", LoopParameters)):
             if not isinstance(getattr(self, name), kind):
                 raise InvalidInputError(f"{name} must be a {kind.__name__}, got {getattr(self, name)!r}")
