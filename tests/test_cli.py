@@ -165,10 +165,33 @@ def test_reach_a_urdf_robot_with_its_map(tmp_path, capsys):
     assert main(["learn", *robot, "--samples", "300", "--out", model]) == 0
     code = main(["reach", "--model", model, *robot, "--target", "0.3", "0.3", "0.8", "--start", *["10"] * 7])
     assert code in (0, 1) and "ASMM (N=300)" in capsys.readouterr().out  # reached or not: it ran on the robot
-    assert main(["reach", "--model", model, "--target", "0.3", "0.3", "0.8"]) == 2  # the arm is not the robot
+    assert main(["reach", "--model", model, "--height", "1.75", "--target", "0.3", "0.3", "0.8"]) == 2  # the arm is not the robot
     assert "learned within other limits" in capsys.readouterr().err
     assert main(["reach", "--gsmm", *robot, "--target", "0.3", "0.3", "0.8", "--start", "0", "0", "0"]) == 2
     assert "q0 (--start) must have shape (7,)" in capsys.readouterr().err
+
+
+def test_a_robot_map_finds_its_urdf_where_it_was_or_beside_it(tmp_path, capsys):
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    import shutil
+
+    first = tmp_path / "first"
+    first.mkdir()
+    shutil.copy(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf", first / "iiwa.urdf")
+    assert main(["learn", "--urdf", str(first / "iiwa.urdf"), "--tip", "lbr_iiwa_link_7", "--samples", "300",
+                 "--out", str(first / "iiwa.npz")]) == 0
+    reach = ["reach", "--target", "0.3", "0.3", "0.8", "--start", *["10"] * 7]
+    assert main([*reach, "--model", str(first / "iiwa.npz")]) in (0, 1)  # the robot of the map, no --urdf
+    assert "ASMM (N=300)" in capsys.readouterr().out
+    moved = tmp_path / "moved"
+    first.rename(moved)  # the map and its robot moved together
+    assert main([*reach, "--model", str(moved / "iiwa.npz")]) in (0, 1)
+    assert "ASMM (N=300)" in capsys.readouterr().out
+    (moved / "iiwa.urdf").unlink()
+    assert main([*reach, "--model", str(moved / "iiwa.npz")]) == 2
+    err = capsys.readouterr().err
+    assert "learned on the URDF robot" in err and "give its file with --urdf" in err
 
 
 def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):

@@ -76,6 +76,11 @@ def test_the_sensory_novelty_test_selects():
         LearningSettings(novelty="paper")
 
 
+def test_a_bare_forward_function_is_pointed_to_black_box_chain():
+    with pytest.raises(InvalidInputError, match=r"chain must have n_dof.*wrap a forward function in BlackBoxChain"):
+        learn_asmm_map(human_arm().forward, LearningSettings(n_samples=100))
+
+
 def test_settings_are_checked():
     with pytest.raises(InvalidInputError, match="n_samples must be >= n_neighbors=40, got 10"):
         LearningSettings(n_samples=10)

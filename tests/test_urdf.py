@@ -115,3 +115,17 @@ def test_bad_urdf_input_is_refused_clearly(tmp_path):
     junk.write_text("not xml at all")
     with pytest.raises(InvalidInputError, match="not a readable URDF"):
         load_urdf(junk, tip="x")
+
+
+def test_a_map_records_the_robot_it_was_learned_on(tmp_path):
+    from asmm.control import ASMMMap, LearningSettings, learn_asmm_map
+
+    chain = load_urdf(_path("kuka_iiwa/model.urdf"), tip="lbr_iiwa_link_7")
+    assert chain.source == {"urdf": os.path.realpath(_path("kuka_iiwa/model.urdf")), "tip": "lbr_iiwa_link_7", "base": "lbr_iiwa_link_0"}
+    learned = ASMMMap.load(learn_asmm_map(chain, LearningSettings(n_samples=100), rng=0).save(tmp_path / "m.npz"))
+    assert learned.chain_source == chain.source
+    again = learned.chain(tmp_path / "m.npz")
+    np.testing.assert_array_equal(again.forward(np.zeros(7)), chain.forward(np.zeros(7)))
+    assert learn_asmm_map(human_arm(), LearningSettings(n_samples=100), rng=0).chain() is None
+    with pytest.raises(InvalidInputError, match="chain_source must be None or"):
+        ASMMMap(learned.inputs, learned.outputs, learned.lower, learned.upper, chain_source={"urdf": 3})

@@ -135,13 +135,16 @@ def _chain(args):
 def _cmd_reach(args) -> int:
     from .control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LoopParameters
 
-    arm = _chain(args)
-    params = _loop(ROBOT_LOOP if args.urdf else LoopParameters(), args).replace(max_steps=args.max_steps)
+    learned = None if args.gsmm else ASMMMap.load(args.model)
+    # the chain: --urdf, else the URDF robot the map was learned on, else the arm preset
+    arm = learned.chain(args.model) if learned is not None and args.urdf is None and args.height is None else None
+    arm = _chain(args) if arm is None else arm
+    robot = getattr(arm, "source", None) is not None
+    params = _loop(ROBOT_LOOP if robot else LoopParameters(), args).replace(max_steps=args.max_steps)
     if args.gsmm:
         loop = GSMM(arm, params)
         name = "GSMM"
     else:
-        learned = ASMMMap.load(args.model)
         loop = ASMM(arm, learned, params)
         name = f"ASMM (N={learned.n_samples})"
     if args.start is not None:

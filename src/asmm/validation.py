@@ -149,3 +149,15 @@ def check_rng(rng) -> np.random.Generator:
     if isinstance(rng, np.random.SeedSequence):
         return np.random.default_rng(rng)
     raise InvalidInputError(f"rng must be a numpy Generator, an integer seed or None, got {rng!r}")
+
+
+def check_chain(chain, name: str = "chain"):
+    """``chain`` if it has ``n_dof``, ``lower``, ``upper`` and ``forward``; a clear error otherwise.
+
+    A bare forward function is pointed to :class:`~asmm.kinematics.blackbox.BlackBoxChain`.
+    """
+    for attr in ("n_dof", "lower", "upper", "forward"):
+        if not hasattr(chain, attr):
+            hint = ": wrap a forward function in BlackBoxChain(forward, lower, upper)" if callable(chain) else ""
+            raise InvalidInputError(f"{name} must have n_dof, lower, upper and forward, got {chain!r} without {attr}{hint}")
+    return chain

@@ -37,7 +37,7 @@ from ..errors import InvalidInputError
 from ..kinematics.chain import rotation_matrices
 from ..kinematics.presets import DISTAL_JOINTS, WRIST_FRAME, check_arm, swivel_shoulders
 from ..memory import GRNNRegressor
-from ..validation import as_float_array, as_points, as_rows, check_positive
+from ..validation import as_float_array, as_points, as_rows, check_chain, check_positive
 from .learned_map import ASMMMap
 
 __all__ = [
@@ -161,9 +161,7 @@ class _PositionTask(DirectionModel):
     target_dim = 3
 
     def __init__(self, chain):
-        for attr in ("n_dof", "lower", "upper", "forward"):
-            if not hasattr(chain, attr):
-                raise InvalidInputError(f"chain must have n_dof, lower, upper and forward, got {chain!r} without {attr}")
+        check_chain(chain)
         self.chain = chain
         self.n_inputs = self.n_dof = int(chain.n_dof)
         self.lower, self.upper = _limits(chain)

@@ -16,6 +16,8 @@ array          shape / dtype       content
 ``metadata``   () unicode          JSON: ``format`` ("asmm-map"),
                                    ``format_version`` (2), ``chain_name``,
                                    ``joint_names`` (a list; may be absent),
+                                   ``chain_source`` (``{"urdf", "tip", "base"}``
+                                   for a URDF robot; may be absent),
                                    ``settings`` (every field of
                                    :class:`~asmm.control.settings.LearningSettings`),
                                    ``n_candidates``, ``asmm_version``,
@@ -83,6 +85,9 @@ class ASMMMap:
     joint_names : tuple of str
         The chain's joint names, when it has them (empty otherwise): a map is refused on a chain
         whose joints are named otherwise.
+    chain_source : dict or None
+        Where the chain was read from, ``{"urdf": path, "tip": link, "base": link or None}`` for a
+        chain of :func:`~asmm.kinematics.urdf.load_urdf`; None otherwise (see :meth:`chain`).
     """
 
     inputs: np.ndarray
@@ -93,8 +98,14 @@ class ASMMMap:
     n_candidates: int = 0
     chain_name: str = "chain"
     joint_names: tuple = ()
+    chain_source: dict | None = field(default=None, compare=False)
 
     def __post_init__(self):
+        source = self.chain_source
+        if source is not None and not (isinstance(source, dict) and set(source) == {"urdf", "tip", "base"}
+                                       and all(isinstance(source[k], str) for k in ("urdf", "tip"))
+                                       and isinstance(source["base"], (str, type(None)))):
+            raise InvalidInputError(f"chain_source must be None or {{'urdf': str, 'tip': str, 'base': str or None}}, got {source!r}")
         if not isinstance(self.settings, LearningSettings):
             raise InvalidInputError(f"settings must be a LearningSettings, got {self.settings!r}")
         check_int(self.n_candidates, "n_candidates", minimum=0)
@@ -116,6 +127,29 @@ class ASMMMap:
     @property
     def n_dof(self) -> int:
         return self.lower.shape[0]
+
+    def chain(self, path=None):
+        """The URDF robot this map was learned on, read again (None for a chain of another kind).
+
+        The URDF file is looked for where it was when the map was learned, then by its name in the
+        folder of ``path`` (the map file), so that a map and its robot can be moved together.
+
+        Raises
+        ------
+        ModelFileError
+            If the map names a URDF file that is in neither place.
+        """
+        if self.chain_source is None:
+            return None
+        from ..kinematics.urdf import load_urdf
+
+        recorded = Path(self.chain_source["urdf"])
+        beside = Path(path).parent / recorded.name if path is not None else None
+        for candidate in (recorded, beside):
+            if candidate is not None and candidate.is_file():
+                return load_urdf(candidate, tip=self.chain_source["tip"], base=self.chain_source["base"])
+        where = f" nor beside the map in {str(beside.parent)!r}" if beside is not None else ""
+        raise ModelFileError(f"the map was learned on the URDF robot {str(recorded)!r}, which is not there{where}: give its file with --urdf")
 
     def regressor(self, n_samples: int | None = None, **overrides) -> GRNNRegressor:
         """A :class:`~asmm.memory.GRNNRegressor` holding the first ``n_samples`` neurons.
@@ -150,6 +184,7 @@ class ASMMMap:
             "format_version": FORMAT_VERSION,
             "chain_name": self.chain_name,
             "joint_names": list(self.joint_names),
+            "chain_source": self.chain_source,
             "settings": self.settings.as_dict(),
             "n_candidates": int(self.n_candidates),
             "asmm_version": __version__,
@@ -212,6 +247,7 @@ class ASMMMap:
                 n_candidates=n_candidates,
                 chain_name=str(meta.get("chain_name", "chain")),
                 joint_names=tuple(meta.get("joint_names") or ()),
+                chain_source=meta.get("chain_source"),
             )
         except (InvalidInputError, TypeError) as exc:
             raise ModelFileError(f"model file {str(path)!r} is inconsistent: {exc}") from None

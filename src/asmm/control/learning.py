@@ -37,7 +37,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..memory import GRNNRegressor, nadaraya_watson
-from ..validation import check_rng
+from ..validation import check_chain, check_rng
 from .learned_map import ASMMMap
 from .settings import LearningSettings
 
@@ -113,6 +113,7 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
     -------
     ASMMMap
     """
+    check_chain(chain)
     settings = LearningSettings() if settings is None else settings
     if not isinstance(settings, LearningSettings):
         raise InvalidInputError(f"settings must be a LearningSettings, got {settings!r}")
@@ -167,6 +168,7 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
         n_candidates=int(n_candidates),
         chain_name=str(getattr(chain, "name", "chain")),
         joint_names=tuple(getattr(chain, "joint_names", ()) or ()),
+        chain_source=getattr(chain, "source", None),
     )
 
 

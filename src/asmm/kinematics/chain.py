@@ -87,6 +87,9 @@ class KinematicChain(ChainBase):
         before the joint's own motion (rotation matrices; identity by default).
     joint_types : sequence of str, optional
         ``"revolute"`` (angles in rad, the default) or ``"prismatic"`` (displacements in m) per joint.
+    source : dict, optional
+        Where the chain was read from: ``{"urdf": path, "tip": link, "base": link or None}`` for
+        :func:`~asmm.kinematics.urdf.load_urdf`; learned maps record it.
 
     Raises
     ------
@@ -112,6 +115,7 @@ class KinematicChain(ChainBase):
     name: str = "chain"
     origin_rotations: np.ndarray | None = None
     joint_types: tuple = ()
+    source: dict | None = field(default=None, compare=False)
 
     def __post_init__(self):
         axes = as_float_array(self.axes, "axes", ndim=2)

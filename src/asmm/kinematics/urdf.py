@@ -121,7 +121,8 @@ def load_urdf(path, tip: str, base: str | None = None, name: str | None = None) 
         raise InvalidInputError(f"no moving joint between {base!r} and {tip!r} in {str(path)!r}")
     return KinematicChain(axes=axes, offsets=offsets, lower=lower, upper=upper, tool_offset=pending[:3, 3],
                           joint_names=tuple(names), name=name or robot.name or path.stem,
-                          origin_rotations=rotations, joint_types=tuple(types))
+                          origin_rotations=rotations, joint_types=tuple(types),
+                          source={"urdf": str(path.resolve()), "tip": tip, "base": base})
 
 
 def _rpy(rotation: np.ndarray) -> np.ndarray:
