@@ -3,11 +3,13 @@
 Plays ``asmm demo``'s program (the cached wrist maps), then writes its MP4 and GIF with
 ``asmm.render.write_videos`` twice: with the frames drawn in this process alone, and by the
 worker processes (the default); prints both times, their ratio and whether the GIFs are the same
-byte for byte.
+byte for byte.  ``--size WxH`` sets the frame size (default: the library's, 720x960).
 
     python benchmarks/bench_video.py
+    python benchmarks/bench_video.py --size 640x480
 """
 
+import argparse
 import tempfile
 import time
 from pathlib import Path
@@ -19,13 +21,16 @@ from asmm.kinematics.body import Character
 from asmm.render import video, write_videos
 
 
-def timed(motion, folder: Path, name: str) -> float:
+def timed(motion, folder: Path, name: str, size) -> float:
     start = time.perf_counter()
-    write_videos(motion, folder / f"{name}.mp4", folder / f"{name}.gif")
+    write_videos(motion, folder / f"{name}.mp4", folder / f"{name}.gif", size=size)
     return time.perf_counter() - start
 
 
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", default="x".join(map(str, video.DEFAULT_SIZE)), help="WxH [px]")
+    size = tuple(int(v) for v in parser.parse_args().size.split("x"))
     character = Character()
     maps, _ = wrist_maps(character)
     motion = Scheduler(character, maps).run(demo_program(character))
@@ -33,12 +38,13 @@ def main():
         folder = Path(tmp)
         parallel_frames = video._PARALLEL_FRAMES
         video._PARALLEL_FRAMES = 10**9  # one process
-        one = timed(motion, folder, "one")
+        one = timed(motion, folder, "one", size)
         video._PARALLEL_FRAMES = parallel_frames
-        workers = timed(motion, folder, "workers")
+        workers = timed(motion, folder, "workers", size)
         same = (folder / "one.gif").read_bytes() == (folder / "workers.gif").read_bytes()
     frames = len(video._frame_times(motion, 25))
-    print(f"demo: {motion.duration:.1f} s of motion, {frames} frames at 640x480 (MP4 25 fps, GIF half size and rate)")
+    w, h = size
+    print(f"demo: {motion.duration:.1f} s of motion, {frames} frames at {w}x{h} (MP4 25 fps, GIF half size and rate)")
     print(f"one process: {one:.2f} s ({frames / one:.0f} frames/s)")
     print(f"worker processes: {workers:.2f} s ({frames / workers:.0f} frames/s), {one / workers:.2f} x faster; "
           f"GIFs identical: {same}")

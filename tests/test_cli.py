@@ -1,6 +1,7 @@
 import json
 from pathlib import Path
 
+import imageio.v3 as iio
 import numpy as np
 import pytest
 
@@ -56,6 +57,12 @@ def test_reach_with_gsmm(capsys):
         (["reproduce", "--out", "d", "--targets", "0"], "n_targets (--targets) must be >= 1, got 0"),
         (["reproduce", "--out", "d", "--direction-weight", "-1"], "direction_weight (--direction-weight) must be >= 0"),
         (["demo", "--fps", "0"], "fps (--fps) must be > 0, got 0"),
+        (["demo", "--size", "big"], "argument --size: expected WIDTHxHEIGHT in pixels like 720x960, got 'big'"),
+        (["demo", "--size", "640x481"], "argument --size: expected WIDTHxHEIGHT as two even numbers of pixels from 32 "
+                                        "to 4096 like 720x960, got '640x481'"),
+        (["animate", "g.yaml", "--size", "16x16"], "from 32 to 4096 like 720x960, got '16x16'"),
+        (["demo", "--view", "back"], "argument --view: invalid choice: 'back' (choose from 'front', 'three-quarter', "
+                                     "'side', 'top')"),
         (["frobnicate"], "invalid choice"),
     ],
 )
@@ -119,10 +126,13 @@ def test_animate_writes_the_video_bvh_figures_and_summary(tmp_path, capsys):
     assert all(t["wrist_error_m"] < 0.03 for t in summary["targets"])
     root = bvhio.readAsHierarchy(str(out / "motion.bvh"))
     assert root.Name == "hips"
-    # a second run reuses the cached maps
+    assert iio.imread(out / "still_01.png").shape == (960, 720, 3)  # the default size
+    # a second run reuses the cached maps; --view and --size reach the video and the stills
     assert main(["animate", str(EXAMPLES / "figure11.yaml"), "--out", str(out), "--cache-dir", str(tmp_path / "cache"),
-                 "--no-gif", "--fps", "10"]) == 0
+                 "--no-gif", "--fps", "10", "--view", "side", "--size", "160x120"]) == 0
     assert "learned" not in capsys.readouterr().out
+    assert iio.imread(out / "still_01.png").shape == (120, 160, 3)
+    assert iio.imread(out / "motion.mp4", index=0).shape == (120, 160, 3)
 
 
 def test_animate_reports_a_bad_gesture_file(tmp_path, capsys):

@@ -25,7 +25,10 @@ from .gestures.targets import hand_shape, palm_direction, place_position
 from .kinematics.body import Character
 from .kinematics.presets import SIDES, split_chain_name
 from .motion import Motion
+from .errors import InvalidInputError
+from .render.camera import check_view
 from .render.checks import check_size
+from .render.video import DEFAULT_SIZE
 from .validation import check_positive
 from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_pngs, write_videos
 
@@ -121,7 +124,8 @@ def _target_report(motion: Motion) -> list:
 
 
 def animate(program: MotorProgram, out_dir, *, character: Character | None = None, maps: dict | None = None,
-            gif: bool = True, fps: int = 25, size=(640, 480), stills: bool = True, progress=None) -> AnimationResult:
+            gif: bool = True, fps: int = 25, size=DEFAULT_SIZE, view: str = "front", stills: bool = True,
+            progress=None) -> AnimationResult:
     """Play ``program`` and write the video, the BVH, figures and a summary into ``out_dir``.
 
     Parameters
@@ -137,7 +141,10 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     fps : int
         Video frame rate.
     size : (int, int)
-        Video size [pixels].
+        Video and still size (width, height) [px], both even (H.264); the GIF is half of it.
+    view : str
+        The camera: ``"front"``, ``"three-quarter"``, ``"side"`` or ``"top"``
+        (see :data:`~asmm.render.camera.VIEWS`); each frames the whole figure.
     stills : bool
         Also write a PNG at the end of every gesture.
     progress : callable, optional
@@ -148,7 +155,9 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     AnimationResult
     """
     character = Character() if character is None else character
-    fps, size = check_positive(fps, "fps"), check_size(size)  # before the simulation, not after it
+    fps, size, view = check_positive(fps, "fps"), check_size(size), check_view(view)  # before the simulation
+    if size[0] % 2 or size[1] % 2:
+        raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     report = (lambda stage: None) if progress is None else (lambda stage: (lambda d, t: progress(stage, d, t)))
@@ -164,14 +173,14 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     if expressive:
         files["expressivity"] = plot_expressivity(expressive, out / "expressivity.png")
     videos = write_videos(motion, out / "motion.mp4", out / "motion.gif" if gif else None, fps=fps, size=size,
-                          progress=report("video"))
+                          view=view, progress=report("video"))
     files["video"] = videos[0]
     if gif:
         files["gif"] = videos[1]
     if stills:
         names = [f"still_{i + 1:02d}" for i in range(len(motion.captions))]
         times = [max(c.start, min(c.end, motion.times[-1]) - motion.dt) for c in motion.captions]  # last samples
-        paths = write_pngs(motion, [(out / f"{n}.png", t) for n, t in zip(names, times)], size=size)
+        paths = write_pngs(motion, [(out / f"{n}.png", t) for n, t in zip(names, times)], size=size, view=view)
         files.update(zip(names, paths))
     summary = {
         "program": program.name,

@@ -29,6 +29,19 @@ def _int_list(text: str) -> tuple:
         raise argparse.ArgumentTypeError(f"expected comma-separated integers like 1000,5000,85000, got {text!r}") from None
 
 
+def _size(text: str) -> tuple:
+    """An image size WIDTHxHEIGHT [px]: two even integers from 32 to 4096 (H.264 needs even sizes)."""
+    parts = text.lower().replace(" ", "").split("x")
+    try:
+        width, height = (int(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels like 720x960, got {text!r}") from None
+    if not all(32 <= v <= 4096 and v % 2 == 0 for v in (width, height)):
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT as two even numbers of pixels from 32 to 4096 like 720x960, got {text!r}")
+    return width, height
+
+
 def _tolerance(text: str):
     """A distance in metres, or a share of the chain's reach like 5%."""
     if text.strip().endswith("%"):
@@ -59,6 +72,8 @@ _OPTIONS = {
     "tip": "--tip",
     "base": "--base",
     "path": "--urdf",
+    "size": "--size",
+    "view": "--view",
 }
 
 
@@ -225,7 +240,7 @@ def _animate(program, character, args, warnings=()) -> int:
 
     try:
         result = animate(program, args.out, character=character, maps=maps, gif=not args.no_gif, fps=args.fps,
-                         progress=progress)
+                         size=args.size, view=args.view, progress=progress)
     finally:
         for bar in stages.values():
             bar.close()
@@ -259,11 +274,20 @@ def _cmd_animate(args) -> int:
 
 
 def _add_animation_options(p) -> None:
+    from .render.video import DEFAULT_SIZE
+    from .render.camera import VIEWS
+
     p.add_argument("--out", default=None, help="output folder (default: out/demo or out/<file name>)")
     p.add_argument("--cache-dir", help="where learned maps are kept (default: $ASMM_CACHE_DIR, $XDG_CACHE_HOME/asmm or ~/.cache/asmm)")
     p.add_argument("--gsmm", action="store_true", help="drive the arms with the true gradient instead of learned maps")
     p.add_argument("--fps", type=int, default=25, help="video frame rate (default 25)")
     p.add_argument("--no-gif", action="store_true", help="skip the GIF")
+    p.add_argument("--view", choices=tuple(VIEWS), default="front",
+                   help="the camera: front (the default, centred on the body), three-quarter (from the front right), "
+                        "side (from the right) or top (from above, in front)")
+    p.add_argument("--size", type=_size, default=DEFAULT_SIZE, metavar="WxH",
+                   help=f"video and still size in pixels, both even (default {DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}; "
+                        "the GIF is half of it)")
 
 
 def _urdf_options(p) -> None:

@@ -1,4 +1,4 @@
-"""The pinhole camera of the character video and its default framing.
+"""The pinhole camera of the character video and the framing of its views.
 
 World frame: ``x`` to the character's right, ``y`` forward (the character
 faces ``+y``), ``z`` up, metres, floor at ``z = 0``.  Pixel coordinates:
@@ -15,9 +15,9 @@ from ..errors import InvalidInputError
 from ..kinematics.body import Character
 # REFERENCE_HEIGHT, re-exported: the body height [m] the sizes of the scene (framing, body, limbs,
 # floor tiles) are given for, as are the body's volumes; they scale with it.
-from ..kinematics.volumes import REFERENCE_HEIGHT
+from ..kinematics.volumes import REFERENCE_HEIGHT, body_ellipsoids
 
-__all__ = ["REFERENCE_HEIGHT", "Camera", "default_camera"]
+__all__ = ["REFERENCE_HEIGHT", "Camera", "VIEWS", "VIEW_FOV", "FRAME_MARGINS", "check_view", "view_camera"]
 
 
 @dataclass(frozen=True)
@@ -116,53 +116,134 @@ class Camera:
         return d / np.linalg.norm(d, axis=-1, keepdims=True)
 
 
-def default_camera(character: Character, size=(640, 480), points=None) -> Camera:
-    """The fixed camera of the videos: in front of the character, 30 deg to its right, above the shoulders.
+#: The views of the videos: name -> (azimuth, elevation) of the direction from the figure to the
+#: camera [deg]; azimuth from the front (``+y``) towards the character's right (``+x``).
+VIEWS = {
+    "front": (0.0, 6.0),
+    "three-quarter": (35.0, 10.0),
+    "side": (90.0, 6.0),
+    "top": (0.0, 70.0),
+}
+#: Vertical field of view of the video camera for an image at least as wide as high [deg].
+VIEW_FOV = 28.0
+#: Free space left on each side of the framed figure, as fractions of the image's width (left and
+#: right) or height (top and bottom).
+FRAME_MARGINS = {"side": 0.04, "top": 0.04, "bottom": 0.03}
 
-    It looks at the middle of the signing space (just above the chest, 15 cm
-    in front of the body) from 2.2 m away, a little above shoulder height,
-    with a vertical field of view of 38 deg for a 4:3 image (wider for a
-    narrower image, so that the horizontal field stays the same): it holds
-    the hands from the rest pose up to the top of the head.  Everything
-    scales with the body height.
+
+def check_view(view) -> str:
+    """``view`` if it is one of :data:`VIEWS`.
+
+    Raises
+    ------
+    InvalidInputError
+        Otherwise, naming the views.
+    """
+    if not isinstance(view, str) or view not in VIEWS:
+        raise InvalidInputError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
+    return view
+
+
+def _body_points(character: Character, n: int = 48) -> np.ndarray:
+    """Points on the surface of the fixed body's ellipsoids and the rest pose's joints and tips [m], shape (m, 3)."""
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    phi = np.pi * (1.0 + 5.0 ** 0.5) * k
+    sphere = np.stack([np.sqrt(1.0 - z * z) * np.cos(phi), np.sqrt(1.0 - z * z) * np.sin(phi), z], axis=1)
+    sphere = np.concatenate([sphere, np.eye(3), -np.eye(3)])  # the poles of every axis: the exact extremes
+    points = [e.centre + sphere * e.radii for e in body_ellipsoids(character.height)]
+    frames = character.rest_bone_frames()
+    points.append(np.array([f[:3, 3] for f in frames.values()]))
+    points.append(np.array(list(character.limb_tips(frames).values())))
+    return np.concatenate(points)
+
+
+def view_camera(character: Character, view: str = "front", size=(640, 480), points=None,
+                bottom_rows: float = 0.0) -> Camera:
+    """The camera of a view, framing the whole figure (head to feet) and ``points``.
+
+    The camera looks at the figure from the direction of :data:`VIEWS`
+    [``view``] with a vertical field of view of :data:`VIEW_FOV` (the
+    horizontal one kept for a narrower image), from as near as it can while
+    the fixed body, the rest pose and ``points`` stay inside the image with
+    the margins of :data:`FRAME_MARGINS`.  The front and top views are centred
+    on the body's mid-sagittal plane (``x = 0``), so that a mirrored pose
+    gives a mirrored picture; the others on what they frame.
 
     Parameters
     ----------
     character : Character
+    view : str
+        One of :data:`VIEWS`.
     size : tuple of 2 int
         Image (width, height) [px].
     points : array_like of shape (n, 3), optional
-        World points [m] that must be in view (e.g. every joint over a whole
-        motion): the field of view is widened, up to 70 deg, until they are.
+        World points [m] that must be in view as well (e.g. every joint over a
+        whole motion); each is given a 5 cm (at the reference height) border
+        for the limbs' thickness.
+    bottom_rows : float
+        Rows [px] kept free at the bottom besides the margin (for the caption), at most 30 % of the height.
 
     Returns
     -------
     Camera
 
+    Raises
+    ------
+    InvalidInputError
+        On an unknown ``view``.
+
     Examples
     --------
-    >>> cam = default_camera(Character())
-    >>> cam.fov, cam.size
-    (38.0, (640, 480))
-    >>> default_camera(Character(), points=[[0.2, 0.1, 2.2]]).fov > 38.0
+    >>> cam = view_camera(Character())
+    >>> cam.fov, cam.size, float(cam.position[0])
+    (28.0, (640, 480), 0.0)
+    >>> near = view_camera(Character(), points=[[0.0, 0.2, 1.2]])
+    >>> far = view_camera(Character(), points=[[0.0, 0.2, 2.4]])
+    >>> bool(np.linalg.norm(far.position - far.target) > np.linalg.norm(near.position - near.target))
     True
     """
+    azimuth, elevation = np.radians(VIEWS[check_view(view)])
     s = character.height / REFERENCE_HEIGHT
-    target = np.array([0.0, 0.15 * s, 1.30 * s])
-    azimuth, elevation, distance = np.radians(30.0), np.radians(8.0), 2.2 * s
-    eye = target + distance * np.array([np.sin(azimuth) * np.cos(elevation),
-                                        np.cos(azimuth) * np.cos(elevation), np.sin(elevation)])
     w, h = int(size[0]), int(size[1])
     aspect = w / h
-    half_tan = np.tan(np.radians(38.0) / 2.0) * max(1.0, (4.0 / 3.0) / aspect)
+    fov = float(np.degrees(2.0 * np.arctan(np.tan(np.radians(VIEW_FOV) / 2.0) * max(1.0, 1.0 / aspect))))
+    tan_v = np.tan(np.radians(fov) / 2.0)
+    back = np.array([np.sin(azimuth) * np.cos(elevation), np.cos(azimuth) * np.cos(elevation), np.sin(elevation)])
+    forward = -back
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    body = _body_points(character)
+    pad = np.zeros(len(body))
     if points is not None:
-        pts = np.asarray(points, dtype=float).reshape(-1, 3)
-        basis = Camera(tuple(eye), tuple(target), 38.0, (w, h)).basis
-        rel = (pts - eye) @ basis.T
-        ahead = rel[:, 2] > 0.05 * s
-        if ahead.any():
-            need = np.max(np.maximum(np.abs(rel[ahead, 1]), np.abs(rel[ahead, 0]) / aspect) / rel[ahead, 2])
-            half_tan = max(half_tan, need / 0.94)  # keep a 3 % margin
-    fov = min(70.0, float(np.degrees(2.0 * np.arctan(half_tan))))
-    fov = float(np.ceil(fov * 2.0 - 1e-9) / 2.0)  # half-degree steps: nearby framings share cached layers
-    return Camera(tuple(float(v) for v in eye), tuple(float(v) for v in target), fov, (w, h))
+        extra = np.asarray(points, dtype=float).reshape(-1, 3)
+        body = np.concatenate([body, extra])
+        pad = np.concatenate([pad, np.full(len(extra), 0.05 * s)])
+    a, b, c = body @ right, body @ up, body @ forward
+    centred = VIEWS[view][0] == 0.0
+    # image extents in tangent units: [-x_lim, x_lim] across, [y_lo, y_hi] upwards from the centre
+    m = FRAME_MARGINS
+    x_lim = tan_v * aspect * (1.0 - 2.0 * m["side"])
+    y_lo, y_hi = -tan_v * (1.0 - 2.0 * (m["bottom"] + min(max(bottom_rows, 0.0) / h, 0.3))), tan_v * (1.0 - 2.0 * m["top"])
+    a_c = 0.0 if centred else 0.5 * (a.min() + a.max())
+    b_c = 0.5 * (b.min() + b.max())
+    c_c = 0.5 * (c.min() + c.max())
+    def fit(a_c, b_c):
+        """The nearest distance holding every point inside the margins, from a target at (a_c, b_c, c_c)."""
+        da, db, dc = a - a_c, b - b_c, c - c_c
+        return max(np.max((np.abs(da) + pad) / x_lim - dc), np.max((db + pad) / y_hi - dc),
+                   np.max((db - pad) / y_lo - dc))
+
+    for _ in range(3):  # move the target until the picture of what it frames is centred between the margins
+        distance = fit(a_c, b_c)
+        depth = c - c_c + distance
+        ys = (b - b_c) / depth
+        b_c += (0.5 * (ys.max() + ys.min()) - 0.5 * (y_lo + y_hi)) * distance
+        if not centred:
+            xs = (a - a_c) / depth
+            a_c += 0.5 * (xs.max() + xs.min()) * distance
+    distance = fit(a_c, b_c)
+    target = a_c * right + b_c * up + c_c * forward
+    eye = target - distance * forward
+    return Camera(tuple(float(v) for v in eye), tuple(float(v) for v in target), round(fov, 6), (w, h))

@@ -5,7 +5,9 @@ their common tangents, radius following the perspective), shaded in the
 nested bands of :data:`~asmm.render.shading.BANDS` from the Lambert term of
 the cylinder normals, from a darker outline to a highlight shifted towards
 the light; shoulders and elbows are shaded discs, the palm is the convex
-outline of a slab through the wrist and the knuckles.  Target markers are
+outline of a slab through the wrist and the knuckles, in the lighter
+``"palm"`` colour when its palm side faces the eye and in the skin colour
+when the back of the hand does, so that the hand's orientation reads.  Target markers are
 translucent spheres, the wrist trails thin quads fading with age.
 
 Each item carries a depth (for the painter's algorithm), a drawing order
@@ -29,7 +31,7 @@ from .camera import REFERENCE_HEIGHT, Camera
 from .outlines import N_VERTICES, capsule_polygons, convex_hull, pad_polygon
 from .shading import BANDS, COLOURS, LIGHT_DIRECTION, band_colours, shade
 
-__all__ = ["Items", "LimbPainter"]
+__all__ = ["ARM_PIECES", "Items", "LimbPainter"]
 
 
 @dataclass(frozen=True)
@@ -39,7 +41,11 @@ class _Segment:
     r0: float        # radius at the start [m] (for the reference height)
     r1: float        # radius at the end [m]
     colour: str
+    pieces: int = 1  # drawn as this many consecutive capsules, each tested against the fixed body on its own
 
+
+#: Pieces each upper arm and forearm is cut into for the depth test against the fixed body.
+ARM_PIECES = 4
 
 _FINGER_SCALE = {"thumb": 1.0, "index": 1.0, "middle": 1.03, "ring": 0.96, "little": 0.86}
 
@@ -50,7 +56,7 @@ def _segments(character: Character) -> list:
     for side in SIDES:
         upper_arm, forearm, _ = limb_capsules(side)  # the hand is drawn as a palm and fingers
         for limb in (upper_arm, forearm):
-            out.append(_Segment(limb.start, limb.end, limb.start_radius, limb.end_radius, "shirt"))
+            out.append(_Segment(limb.start, limb.end, limb.start_radius, limb.end_radius, "shirt", ARM_PIECES))
         for finger in FINGER_NAMES:
             k = _FINGER_SCALE[finger]
             if finger == "thumb":
@@ -134,6 +140,7 @@ class LimbPainter:
         self.scale = character.height / REFERENCE_HEIGHT
         self._px = px
         self._segments = _segments(character)
+        self._pieces = np.array([g.pieces for g in self._segments])
 
     def positions(self, frames) -> dict:
         """World positions [m], shape (3,), of every bone, and of each limb tip under ``"<bone>:end"``.
@@ -172,7 +179,7 @@ class LimbPainter:
         r0 = np.array([g.r0 for g in segs]) * s
         r1 = np.array([g.r1 for g in segs]) * s
         base = np.array([COLOURS[g.colour] for g in segs])
-        self._add_capsules(items, a3, b3, r0, r1, base)
+        self._add_capsules(items, a3, b3, r0, r1, base, pieces=self._pieces)
         # joints
         j3 = np.array([pos[name] for name, _, _ in _JOINTS])
         jr = np.array([r for _, r, _ in _JOINTS]) * s
@@ -182,11 +189,19 @@ class LimbPainter:
         for side in SIDES:
             self._add_palm(items, frames, pos, side)
 
-    def _add_capsules(self, items, a3, b3, r0, r1, base, alpha=1.0):
+    def _add_capsules(self, items, a3, b3, r0, r1, base, alpha=1.0, pieces=None):
+        """Add tapered capsules (n) from ``a3`` to ``b3`` [m] of radii ``r0``, ``r1`` [m].
+
+        A capsule of ``pieces[i] > 1`` is cut along its axis into that many
+        capsules, shaded and sorted as the whole one (so they join without a
+        seam) but each with its own sample points, so that the part of a limb
+        in front of the fixed body is drawn in front of it and the part behind
+        it hidden.
+        """
         cam, px = self.camera, self._px
         mid = 0.5 * (a3 + b3)
-        axis = b3 - a3
-        axis = axis / np.maximum(np.linalg.norm(axis, axis=1, keepdims=True), 1e-12)
+        axis_vec = b3 - a3
+        axis = axis_vec / np.maximum(np.linalg.norm(axis_vec, axis=1, keepdims=True), 1e-12)
         view = cam.position - mid
         view /= np.linalg.norm(view, axis=1, keepdims=True)
         n_c = view - np.einsum("ni,ni->n", view, axis)[:, None] * axis
@@ -199,14 +214,21 @@ class LimbPainter:
         theta = np.clip(np.arctan2(np.abs(lb), lc), 0.0, 1.1)
         across_xy = across @ cam.basis[:2].T * np.array([1.0, -1.0])
         across_xy /= np.maximum(np.linalg.norm(across_xy, axis=1, keepdims=True), 1e-9)
-        xy, depth = cam.project(np.stack([a3, b3]))
-        pr0 = np.maximum(cam.focal * r0 / depth[0], 0.7 * px)
-        pr1 = np.maximum(cam.focal * r1 / depth[1], 0.7 * px)
         sigma = np.sin(theta)
         colours = band_colours(base, n_c, across, sigma, view)
         shift = sigma[:, None] * across_xy
-        mean_depth = 0.5 * (depth[0] + depth[1])
-        samples = np.stack([0.85 * a3 + 0.15 * b3, mid, 0.15 * a3 + 0.85 * b3], axis=1)
+        mean_depth = 0.5 * (cam.project(a3)[1] + cam.project(b3)[1])
+        if pieces is not None and np.any(pieces > 1):
+            parent = np.repeat(np.arange(len(a3)), pieces)
+            k = np.arange(len(parent)) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+            t0, t1 = (k / pieces[parent])[:, None], ((k + 1) / pieces[parent])[:, None]
+            a3, b3 = a3[parent] + t0 * axis_vec[parent], a3[parent] + t1 * axis_vec[parent]
+            r0, r1 = r0[parent] + t0[:, 0] * (r1 - r0)[parent], r0[parent] + t1[:, 0] * (r1 - r0)[parent]
+            colours, shift, mean_depth, base = colours[:, parent], shift[parent], mean_depth[parent], base[parent]
+        xy, depth = cam.project(np.stack([a3, b3]))
+        pr0 = np.maximum(cam.focal * r0 / depth[0], 0.7 * px)
+        pr1 = np.maximum(cam.focal * r1 / depth[1], 0.7 * px)
+        samples = np.stack([0.85 * a3 + 0.15 * b3, 0.5 * (a3 + b3), 0.15 * a3 + 0.85 * b3], axis=1)
         n, k_bands = len(a3), len(BANDS)
         off = ((1.0 - BANDS)[:, None, None] * shift[None]).reshape(-1, 2)
         p0 = np.tile(xy[0], (k_bands, 1)) + off * np.tile(pr0, k_bands)[:, None]
@@ -277,12 +299,14 @@ class LimbPainter:
         centre3 = outline3.mean(axis=0)
         view = cam.position - centre3
         view /= np.linalg.norm(view)
-        n = normal if normal @ view > 0 else -normal
+        palm_side = float(normal @ view) > 0.0  # the palm faces the eye, else the back of the hand
+        n = normal if palm_side else -normal
+        skin = np.array(COLOURS["palm" if palm_side else "skin"])
         facing = abs(float(normal @ view))
         # edge-on palms show the side of the slab: blend the face normal with the view direction
         n_vis = facing * n + (1.0 - facing) * view
         n_vis /= np.linalg.norm(n_vis)
-        col = shade(np.array(COLOURS["skin"]), n_vis, view)
+        col = shade(skin, n_vis, view)
         face = np.append(col, 1.0)
         edge = np.append(np.array(COLOURS["skin"]) * 0.38, 1.0)
         depth_c = float(cam.project(centre3)[1])
@@ -291,7 +315,7 @@ class LimbPainter:
         # a lighter inner patch on the visible face gives the palm some volume
         if facing > 0.35:
             xy_in, _ = cam.project(0.6 * outline3 + 0.4 * centre3 + half * n)
-            lit = shade(np.array(COLOURS["skin"]), n, view, lambert_scale=1.15)
+            lit = shade(skin, n, view, lambert_scale=1.15)
             patch = 0.6 * np.asarray(lit) + 0.4 * col
             items.add(pad_polygon(convex_hull(xy_in))[None], np.append(patch, 1.0), np.append(patch, 1.0), 0.0,
                       depth_c, 1, samples)

@@ -30,10 +30,10 @@ from matplotlib.transforms import IdentityTransform
 from ..kinematics.body import Character
 from ..kinematics.presets import SIDES
 from .backdrop import arm_shadow_capsules, paint_background, static_layers
-from .camera import Camera, default_camera
+from .camera import Camera, view_camera
 from .limbs import LimbPainter
 from .outlines import N_VERTICES
-from .text import TextStamps, paste
+from .text import TextStamps, caption_rows, paste
 
 __all__ = ["FrameRenderer"]
 
@@ -47,7 +47,7 @@ class FrameRenderer:
     size : tuple of 2 int
         Image (width, height) [px].
     camera : Camera, optional
-        Defaults to :func:`~asmm.render.camera.default_camera`.
+        Defaults to the front view of :func:`~asmm.render.camera.view_camera`.
 
     Notes
     -----
@@ -59,7 +59,7 @@ class FrameRenderer:
     def __init__(self, character: Character, size=(640, 480), camera: Camera | None = None):
         self.character = character
         self.size = (int(size[0]), int(size[1]))
-        self.camera = camera if camera is not None else default_camera(character, self.size)
+        self.camera = camera if camera is not None else view_camera(character, "front", self.size, bottom_rows=caption_rows(self.size))
         self.static = static_layers(self.camera, float(character.height))
         w, h = self.size
         self._limbs = LimbPainter(character, self.camera, h / 480.0)  # pixel sizes are given for 480 rows
@@ -150,4 +150,7 @@ class FrameRenderer:
                 paste(buf, stamp)
         if self.legend:
             paste(buf, self._text.legend(tuple(self.legend)))
-        return buf[..., :3].copy()
+        out = np.empty((h, w, 3), dtype=np.uint8)
+        for channel in range(3):  # a copy per channel: several times faster than one of buf[..., :3]
+            out[..., channel] = buf[..., channel]
+        return out

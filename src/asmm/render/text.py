@@ -16,7 +16,17 @@ from matplotlib.transforms import IdentityTransform
 
 from .shading import COLOURS
 
-__all__ = ["TextStamps", "paste"]
+__all__ = ["TextStamps", "caption_rows", "paste"]
+
+
+def caption_rows(size) -> float:
+    """Rows [px] at the bottom of an image of ``size`` (width, height) that the caption's box may cover.
+
+    The box's top is about 0.105 font units above the bottom edge (a font unit is the height of a
+    4:3 image, or three quarters of the width of a narrower one); this leaves a little more.
+    """
+    w, h = int(size[0]), int(size[1])
+    return 0.12 * min(h, 0.75 * w)
 
 
 def paste(buf, stamp) -> None:

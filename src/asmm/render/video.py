@@ -1,9 +1,9 @@
 """Pictures and videos of a :class:`~asmm.motion.Motion`, rendered headless on the CPU.
 
-The camera is fixed for the whole motion (:func:`~asmm.render.camera.default_camera`):
-in front of the character, 30 deg to its right and a little above the
-shoulders, its field of view widened if the motion (a joint, a finger tip or
-a target, at any time) would leave the default one.  Each frame shows the shaded limbs and hands, the fixed torso, the
+The camera is fixed for the whole motion (:func:`~asmm.render.camera.view_camera`):
+one of the views of :data:`~asmm.render.camera.VIEWS` (``"front"`` by default),
+framing the whole figure, head to feet, and everything the motion reaches (a
+joint, a finger tip or a target, at any time) with a margin.  Each frame shows the shaded limbs and hands, the fixed torso, the
 floor with the soft shadows of the arms, the targets handed to the arms at
 that time (orange for the right hand, teal for the left one; a marker turns
 solid once reached), a fading trail of each wrist over the last second, the
@@ -38,14 +38,19 @@ from ..errors import InvalidInputError
 from ..kinematics.presets import SIDES, chain_name
 from ..motion.motion import Motion
 from ..validation import check_positive
-from .camera import default_camera
+from .camera import check_view, view_camera
 from .checks import check_motion, check_output_path, check_size, check_time
 from .scene import FrameRenderer
 from .shading import COLOURS
+from .text import caption_rows
 
 __all__ = ["render_frame", "render_frames", "write_video", "write_videos", "write_png", "write_pngs",
-           "VIDEO_SUFFIXES", "TRAIL_SECONDS"]
+           "VIDEO_SUFFIXES", "TRAIL_SECONDS", "DEFAULT_SIZE"]
 
+#: Picture size (width, height) [px] by default: a portrait frame, as the standing figure is taller
+#: than wide, holding it head to feet (the hands about 1.5 times as tall in pixels as in a 640 x 480
+#: frame showing it from the knees up; docs/rendering.md).
+DEFAULT_SIZE = (720, 960)
 #: File suffixes :func:`write_video` accepts.
 VIDEO_SUFFIXES = (".mp4", ".gif")
 #: H.264 constant rate factor of the MP4 files (lower is better; 18 is visually lossless for most content).
@@ -63,10 +68,10 @@ def _target_side(mark) -> str:
 class _Player:
     """Poses, targets, captions and wrist trails of a motion at arbitrary times."""
 
-    def __init__(self, motion: Motion, size):
+    def __init__(self, motion: Motion, size, view="front"):
         self.motion = motion
         character = motion.character
-        camera = default_camera(character, size, self._extent_points(motion))
+        camera = view_camera(character, view, size, self._extent_points(motion), caption_rows(size))
         self.renderer = FrameRenderer(character, size, camera)
         sides = {_target_side(t) for t in motion.targets}
         self.renderer.legend = tuple(side for side in SIDES if side in sides)
@@ -137,9 +142,9 @@ _PARALLEL_FRAMES = 64
 _worker_player = None  # the _Player of a worker process of _rendered
 
 
-def _start_worker(motion: Motion, size) -> None:
+def _start_worker(motion: Motion, size, view) -> None:
     global _worker_player
-    _worker_player = _Player(motion, size)
+    _worker_player = _Player(motion, size, view)
 
 
 def _render_task(times: np.ndarray) -> list:
@@ -151,7 +156,7 @@ def _workers() -> int:
     return min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1), 4)
 
 
-def _rendered(motion: Motion, size, times: np.ndarray, player: _Player):
+def _rendered(motion: Motion, size, view, times: np.ndarray, player: _Player):
     """Iterator of the pictures at ``times`` in order, rendered by up to one worker process per core.
 
     The frames are the same as ``player.render(times)``: each worker draws whole frames with its own
@@ -163,7 +168,7 @@ def _rendered(motion: Motion, size, times: np.ndarray, player: _Player):
         return
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     chunks = [times[i:i + _FRAMES_PER_TASK] for i in range(0, len(times), _FRAMES_PER_TASK)]
-    with multiprocessing.get_context(method).Pool(workers, _start_worker, (motion, size)) as pool:
+    with multiprocessing.get_context(method).Pool(workers, _start_worker, (motion, size, view)) as pool:
         for frames in pool.imap(_render_task, chunks):
             yield from frames
 
@@ -174,7 +179,7 @@ def _frame_times(motion: Motion, fps: float) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- public API
-def render_frame(motion: Motion, time: float, *, size=(640, 480)) -> np.ndarray:
+def render_frame(motion: Motion, time: float, *, size=DEFAULT_SIZE, view: str = "front") -> np.ndarray:
     """The picture of ``motion`` at one time.
 
     Parameters
@@ -185,6 +190,9 @@ def render_frame(motion: Motion, time: float, *, size=(640, 480)) -> np.ndarray:
         sample or after the last one gives the picture at that sample.
     size : tuple of 2 int
         Image (width, height) [px].
+    view : str
+        The camera: ``"front"``, ``"three-quarter"``, ``"side"`` or ``"top"``
+        (see :data:`~asmm.render.camera.VIEWS`).
 
     Returns
     -------
@@ -194,15 +202,16 @@ def render_frame(motion: Motion, time: float, *, size=(640, 480)) -> np.ndarray:
     Raises
     ------
     InvalidInputError
-        If ``motion`` is not a Motion, ``time`` is not finite or ``size`` not two positive integers.
+        If ``motion`` is not a Motion, ``time`` is not finite, ``size`` not two positive integers or
+        ``view`` not one of the views.
     """
     motion = check_motion(motion)
     time = float(np.clip(check_time(time), motion.times[0], motion.times[-1]))
     size = check_size(size)
-    return next(_Player(motion, size).render(np.array([time])))
+    return next(_Player(motion, size, check_view(view)).render(np.array([time])))
 
 
-def render_frames(motion: Motion, *, fps: float = 25, size=(640, 480)):
+def render_frames(motion: Motion, *, fps: float = 25, size=DEFAULT_SIZE, view: str = "front"):
     """The pictures of ``motion`` at a fixed frame rate, from its first sample to its last.
 
     Parameters
@@ -213,6 +222,9 @@ def render_frames(motion: Motion, *, fps: float = 25, size=(640, 480)):
         the joint angles are linearly interpolated between samples.
     size : tuple of 2 int
         Image (width, height) [px].
+    view : str
+        The camera: ``"front"``, ``"three-quarter"``, ``"side"`` or ``"top"``
+        (see :data:`~asmm.render.camera.VIEWS`).
 
     Yields
     ------
@@ -227,11 +239,11 @@ def render_frames(motion: Motion, *, fps: float = 25, size=(640, 480)):
     motion = check_motion(motion)
     fps = check_positive(fps, "fps")
     size = check_size(size)
-    player = _Player(motion, size)
+    player = _Player(motion, size, check_view(view))
     return player.render(_frame_times(motion, fps))
 
 
-def write_png(motion: Motion, path, time: float, *, size=(640, 480)) -> Path:
+def write_png(motion: Motion, path, time: float, *, size=DEFAULT_SIZE, view: str = "front") -> Path:
     """Write the picture of ``motion`` at ``time`` as a PNG file.
 
     Parameters
@@ -243,6 +255,9 @@ def write_png(motion: Motion, path, time: float, *, size=(640, 480)) -> Path:
         Time [s] (see :func:`render_frame`).
     size : tuple of 2 int
         Image (width, height) [px].
+    view : str
+        The camera: ``"front"``, ``"three-quarter"``, ``"side"`` or ``"top"``
+        (see :data:`~asmm.render.camera.VIEWS`).
 
     Returns
     -------
@@ -254,10 +269,10 @@ def write_png(motion: Motion, path, time: float, *, size=(640, 480)) -> Path:
     InvalidInputError
         On a bad argument or a missing folder.
     """
-    return write_pngs(motion, [(path, time)], size=size)[0]
+    return write_pngs(motion, [(path, time)], size=size, view=view)[0]
 
 
-def write_pngs(motion: Motion, stills, *, size=(640, 480)) -> list:
+def write_pngs(motion: Motion, stills, *, size=DEFAULT_SIZE, view: str = "front") -> list:
     """Write several pictures of ``motion`` as PNG files, drawn with one renderer.
 
     Parameters
@@ -267,6 +282,9 @@ def write_pngs(motion: Motion, stills, *, size=(640, 480)) -> list:
         Each file to write (ending in ``.png``, in an existing folder) and the time [s] it shows.
     size : tuple of 2 int
         Image (width, height) [px].
+    view : str
+        The camera: ``"front"``, ``"three-quarter"``, ``"side"`` or ``"top"``
+        (see :data:`~asmm.render.camera.VIEWS`).
 
     Returns
     -------
@@ -276,8 +294,9 @@ def write_pngs(motion: Motion, stills, *, size=(640, 480)) -> list:
 
     motion = check_motion(motion)
     size = check_size(size)
+    view = check_view(view)
     stills = [(check_output_path(path, (".png",)), check_time(time)) for path, time in stills]
-    player = _Player(motion, size)
+    player = _Player(motion, size, view)
     written = []
     for path, time in stills:
         image = next(player.render(np.array([np.clip(time, motion.times[0], motion.times[-1])])))
@@ -287,7 +306,8 @@ def write_pngs(motion: Motion, stills, *, size=(640, 480)) -> list:
     return written
 
 
-def write_video(motion: Motion, path, *, fps: float = 25, size=(640, 480), progress=None) -> Path:
+def write_video(motion: Motion, path, *, fps: float = 25, size=DEFAULT_SIZE, view: str = "front",
+                progress=None) -> Path:
     """Write a video of ``motion``: MP4 (H.264) or animated GIF, chosen by the suffix of ``path``.
 
     Parameters
@@ -303,6 +323,9 @@ def write_video(motion: Motion, path, *, fps: float = 25, size=(640, 480), progr
         Frame (width, height) [px] of an MP4, both even (as H.264 with
         yuv420p chroma needs).  A GIF is written at half this size (rounded
         down, at least 1 pixel), to keep the file small.
+    view : str
+        The camera: ``"front"``, ``"three-quarter"``, ``"side"`` or ``"top"``
+        (see :data:`~asmm.render.camera.VIEWS`).
     progress : callable, optional
         Called as ``progress(done, total)`` after each frame.
 
@@ -314,7 +337,8 @@ def write_video(motion: Motion, path, *, fps: float = 25, size=(640, 480), progr
     Raises
     ------
     InvalidInputError
-        On a bad argument, an unsupported suffix, an odd MP4 size or a missing folder.
+        On a bad argument (an unknown view among them), an unsupported suffix, an odd MP4 size or a
+        missing folder.
 
     Notes
     -----
@@ -325,10 +349,12 @@ def write_video(motion: Motion, path, *, fps: float = 25, size=(640, 480), progr
     """
     path = check_output_path(path, VIDEO_SUFFIXES)
     mp4 = path.suffix.lower() == ".mp4"
-    return write_videos(motion, path if mp4 else None, None if mp4 else path, fps=fps, size=size, progress=progress)[0]
+    return write_videos(motion, path if mp4 else None, None if mp4 else path, fps=fps, size=size, view=view,
+                        progress=progress)[0]
 
 
-def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=(640, 480), progress=None) -> list:
+def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=DEFAULT_SIZE, view: str = "front",
+                 progress=None) -> list:
     """Write an MP4 and a GIF of ``motion`` from one rendering of its frames.
 
     Same output as two calls of :func:`write_video` (the GIF at half the size
@@ -340,7 +366,7 @@ def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=(6
     motion : Motion
     mp4, gif : path-like, optional
         The files to write (suffixes ``.mp4`` and ``.gif``); at least one.
-    fps, size, progress
+    fps, size, view, progress
         As for :func:`write_video`.
 
     Returns
@@ -351,6 +377,7 @@ def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=(6
     motion = check_motion(motion)
     fps = check_positive(fps, "fps")
     size = check_size(size)
+    view = check_view(view)
     if progress is not None and not callable(progress):
         raise InvalidInputError(f"progress must be a callable progress(done, total) or None, got {progress!r}")
     mp4 = None if mp4 is None else check_output_path(mp4, (".mp4",))
@@ -362,7 +389,7 @@ def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=(6
             raise InvalidInputError(f"output file must be in an existing directory, got {str(path)!r}")
     if mp4 is not None and (size[0] % 2 or size[1] % 2):
         raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
-    _write_both(motion, mp4, gif, fps, size, progress)
+    _write_both(motion, mp4, gif, fps, size, view, progress)
     return [p for p in (mp4, gif) if p is not None]
 
 
@@ -387,13 +414,13 @@ def _halve(frame: np.ndarray) -> np.ndarray:
     return ((f[0::2, 0::2] + f[1::2, 0::2] + f[0::2, 1::2] + f[1::2, 1::2] + 2) // 4).astype(np.uint8)
 
 
-def _write_both(motion, mp4: Path | None, gif: Path | None, fps, size, progress):
+def _write_both(motion, mp4: Path | None, gif: Path | None, fps, size, view, progress):
     """Render the frames once; feed every frame to the MP4 and every other one, halved, to the GIF."""
     import imageio.v2 as imageio
     from PIL import Image
 
 
-    player = _Player(motion, size)
+    player = _Player(motion, size, view)
     gif_every = 2 if mp4 is not None else 1  # a GIF alone is rendered at its own rate, half the MP4's
     times = _frame_times(motion, fps if mp4 is not None else fps / 2.0)
     with contextlib.ExitStack() as stack:
@@ -416,7 +443,7 @@ def _write_both(motion, mp4: Path | None, gif: Path | None, fps, size, progress)
             palette = Image.fromarray(np.concatenate(samples + [swatch])).quantize(
                 colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
             lookup, colours = _palette_lookup(palette), palette.getpalette()
-        for k, frame in enumerate(_rendered(motion, size, times, player)):
+        for k, frame in enumerate(_rendered(motion, size, view, times, player)):
             if writer is not None:
                 writer.append_data(frame)
             if palette is not None and k % gif_every == 0:
