@@ -12,8 +12,9 @@ random states).
 * ASMM with maps of N samples learned by the paper's naive algorithm, with the uniform metric and
   with the per-joint metric measured from probes (``joint_scale="sensitivity"``), driving the
   paper's loop and the loop with joint-limit avoidance (``ROBOT_LOOP``: ``limit_avoidance=0.5``);
-  at the sizes of ``--novelty-sizes``, also the map grown with the novelty test in the sensory
-  space (``novelty="sensory", epsilon=0.2``), with its acceptance rate; all targets in one batch
+  at the sizes of ``--novelty-sizes``, also the maps grown with the novelty test in the sensory
+  space (``novelty="sensory", epsilon=0.2``), with k = 40 and with the robots' k = 80
+  (``ROBOT_LEARNING``), with their acceptance rates; all targets in one batch
   (time per target: the batch's time over 250); the learning time on its own.
 * GSMM (the chain's true Jacobian), the same batch, with both loops.
 * ikpy: ``Chain.from_urdf_file`` along the links from the base to the tip, then
@@ -47,7 +48,7 @@ import warnings
 import numpy as np
 
 from asmm import human_arm, load_urdf, write_urdf
-from asmm.control import ASMM, GSMM, ROBOT_LOOP, LearningSettings, LoopParameters, learn_asmm_map
+from asmm.control import ASMM, GSMM, ROBOT_LEARNING, ROBOT_LOOP, LearningSettings, LoopParameters, learn_asmm_map
 from asmm.experiments import draw_trials
 
 from bench_peers import import_failure, log, machine_info
@@ -65,7 +66,10 @@ LIMIT_EPS = 1e-9  # a joint beyond its limit by more than this [rad] is outside 
 LOOPS = {"paper loop": LoopParameters(tolerance=TOLERANCE), "limit avoidance": ROBOT_LOOP}
 #: the learnings compared: (label, LearningSettings fields)
 LEARNINGS = (("uniform `W`", dict(joint_scale="uniform")), ("per-joint `W`", dict(joint_scale="sensitivity")),
-             ("per-joint `W`, sensory novelty", dict(joint_scale="sensitivity", novelty="sensory", epsilon=0.2)))
+             ("per-joint `W`, sensory novelty", dict(joint_scale="sensitivity", novelty="sensory", epsilon=0.2)),
+             ("per-joint `W`, sensory novelty, k = 80 (`ROBOT_LEARNING`)",
+              dict(joint_scale=ROBOT_LEARNING.joint_scale, novelty=ROBOT_LEARNING.novelty, epsilon=ROBOT_LEARNING.epsilon,
+                   n_neighbors=ROBOT_LEARNING.n_neighbors)))
 RTB_VARIANTS = {"roboticstoolbox ik_LM": {}, "roboticstoolbox ik_LM, one search": {"slimit": 1}}
 
 

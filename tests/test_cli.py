@@ -150,6 +150,11 @@ def test_learn_a_urdf_robot(tmp_path, capsys):
     learned = ASMMMap.load(out)
     assert learned.n_dof == 7 and learned.chain_name == "lbr_iiwa"
     assert isinstance(learned.settings.joint_scale, tuple)  # measured, the default with --urdf
+    assert (learned.settings.novelty, learned.settings.epsilon, learned.settings.n_neighbors) == ("sensory", 0.2, 80)
+    assert learned.n_candidates > learned.n_samples  # the sensory test rejects some
+    assert main(["learn", "--urdf", str(urdf), "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out),
+                 "--novelty", "joint", "--neighbors", "20"]) == 0
+    assert (ASMMMap.load(out).settings.novelty, ASMMMap.load(out).settings.n_neighbors) == ("joint", 20)
     assert main(["learn", "--urdf", str(urdf), "--tip", "no_link", "--samples", "300", "--out", str(out)]) == 2
     assert "tip (--tip) must be a link" in capsys.readouterr().err
     assert main(["learn", "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out)]) == 2
@@ -210,11 +215,12 @@ def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
     urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")
     robot = ["--urdf", urdf, "--tip", "lbr_iiwa_link_7"]
     out = tmp_path / "iiwa"
-    tiny = ["--quick", "--runs", "1", "--targets", "6", "--sizes", "60,100", "--workers", "1"]
+    tiny = ["--quick", "--runs", "1", "--targets", "6", "--sizes", "100,150", "--workers", "1"]
     assert main(["reproduce", *tiny, *robot, "--out", str(out)]) == 0
     assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS
     result = json.loads((out / "results.json").read_text())
     assert result["settings"]["urdf"] == urdf and result["settings"]["learning"]["joint_scale"] == "sensitivity"
+    assert result["settings"]["learning"]["novelty"] == "sensory" and result["settings"]["loop"]["limit_avoidance"] == 0.5
     reach = result["chain"]["reach"]
     report = (out / "report.md").read_text()
     assert "on the robot `lbr_iiwa`" in report and "`lbr_iiwa`, 7 DOF" in report

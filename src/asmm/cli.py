@@ -116,11 +116,9 @@ class _Progress:
 
 # ---------------------------------------------------------------------- commands
 def _cmd_learn(args) -> int:
-    from .control import LearningSettings, learn_asmm_map
+    from .control import ROBOT_LEARNING, LearningSettings, learn_asmm_map
 
-    scale = args.joint_scale or ("uniform" if args.urdf is None else "sensitivity")
-    settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors, joint_scale=scale,
-                                novelty=args.novelty, epsilon=args.epsilon)
+    settings = _learning(ROBOT_LEARNING if args.urdf else LearningSettings(), args, n_samples=args.samples)
     out = Path(args.out)
     if not out.parent.is_dir():  # checked before the learning, not only at the save
         raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
@@ -178,6 +176,13 @@ def _cmd_reach(args) -> int:
     return 0 if result.reached else 1
 
 
+def _learning(defaults, args, **fixed):
+    """The chain's learning ``defaults`` with the learning options given (and ``fixed`` fields)."""
+    options = ("n_neighbors", "novelty", "epsilon", "joint_scale", "direction_weight")
+    given = {k: getattr(args, k) for k in options if getattr(args, k, None) is not None}
+    return replace(defaults, **given, **fixed) if given or fixed else defaults
+
+
 def _loop(defaults, args):
     """The chain's loop ``defaults`` with the --tolerance and --limit-avoidance given."""
     given = {k: v for k, v in (("tolerance", args.tolerance), ("limit_avoidance", args.limit_avoidance)) if v is not None}
@@ -205,9 +210,7 @@ def _cmd_reproduce(args) -> int:
             protocol[key] = value
     # the learning and the loop default to the chain's (the paper's for the arm); options change them
     settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base)
-    learning = {k: v for k, v in (("direction_weight", args.direction_weight), ("joint_scale", args.joint_scale)) if v is not None}
-    changes = {"learning": replace(settings.learning, **learning)} if learning else {}
-    changes["loop"] = _loop(settings.loop, args)
+    changes = {"learning": _learning(settings.learning, args), "loop": _loop(settings.loop, args)}
     settings = replace(settings, **changes)
     progress = _Progress("reproduce", "tasks")
     command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm reproduce"
@@ -308,7 +311,14 @@ def _add_animation_options(p) -> None:
                         "the GIF is half of it)")
 
 
-def _joint_scale_option(p) -> None:
+def _learning_options(p) -> None:
+    """The learning's options, whose defaults are the chain's (read by :func:`_learning`)."""
+    p.add_argument("--neighbors", type=int, dest="n_neighbors",
+                   help="GRNN neighbours k (default 40 for the arm, 80 with --urdf)")
+    p.add_argument("--novelty", choices=("joint", "sensory"),
+                   help="what a candidate must be new in to be stored: its joint change (the paper's test, "
+                        "default for the arm) or the sensory change the map's estimate makes (default with --urdf)")
+    p.add_argument("--epsilon", type=float, help="novelty threshold (default 0.1 for the arm, 0.2 with --urdf)")
     p.add_argument("--joint-scale", choices=("uniform", "sensitivity"),
                    help="the metric over the joints: the paper's uniform one (default for the arm) or "
                         "per-joint weights measured from probes (default with --urdf)")
@@ -348,15 +358,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, required=True, help="number N of samples to store")
     p.add_argument("--out", required=True, help="file to write (.npz)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--neighbors", type=int, default=learning.n_neighbors,
-                   help=f"GRNN neighbours k (default {learning.n_neighbors})")
-    p.add_argument("--novelty", choices=("joint", "sensory"), default=learning.novelty,
-                   help="what a candidate must be new in to be stored: its joint change (the paper's test, "
-                        "default) or the sensory change the map's estimate makes")
-    p.add_argument("--epsilon", type=float, default=learning.epsilon,
-                   help=f"novelty threshold (default {learning.epsilon:g})")
     _chain_options(p)
-    _joint_scale_option(p)
+    _learning_options(p)
     p.set_defaults(func=_cmd_learn)
 
     p = sub.add_parser("reach", help="one reach of the arm towards a target")
@@ -385,7 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
     _loop_options(p)
     p.add_argument("--direction-weight", type=float,
                    help=f"weight of da in W (default {learning.direction_weight:g})")
-    _joint_scale_option(p)
+    _learning_options(p)
     _chain_options(p)
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_reproduce)

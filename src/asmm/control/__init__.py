@@ -14,7 +14,7 @@ from .gsmm import GSMM
 from .learned_map import ASMMMap
 from .learning import learn_asmm_map
 from .loop import BatchReachResult, LoopState, ReachResult, SensoryMotorLoop, gain
-from .settings import ROBOT_LOOP, LearningSettings, LoopParameters
+from .settings import ROBOT_LEARNING, ROBOT_LOOP, LearningSettings, LoopParameters
 
 __all__ = [
     "ASMM",
@@ -23,6 +23,7 @@ __all__ = [
     "LearningSettings",
     "learn_asmm_map",
     "LoopParameters",
+    "ROBOT_LEARNING",
     "ROBOT_LOOP",
     "LoopState",
     "ReachResult",

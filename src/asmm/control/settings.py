@@ -19,7 +19,7 @@ from ..errors import InvalidInputError
 from ..memory import DEFAULT_N_NEIGHBORS, GRNNRegressor
 from ..validation import check_int, check_nonnegative, check_positive
 
-__all__ = ["LearningSettings", "LoopParameters", "JOINT_SCALES", "NOVELTY_TESTS", "ROBOT_LOOP"]
+__all__ = ["LearningSettings", "LoopParameters", "JOINT_SCALES", "NOVELTY_TESTS", "ROBOT_LEARNING", "ROBOT_LOOP"]
 
 #: The named choices of ``LearningSettings.joint_scale``.
 JOINT_SCALES = ("uniform", "sensitivity")
@@ -270,3 +270,10 @@ class LoopParameters:
 #: avoidance, which lifts the reaches of the KUKA iiwa and the Franka Panda that stall with joints
 #: pinned at their stops (docs/chains.md).  The human arm keeps the paper's loop, ``LoopParameters()``.
 ROBOT_LOOP = LoopParameters(tolerance="5%", limit_avoidance=0.5)
+
+#: The learning's defaults for a robot arm (a URDF chain): the per-joint metric measured from probes,
+#: the novelty test in the sensory space with a threshold of 0.2 (about half the candidates are
+#: stored at N = 20,000) and k = 80 neighbours, which together lift ASMM on the KUKA iiwa and the
+#: Franka Panda (docs/chains.md).  ``n_samples`` is the default one; the human arm keeps the paper's
+#: learning, ``LearningSettings()``.
+ROBOT_LEARNING = LearningSettings(joint_scale="sensitivity", novelty="sensory", epsilon=0.2, n_neighbors=80)

@@ -29,7 +29,7 @@ from threadpoolctl import threadpool_limits
 
 from .. import __version__
 from ..validation import check_int
-from ..control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
+from ..control import ASMM, GSMM, ROBOT_LEARNING, ROBOT_LOOP, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
 from ..errors import InvalidInputError
 from ..kinematics import human_arm
 from ..kinematics.urdf import load_urdf
@@ -63,10 +63,11 @@ class ReproduceSettings:
         With ``urdf``: the link the chain starts from (the robot's root link by default).
     learning : LearningSettings, optional
         Learning settings; ``n_samples`` is set to ``max(sizes)``.  By default the paper's
-        (uniform joint metric) for the arm, and ``joint_scale="sensitivity"`` for a URDF robot.
+        for the arm, and :data:`~asmm.control.settings.ROBOT_LEARNING` for a URDF robot.
     loop : LoopParameters, optional
-        The sensory-motor loop shared by ASMM and GSMM.  By default a tolerance of 0.05 m for
-        the arm and of ``"5%"`` of the chain's reach for a URDF robot.
+        The sensory-motor loop shared by ASMM and GSMM.  By default the paper's (a tolerance of
+        0.05 m) for the arm, and :data:`~asmm.control.settings.ROBOT_LOOP` (5 % of the chain's
+        reach, joint-limit avoidance) for a URDF robot.
     w_sweep : tuple of float
         Weights of ``da`` in ``W`` for the sensitivity table.
     w_sweep_samples : int
@@ -132,7 +133,7 @@ class ReproduceSettings:
             if self.height is None:
                 object.__setattr__(self, "height", 1.75)
         if self.learning is None:
-            object.__setattr__(self, "learning", LearningSettings(joint_scale="sensitivity") if robot else LearningSettings())
+            object.__setattr__(self, "learning", ROBOT_LEARNING if robot else LearningSettings())
         if self.loop is None:
             object.__setattr__(self, "loop", ROBOT_LOOP if robot else LoopParameters())
         for name, kind in (("learning", LearningSettings), ("loop", LoopParameters)):
