@@ -1,9 +1,14 @@
 """The real-time scheduler (paper section 7, figure 10): motor programs drive one controller per chain.
 
-The scheduler runs in simulated real time at a fixed control rate (``dt``,
-50 Hz by default).  At every control step it hands over the targets whose
-time has come, advances every controller by one step and records the joint
-angles of every chain: the result is one :class:`~asmm.motion.Motion`.
+The scheduler runs at a fixed control rate (``dt``, 50 Hz by default).  At
+every control step it hands over the targets whose time has come, advances
+every controller by one step and records the joint angles of every chain: the
+result is one :class:`~asmm.motion.Motion`.  :meth:`Scheduler.run` plays a
+program in simulated time, as fast as it computes; the wall-clock mode
+(:class:`~asmm.gestures.wall_clock.WallClock`) takes the same steps
+(:meth:`Scheduler.playing`, :meth:`Scheduler.step`) at the pace of the wall
+clock, with targets that arrive at any time from outside
+(:meth:`Scheduler.hand_over`, :meth:`Scheduler.track`).
 
 * Each arm has an :class:`~asmm.control.controllers.ArmController` (its wrist
   driven by an ASMM map when one is given, by GSMM otherwise, and a palm
@@ -34,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..validation import check_positive
+from ..validation import as_float_array, check_positive
 from ..control.controllers import ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAMETERS, AngleController, ArmController
 from ..errors import InvalidInputError
 from ..kinematics.body import SIDES, Character
@@ -42,7 +47,7 @@ from ..kinematics.presets import chain_name
 from ..kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
 from ..kinematics.hand import FINGER_NAMES, PALM_NORMALS
 from ..motion import Caption, Motion, TargetMark
-from .program import Gesture, HandTarget, MotorProgram
+from .program import Expressivity, Gesture, HandTarget, MotorProgram
 from .targets import hand_shape
 
 __all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE"]
@@ -107,6 +112,11 @@ class Scheduler:
         self.body = tuple(body_ellipsoids(self.character.height, OBSTACLE_PARTS))
         if not DT_RANGE[0] <= self.dt <= DT_RANGE[1]:
             raise InvalidInputError(f"dt must be between {DT_RANGE[0]} and {DT_RANGE[1]} s, got {dt!r}")
+        #: Called as ``listener(time, targets, expressivity, tracker)`` at every hand-over (``tracker`` is
+        #: the moving position of a tracked target, see :meth:`track`, None otherwise): what the wall-clock
+        #: mode records to write a gesture file.
+        self.listener = None
+        self._tracks: dict = {}
 
     # ------------------------------------------------------------------ set-up
     @property
@@ -138,7 +148,7 @@ class Scheduler:
 
     # ------------------------------------------------------------------ run
     def run(self, program: MotorProgram, progress=None) -> Motion:
-        """Play ``program`` from the rest pose.
+        """Play ``program`` from the rest pose, in simulated time.
 
         Parameters
         ----------
@@ -152,33 +162,119 @@ class Scheduler:
         """
         if not isinstance(program, MotorProgram):
             raise InvalidInputError(f"program must be a MotorProgram, got {program!r}")
-        ctrl = self.controllers()
-        self._steps = 0
-        self._t = 0.0
-        self._times, self._q, self._errors = [], {n: [] for n in ctrl}, {n: [] for n in ctrl}
-        self._marks: list[dict] = []
-        captions = []
-        self._record(ctrl)
+        self.start()
         with threadpool_limits(1):  # one query per step: extra OpenMP threads only cost time
             for i, gesture in enumerate(program.gestures):
-                start = self._t
-                self._play(gesture, ctrl)
-                captions.append(Caption(start, self._t, gesture.name))
+                for _ in self.playing(gesture):
+                    self.step()
                 if progress is not None:
                     progress(i + 1, len(program.gestures))
+        return self.motion()
+
+    # ------------------------------------------------------------------ stepping (offline and live)
+    @property
+    def time(self) -> float:
+        """The scheduler's clock [s]: control steps taken since :meth:`start` times ``dt``."""
+        return self._t
+
+    @property
+    def n_recorded(self) -> int:
+        """How many samples are recorded (kept since the last :meth:`forget`)."""
+        return len(self._times)
+
+    @property
+    def states(self) -> dict:
+        """The controllers of the current run (chain name -> controller), see :meth:`start`."""
+        return self._ctrl
+
+    def start(self) -> dict:
+        """Begin a run: fresh controllers at the rest pose, an empty record; returns the controllers.
+
+        :meth:`run` calls it; the wall-clock mode (:class:`~asmm.gestures.wall_clock.WallClock`) too.
+        """
+        self._ctrl = self.controllers()
+        self._steps = 0
+        self._t = 0.0
+        self._first = 0  # index of the first kept sample (see :meth:`forget`)
+        self._times, self._q, self._errors = [], {n: [] for n in self._ctrl}, {n: [] for n in self._ctrl}
+        self._marks: list[dict] = []
+        self._captions: list[Caption] = []
+        self._tracks = {}
+        self._record(self._ctrl)
+        return self._ctrl
+
+    def step(self) -> None:
+        """Advance every controller by one control step and record the angles."""
+        self._step(self._ctrl)
+
+    def playing(self, gesture: Gesture):
+        """The control steps of one gesture: a generator that yields whenever a step is due.
+
+        It hands the targets over when their time comes (on the scheduler's
+        clock) and ends when the gesture is over; the caller takes the step
+        (:meth:`step`) at each yield, at once (:meth:`run`) or at the pace of
+        the wall clock.  Its caption is recorded when it ends.
+        """
+        ctrl = self._ctrl
+        start = self._t
+        pending = list(gesture.targets)
+        active_units: list[_Unit] = []
+        last_handover = start
+        eps = 1e-9
+        stepped = False
+        while True:
+            due = [t for t in pending if start + t.at <= self._t + eps]
+            if due:
+                pending = pending[len(due):]
+                units = self.hand_over(due, gesture.expressivity, gesture.timeout)
+                replaced = set().union(*(u.slots for u in units))
+                active_units = [u for u in active_units if not (u.slots & replaced)] + units
+                last_handover = self._t
+            if not pending and stepped and (self._t - last_handover >= gesture.timeout
+                                            or all(_unit_arrived(ctrl[u.chain], u) for u in active_units)):
+                break
+            yield
+            stepped = True
+        hold_until = self._t + gesture.hold
+        while self._t < hold_until - eps:
+            yield
+        self._captions.append(Caption(start, self._t, gesture.name))
+
+    def motion(self) -> Motion:
+        """The motion recorded since :meth:`start` (since the last :meth:`forget`), its times from 0 there."""
         end = self._t
+        t0 = self._times[0]
         marks = tuple(
-            TargetMark(m["chain"], m["start"], m.get("end", end), m["position"], m["label"], m.get("reached_at"))
-            for m in self._marks
+            TargetMark(m["chain"], max(m["start"], t0) - t0, m.get("end", end) - t0, m["position"], m["label"],
+                       None if m.get("reached_at") is None else m["reached_at"] - t0)
+            for m in self._marks if m.get("end", end) >= t0
         )
+        captions = tuple(Caption(max(c.start, t0) - t0, c.end - t0, c.text) for c in self._captions if c.end >= t0)
         return Motion(
             self.character,
-            np.array(self._times),
+            np.array(self._times) - t0,
             {n: np.array(v) for n, v in self._q.items()},
             marks,
-            tuple(captions),
+            captions,
             {n: np.array(v) for n, v in self._errors.items()},
         )
+
+    def forget(self, keep: int = 1) -> None:
+        """Drop all but the last ``keep`` recorded samples (and the marks and captions that ended before them).
+
+        The wall-clock mode keeps a short history while nothing is recorded.
+        """
+        keep = max(1, int(keep))
+        drop = len(self._times) - keep
+        if drop <= 0:
+            return
+        del self._times[:drop]
+        for name in self._q:
+            del self._q[name][:drop]
+            del self._errors[name][:drop]
+        t0 = self._times[0]
+        self._marks = [m for m in self._marks if m.get("end", np.inf) >= t0]
+        self._captions = [c for c in self._captions if c.end >= t0]
 
     def _record(self, ctrl) -> None:
         self._times.append(self._t)
@@ -196,32 +292,20 @@ class Scheduler:
         self._t = self._steps * self.dt
         self._record(ctrl)
 
-    def _play(self, gesture: Gesture, ctrl) -> None:
-        start = self._t
-        pending = list(gesture.targets)
-        active_units: list[_Unit] = []
-        last_handover = start
-        eps = 1e-9
-        stepped = False
-        while True:
-            due = [t for t in pending if start + t.at <= self._t + eps]
-            if due:
-                pending = pending[len(due):]
-                units = self._hand_over(due, gesture, ctrl)
-                replaced = set().union(*(u.slots for u in units))
-                active_units = [u for u in active_units if not (u.slots & replaced)] + units
-                last_handover = self._t
-            if not pending and stepped and (self._t - last_handover >= gesture.timeout
-                                            or all(_unit_arrived(ctrl[u.chain], u) for u in active_units)):
-                break
-            self._step(ctrl)
-            stepped = True
-        hold_until = self._t + gesture.hold
-        while self._t < hold_until - eps:
-            self._step(ctrl)
+    def hand_over(self, due: list, expressivity: Expressivity | None = None, horizon: float = 6.0) -> list:
+        """Give targets to their controllers now, synchronised; returns the sub-loops concerned.
 
-    def _hand_over(self, due: list, gesture: Gesture, ctrl) -> list:
-        """Give the due targets to their controllers, synchronised; returns the sub-loops concerned."""
+        Parameters
+        ----------
+        due : list of HandTarget
+            Their ``at`` is not read: they are handed over at once.
+        expressivity : Expressivity, optional
+            Neutral by default.
+        horizon : float
+            How far ahead [s] the synchronisation's dry run looks (the gesture's ``timeout``).
+        """
+        ctrl = self._ctrl
+        expressivity = Expressivity() if expressivity is None else expressivity
         units = []
         for target in due:
             group = target.sync if target.sync is not None else f"target-{id(target)}"
@@ -231,27 +315,62 @@ class Scheduler:
             if target.position is not None or target.path is not None:
                 goal = target.position if target.path is None else target.position_at
                 units.append(_Unit(arm_name, "position", "track" if target.moving else group,
-                                   gesture.expressivity.apply(pos_params), goal, target.path_end, target))
+                                   expressivity.apply(pos_params), goal, target.path_end, target))
             if target.rest:  # both sub-loops back to the rest angles, each with its own parameters
-                units.append(_Unit(arm_name, "rest", group, gesture.expressivity.apply(pos_params), None, 0.0, target,
-                                   gesture.expressivity.apply(palm_params)))
+                units.append(_Unit(arm_name, "rest", group, expressivity.apply(pos_params), None, 0.0, target,
+                                   expressivity.apply(palm_params)))
             if target.palm is not None:
-                units.append(_Unit(arm_name, "palm", group, gesture.expressivity.apply(palm_params), target.palm))
+                units.append(_Unit(arm_name, "palm", group, expressivity.apply(palm_params), target.palm))
             if target.shape is not None:
                 for finger in FINGER_NAMES:
                     name = chain_name(target.side, finger)
-                    params = gesture.expressivity.apply(ctrl[name].neutral_params)
+                    params = expressivity.apply(ctrl[name].neutral_params)
                     units.append(_Unit(name, "shape", group, params, target.shape[finger]))
         kept = []
         for unit in units:  # two targets of one hand handed over together: the later one wins
             kept = [u for u in kept if not (u.slots & unit.slots)] + [unit]
         units = kept
-        self._synchronise(units, ctrl, gesture.timeout)
+        self._synchronise(units, ctrl, horizon)
+        if self.listener is not None:
+            self.listener(self._t, list(due), expressivity, None)
         for unit in units:  # each target handed over once, with its synchronised parameters
             if unit.part in ("position", "rest"):
                 self._open_mark(unit.chain, unit.source, ctrl[unit.chain])
             _apply(ctrl[unit.chain], unit, unit.params)
         return units
+
+    def track(self, side: str, position, expressivity: Expressivity | None = None) -> bool:
+        """Move the wrist target of ``side`` that is being tracked (a target dragged from outside).
+
+        The first call hands over a moving target (a tracked path, not
+        synchronised) that follows ``position``; later calls move it without a
+        new hand-over, so the loop's GO signal carries on, until another
+        target takes the wrist.
+
+        Returns
+        -------
+        bool
+            True when this call handed a new tracked target over.
+        """
+        position = as_float_array(position, "position", shape=(3,))
+        arm_name = chain_name(side, "arm")
+        arm = self._ctrl[arm_name]
+        tracker = self._tracks.get(side)
+        if tracker is not None and arm.target_position is tracker:
+            tracker.position = position
+            for m in self._marks:
+                if m["chain"] == arm_name and "end" not in m:
+                    m["position"] = position
+            return False
+        tracker = self._tracks[side] = _Track(position)
+        expressivity = Expressivity() if expressivity is None else expressivity
+        source = HandTarget(side, position=position, label="dragged")
+        params = expressivity.apply(arm.neutral_params[0])
+        if self.listener is not None:
+            self.listener(self._t, [source], expressivity, tracker)
+        self._open_mark(arm_name, source, arm)
+        _apply(arm, _Unit(arm_name, "position", "track", params, tracker, 0.0, source), params)
+        return True
 
     def _synchronise(self, units: list, ctrl, horizon: float) -> None:
         """Slow the sub-loops of each synchronised group so that they arrive together (scales the units' parameters)."""
@@ -280,6 +399,16 @@ class Scheduler:
         position = arm.rest_wrist if target.rest else target.final_position
         self._marks.append({"chain": chain, "start": self._t, "position": np.array(position),
                             "label": target.label, "path_end": target.path_end})
+
+
+class _Track:
+    """The moving position of a tracked target: a path whose point is set from outside."""
+
+    def __init__(self, position: np.ndarray):
+        self.position = position
+
+    def __call__(self, elapsed: float) -> np.ndarray:
+        return self.position
 
 
 def _with_dt(params, dt):

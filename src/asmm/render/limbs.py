@@ -67,6 +67,18 @@ def _segments(character: Character) -> list:
     return out
 
 
+def limb_segments(character: Character) -> list:
+    """The tapered capsules the arms and fingers are drawn as, for other views of the same figure.
+
+    Returns
+    -------
+    list of (start bone, end bone or None for the limb tip, start radius, end radius, colour name)
+        Radii [m] at :data:`~asmm.kinematics.volumes.REFERENCE_HEIGHT`; colours are keys of
+        :data:`~asmm.render.shading.COLOURS`.
+    """
+    return [(g.start, g.end, g.r0, g.r1, g.colour) for g in _segments(character)]
+
+
 #: Joint discs: bone, radius [m], colour.
 _JOINTS = [(f"{side}_{bone}", r, "shirt") for side in SIDES for bone, r in (("shoulder", 0.052), ("elbow", 0.039))]
 

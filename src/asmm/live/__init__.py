@@ -1,0 +1,1 @@
+"""The live viewer: the character in a browser, following targets in real time (``asmm live``, needs ``asmm[live]``)."""
