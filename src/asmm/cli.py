@@ -188,31 +188,36 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _wrist_maps(character, cache_dir) -> dict:
+    """The wrist maps of both arms, learned with a progress bar (first run only) or loaded from the cache."""
+    from .control.cache import wrist_maps
+
+    bars = {}
+
+    def learning(side, done, total):
+        if side not in bars:
+            bars[side] = _Progress(f"learning the {side} arm map (first run only)", "samples")
+        bars[side](done, total)
+
+    try:
+        maps, seconds = wrist_maps(character, cache=cache_dir, progress=learning)
+    finally:
+        for bar in bars.values():
+            bar.close()
+    for side, spent in seconds.items():
+        if spent is not None:
+            print(f"learned the {side} arm map in {spent:.1f} s (cached for later runs)")
+    return maps
+
+
 def _animate(program, character, args, warnings=()) -> int:
     """Learn or load the wrist maps, play ``program`` and write the files (shared by demo and animate)."""
     from .animation import animate
-    from .control.cache import wrist_maps
 
     check_positive(args.fps, "fps")  # refused before any learning, not after it
     for warning in warnings:
         print(f"asmm {args.command}: warning: {warning}", file=sys.stderr)
-    maps = None
-    if not args.gsmm:
-        bars = {}
-
-        def learning(side, done, total):
-            if side not in bars:
-                bars[side] = _Progress(f"learning the {side} arm map (first run only)", "samples")
-            bars[side](done, total)
-
-        try:
-            maps, seconds = wrist_maps(character, cache=args.cache_dir, progress=learning)
-        finally:
-            for bar in bars.values():
-                bar.close()
-        for side, spent in seconds.items():
-            if spent is not None:
-                print(f"learned the {side} arm map in {spent:.1f} s (cached for later runs)")
+    maps = None if args.gsmm else _wrist_maps(character, args.cache_dir)
     stages = {}
 
     def progress(stage, done, total):
@@ -256,6 +261,38 @@ def _cmd_animate(args) -> int:
     character = Character()
     program, warnings = load_gesture_file(args.gesture_file, character)
     return _animate(program, character, args, warnings)
+
+
+def _cmd_live(args) -> int:
+    import logging
+    import time
+
+    from .kinematics.body import Character
+    from .live.server import LiveViewer, default_gesture_dirs, is_loopback
+
+    if not is_loopback(args.host):
+        print(f"asmm live: warning: binding {args.host}: anyone who can reach this machine on port {args.port} "
+              "can see and drive the viewer", file=sys.stderr)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("asmm live: %(message)s"))
+    logger = logging.getLogger("asmm")
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    character = Character()
+    folders = [*default_gesture_dirs(), *(args.gestures or [])]
+    viewer = LiveViewer(character, host=args.host, port=args.port, gesture_dirs=folders, out_dir=args.out)
+    try:
+        print(f"asmm live: open {viewer.url} (Ctrl-C stops)", flush=True)
+        viewer.start_controllers(None if args.gsmm else _wrist_maps(character, args.cache_dir))
+        print(f"asmm live: running; {len(viewer.gestures)} gesture files; recordings go to {args.out}", flush=True)
+        while True:
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        print("asmm live: stopped", file=sys.stderr)
+    finally:
+        viewer.close()
+        logger.removeHandler(handler)
+    return 0
 
 
 def _add_animation_options(p) -> None:
@@ -336,6 +373,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("gesture_file", help="a gesture file (YAML or JSON, see docs/gestures.md)")
     _add_animation_options(p)
     p.set_defaults(func=_cmd_animate)
+
+    p = sub.add_parser("live", help="the character in a browser, following the targets you drag (needs asmm[live])")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to serve on (default 127.0.0.1: this machine only; another address is warned about)")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
+    p.add_argument("--gestures", action="append", metavar="DIR",
+                   help="a folder of gesture files to play from the page (repeatable; the examples are always there)")
+    p.add_argument("--gsmm", action="store_true", help="drive the arms with the true gradient instead of learned maps")
+    p.add_argument("--cache-dir", help="where learned maps are kept (as for asmm demo)")
+    p.add_argument("--out", default="out/live", help="where recordings are written (default out/live)")
+    p.set_defaults(func=_cmd_live)
     return parser
 
 

@@ -41,11 +41,11 @@ from ..gestures.targets import HAND_SHAPES, PALM_ORIENTATIONS, PLACE_DEPTHS, PLA
 from ..gestures.targets import hand_shape, palm_direction, place_position
 from ..gestures.wall_clock import WallClock
 from ..kinematics.body import Character
-from ..kinematics.presets import SIDES, WRIST_FRAME, chain_name
+from ..kinematics.presets import SIDES
 from ..kinematics.hand import PALM_NORMALS
 from .meshes import LimbMeshes, body_meshes, colour_u8
 
-__all__ = ["LiveViewer", "is_loopback", "gesture_files", "place_names", "WORKSPACE"]
+__all__ = ["LiveViewer", "is_loopback", "gesture_files", "default_gesture_dirs", "place_names", "WORKSPACE"]
 
 log = logging.getLogger("asmm.live")
 
@@ -82,6 +82,12 @@ def is_loopback(host: str) -> bool:
         return False
 
 
+def default_gesture_dirs() -> list:
+    """The folders played from without ``--gestures``: the ``examples`` folder beside the sources, if there is one."""
+    examples = Path(__file__).resolve().parents[3] / "examples"
+    return [examples] if examples.is_dir() else []
+
+
 def place_names() -> list:
     """Every named place, ``"chest right near"`` style (height, side, depth)."""
     return [f"{h} {s} {d}" for h in PLACE_HEIGHTS for s in PLACE_SIDES for d in PLACE_DEPTHS]
@@ -94,8 +100,7 @@ def gesture_files(folders) -> dict:
     twice gets its folder's name too.
     """
     out = {}
-    for folder in folders:
-        folder = Path(folder)
+    for folder in dict.fromkeys(Path(f).resolve() for f in folders):  # each folder once
         if not folder.is_dir():
             raise InvalidInputError(f"gesture folder {str(folder)!r} is not a folder")
         for path in sorted(folder.iterdir()):
@@ -195,6 +200,7 @@ class LiveViewer:
         self._stop = threading.Event()
         self._frames_sent = collections.deque(maxlen=100)
         self._last_palm = {}
+        self._quiet = set()  # choosers being set from here, whose update is not an action
         self._recording_dir = None
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.host = host
@@ -220,8 +226,10 @@ class LiveViewer:
         scene = self.server.scene
         scene.set_up_direction("+z")
         h = self.character.height
-        self.server.initial_camera.position = (0.9 * h / 1.75, 2.6 * h / 1.75, 1.45 * h / 1.75)
-        self.server.initial_camera.look_at = (0.0, 0.0, 1.0 * h / 1.75)
+        camera = self.server.initial_camera  # in front, a little to the right, the whole figure in view
+        camera.position = (0.85 * h, 1.7 * h, 0.75 * h)
+        camera.look_at = (0.0, 0.0, 0.56 * h)
+        camera.fov = np.radians(40.0)
         scene.add_grid("/floor", width=3.0, height=3.0, cell_size=0.25, section_size=1.0, plane_color=(230, 229, 224),
                        plane_opacity=1.0, shadow_opacity=0.2)
         for mesh in body_meshes(h):
@@ -267,9 +275,9 @@ class LiveViewer:
                 place = gui.add_dropdown("Place", ["(gizmo)", *place_names()], initial_value="(gizmo)")
                 palm = gui.add_dropdown("Palm", ["(gizmo)", *PALM_ORIENTATIONS], initial_value="(gizmo)")
                 shape = gui.add_dropdown("Shape", list(HAND_SHAPES), initial_value="relaxed")
-                place.on_update(_guarded("place")(lambda event, side=side: self.choose_place(side, event.target.value)))
-                palm.on_update(_guarded("palm")(lambda event, side=side: self.choose_palm(side, event.target.value)))
-                shape.on_update(_guarded("shape")(lambda event, side=side: self.choose_shape(side, event.target.value)))
+                place.on_update(self._chooser("place", functools.partial(self.choose_place, side), "(gizmo)"))
+                palm.on_update(self._chooser("palm", functools.partial(self.choose_palm, side), "(gizmo)"))
+                shape.on_update(self._chooser("shape", functools.partial(self.choose_shape, side), "relaxed"))
                 self._choosers[side] = (place, palm, shape)
         with gui.add_folder("Expressivity"):
             self._sliders = {
@@ -278,8 +286,9 @@ class LiveViewer:
                 "fluidity": gui.add_slider("Fluidity", 0.0, 1.0, 0.05, 0.5),
             }
             for slider in self._sliders.values():
-                slider.on_update(_guarded("expressivity")(lambda event: self.set_expressivity(
-                    **{name: s.value for name, s in self._sliders.items()})))
+                slider.on_update(_guarded("expressivity")(lambda event: self._from_page(event.target) and
+                                                          self.set_expressivity(**{name: s.value for name, s
+                                                                                   in self._sliders.items()})))
         with gui.add_folder("Gestures"):
             if not self.gestures:
                 gui.add_markdown("No gesture files (see `--gestures DIR`).")
@@ -302,6 +311,34 @@ class LiveViewer:
             kinds = ", ".join(f"{side} {'ASMM' if maps and maps.get(side) is not None else 'GSMM'}" for side in SIDES)
             self._status.content = (f"**Live** ({kinds}): drag a gizmo, choose a place or a shape, play a gesture. "
                                     "The blue axis of a gizmo is the palm's direction.")
+
+    def _show(self, handle, value) -> None:
+        """Show ``value`` in a chooser without acting on it (an action from the Python API)."""
+        if handle.value != value:
+            self._quiet.add(id(handle))
+            try:
+                handle.value = value
+            finally:
+                self._quiet.discard(id(handle))
+
+    def _chooser(self, what: str, action, initial: str):
+        """The callback of a chooser: ``action(value)``; a refused value is logged and the last good one shown again."""
+        shown = {}
+
+        def callback(event):
+            handle = event.target
+            if not self._from_page(handle):
+                return
+            try:
+                action(handle.value)
+                shown[id(handle)] = handle.value
+            except Exception as exc:
+                log.warning("ignored a %s message from a client: %s", what, exc)
+                self._show(handle, shown.get(id(handle), initial))
+        return callback
+
+    def _from_page(self, handle) -> bool:
+        return id(handle) not in self._quiet
 
     def _need_clock(self) -> WallClock:
         if self.clock is None:
@@ -352,6 +389,7 @@ class LiveViewer:
         position = place_position(self.character, place)
         self._need_clock().give(HandTarget(side, position=position, label=place), self.expressivity)
         self._gizmos[side].position = position
+        self._show(self._choosers[side][0], place)
 
     def choose_palm(self, side: str, name: str) -> None:
         """Turn the palm of ``side`` to a named orientation (see :data:`~asmm.gestures.targets.PALM_ORIENTATIONS`)."""
@@ -361,17 +399,22 @@ class LiveViewer:
         normal = palm_direction(_choice(name, PALM_ORIENTATIONS, "palm"), side)
         self._give_palm(side, normal)
         self._gizmos[side].wxyz = self._so3.from_matrix(_frame_towards(normal)).wxyz
+        self._show(self._choosers[side][1], name)
 
     def choose_shape(self, side: str, name: str) -> None:
         """Give the hand of ``side`` a named shape (see :data:`~asmm.gestures.targets.HAND_SHAPES`)."""
         side = _choice(side, SIDES, "side")
         shape = hand_shape(_choice(name, HAND_SHAPES, "shape"))
         self._need_clock().give(HandTarget(side, shape=shape, label=name), self.expressivity)
+        self._show(self._choosers[side][2], name)
 
     def set_expressivity(self, speed: float = 1.0, tension: float = 0.5, fluidity: float = 0.5) -> None:
         """The expressivity of what is given from now on (the gesture files keep their own)."""
         speed, tension, fluidity = _finite([speed, tension, fluidity], 3, "expressivity")
-        self.expressivity = Expressivity(float(np.clip(speed, 0.1, 5.0)), float(tension), float(fluidity))
+        self.expressivity = Expressivity(float(np.clip(speed, 0.3, 3.0)), float(np.clip(tension, 0.0, 1.0)),
+                                         float(np.clip(fluidity, 0.0, 1.0)))
+        for name, slider in self._sliders.items():
+            self._show(slider, getattr(self.expressivity, name))
 
     def play(self, label: str) -> None:
         """Play the gesture file with this button label (one of :attr:`gestures`)."""
@@ -420,7 +463,9 @@ class LiveViewer:
         last_time = None
         last_numbers = 0.0
         period = 1.0 / self.fps
-        while not self._stop.wait(period):
+        next_frame = time.perf_counter()
+        while not self._stop.wait(max(0.0, next_frame - time.perf_counter())):
+            next_frame = max(next_frame + period, time.perf_counter() - period)
             snap = self.snapshot()
             if snap is None or snap.time == last_time:
                 continue
@@ -488,7 +533,3 @@ class LiveViewer:
     def __exit__(self, *exc):
         self.close()
 
-
-def _wrist_position(snapshot, character: Character, side: str) -> np.ndarray:
-    """The wrist centre of ``side`` in a snapshot [m]."""
-    return character.arm(side).frames(snapshot.q[chain_name(side, "arm")])[WRIST_FRAME, :3, 3]
