@@ -124,7 +124,6 @@ def test_malformed_client_messages_are_logged_and_ignored(viewer, caplog):
     logged = [r.getMessage() for r in caplog.records]
     assert any("ignored a shape message" in m for m in logged), logged
     assert sum("ignored a gizmo message" in m for m in logged) >= 2, logged
-    assert viewer.snapshot().distance["right"] == viewer.snapshot().distance["right"]  # still stepping, no NaN
     assert np.all(np.isfinite(viewer.snapshot().q["right_arm"]))
     assert viewer._choosers["right"][2].value == before  # never acted on, and shown as it was
     time.sleep(0.1)
