@@ -173,3 +173,43 @@ def test_reach_a_urdf_robot_with_its_map(tmp_path, capsys):
     assert "learned within other limits" in capsys.readouterr().err
     assert main(["reach", "--gsmm", *robot, "--target", "0.3", "0.3", "0.8", "--start", "0", "0", "0"]) == 2
     assert "q0 (--start) must have shape (7,)" in capsys.readouterr().err
+
+
+class _FakeViewer:
+    """Stands in for the live viewer: records how it was made, stops at once (no server is started)."""
+
+    made = []
+
+    def __init__(self, character, *, host, port, gesture_dirs, out_dir):
+        self.made.append({"host": host, "port": port, "folders": list(gesture_dirs)})
+        self.url, self.gestures = f"http://{host}:{port}/", {}
+
+    def start_controllers(self, maps):
+        raise KeyboardInterrupt  # Ctrl-C
+
+    def close(self):
+        self.made[-1]["closed"] = True
+
+
+def test_live_binds_the_loopback_address_unless_host_says_otherwise(monkeypatch, capsys, tmp_path):
+    import asmm.live.server
+
+    monkeypatch.setattr(asmm.live.server, "LiveViewer", _FakeViewer)
+    assert main(["live", "--gsmm", "--gestures", str(tmp_path)]) == 0
+    out, err = capsys.readouterr()
+    made = _FakeViewer.made[-1]
+    assert made["host"] == "127.0.0.1" and made["port"] == 8080 and made["closed"]
+    assert tmp_path in made["folders"] or str(tmp_path) in map(str, made["folders"])
+    assert "open http://127.0.0.1:8080/" in out and "warning" not in err and "stopped" in err
+    assert main(["live", "--gsmm", "--host", "192.0.2.7", "--port", "9000"]) == 0
+    err = capsys.readouterr().err
+    assert _FakeViewer.made[-1]["host"] == "192.0.2.7"
+    assert "warning: binding 192.0.2.7" in err
+
+
+def test_live_without_viser_says_what_to_install(monkeypatch, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "viser", None)
+    assert main(["live", "--gsmm", "--port", "0"]) == 2
+    assert "pip install 'asmm[live]'" in capsys.readouterr().err
