@@ -119,3 +119,21 @@ def test_a_program_needs_something_handed_over():
     clock.step_now()
     with pytest.raises(InvalidInputError, match="nothing was handed over"):
         clock.stop_recording().program()
+
+
+def test_a_recording_begun_away_from_rest_replays_from_its_first_pose():
+    clock = WallClock(Scheduler(CHARACTER))
+    target = place_position(CHARACTER, "chest right near")
+    clock.track("right", target)
+    for _ in range(80):
+        clock.step_now()
+    clock.start_recording()
+    clock.give(HandTarget("right", shape=hand_shape("fist")))
+    for _ in range(30):
+        clock.step_now()
+    recording = clock.stop_recording()
+    first, second = recording.program().gestures
+    assert first.name == "to the start of the recording" and [t.side for t in first.targets] == ["right"]
+    assert np.allclose(first.targets[0].position, wrist(recording.motion.q["right_arm"][0]))
+    motion = Scheduler(CHARACTER).run(recording.program())
+    assert np.linalg.norm(wrist(motion.q["right_arm"][-1]) - target) < 0.03

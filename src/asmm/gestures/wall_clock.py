@@ -32,11 +32,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from ..control.controllers import REST_TOLERANCE
 from ..errors import InvalidInputError
+from ..kinematics.hand import FINGER_NAMES
 from ..kinematics.presets import SIDES, chain_name
 from ..motion import Motion
 from .program import Expressivity, Gesture, HandTarget, MotorProgram
 from .scheduler import Scheduler
+from .targets import hand_shape
 
 __all__ = ["WallClock", "Snapshot", "Recording", "HISTORY_SECONDS"]
 
@@ -117,7 +120,10 @@ class Recording:
 
         A tracked (dragged) target becomes a moving target along the points
         it went through.  The gesture's expressivity is that of the first
-        target; its ``hold`` lasts until the end of the recording.
+        target; its ``hold`` lasts until the end of the recording.  When the
+        recording started away from the rest pose, a first gesture brings each
+        hand there (its wrist, palm and fingers as they were), so the replay
+        starts from about the same pose.
 
         Raises
         ------
@@ -146,7 +152,24 @@ class Recording:
         hold = float(np.clip(self.motion.duration - last, 0.0, 600.0))
         gesture = Gesture(name, tuple(targets), self.events[0].expressivity, hold=min(hold, 5.0),
                           timeout=max(6.0, min(600.0, self.motion.duration)))
-        return MotorProgram((gesture,), name=name)
+        start = self._start_targets()
+        return MotorProgram(((Gesture("to the start of the recording", start),) if start else ()) + (gesture,),
+                            name=name)
+
+    def _start_targets(self) -> list:
+        """Targets for the pose of each hand that was not at rest when the recording started."""
+        motion, out = self.motion, []
+        relaxed = hand_shape("relaxed")
+        for side in SIDES:
+            arm = motion.q[chain_name(side, "arm")][0]
+            shape = {f: motion.q[chain_name(side, f)][0] for f in FINGER_NAMES}
+            if np.max(np.abs(arm)) < REST_TOLERANCE and all(np.allclose(shape[f], relaxed[f], atol=1e-3)
+                                                            for f in FINGER_NAMES):
+                continue
+            out.append(HandTarget(side, position=motion.control_points(chain_name(side, "arm"))[0],
+                                  palm=motion.palm_normals(side)[0], shape=shape, label="start of the recording",
+                                  sync="start"))
+        return out
 
 
 class WallClock:
