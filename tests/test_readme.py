@@ -13,6 +13,12 @@ def test_readme_starts_with_the_two_commands():
     assert "pytest -q" in (README.parent / ".ci" / "run").read_text()
 
 
+def test_readme_gives_the_live_command_next():
+    blocks = re.findall(r"```bash\n(.*?)```", README.read_text(), re.S)
+    commands = [line for line in blocks[1].splitlines() if line and not line.startswith("#")]
+    assert len(commands) == 1 and commands[0].endswith("asmm live") and '".[live]"' in commands[0]
+
+
 def _python_block(containing: str) -> str:
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
     return next(b for b in blocks if containing in b)
