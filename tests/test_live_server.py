@@ -138,3 +138,5 @@ def test_the_page_says_so_before_the_controllers_start(tmp_path):
         with pytest.raises(InvalidInputError, match="not started yet"):
             waiting.move_target("right", [0.2, 0.3, 1.2])
     assert len(place_names()) == 30
+    with pytest.raises(InvalidInputError, match="port must be"):
+        LiveViewer(CHARACTER, port=70000)

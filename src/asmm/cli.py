@@ -59,6 +59,7 @@ _OPTIONS = {
     "tip": "--tip",
     "base": "--base",
     "path": "--urdf",
+    "port": "--port",
 }
 
 

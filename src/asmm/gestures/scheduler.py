@@ -195,7 +195,6 @@ class Scheduler:
         self._ctrl = self.controllers()
         self._steps = 0
         self._t = 0.0
-        self._first = 0  # index of the first kept sample (see :meth:`forget`)
         self._times, self._q, self._errors = [], {n: [] for n in self._ctrl}, {n: [] for n in self._ctrl}
         self._marks: list[dict] = []
         self._captions: list[Caption] = []

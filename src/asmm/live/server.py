@@ -188,6 +188,8 @@ class LiveViewer:
 
     def __init__(self, character: Character | None = None, *, host: str = "127.0.0.1", port: int = 8080,
                  gesture_dirs=(), out_dir="out/live", fps: float = 30.0):
+        if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+            raise InvalidInputError(f"port must be an integer from 0 to 65535, got {port!r}")
         viser = _viser()
         self._so3 = viser.transforms.SO3
         self.character = Character() if character is None else character
