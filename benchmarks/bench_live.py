@@ -62,6 +62,27 @@ def step_times(character, maps):
     t = np.array(times[200:]) * 1e3
     print(f"control step, whole character, target moving: median {np.median(t):.2f} ms, "
           f"p99 {np.percentile(t, 99):.2f} ms, max {t.max():.2f} ms ({len(t)} steps)")
+    parts = {"arms": [], "fingers": []}  # where the step's time goes: each controller's step timed
+    for name, controller in clock.scheduler.states.items():
+        part = parts["arms" if name.endswith("_arm") else "fingers"]
+
+        def timed(step=controller.step, part=part):
+            start = time.perf_counter()
+            step()
+            part.append(time.perf_counter() - start)
+        controller.step = timed
+    times = []
+    with threadpool_limits(1):
+        for k in range(1200, 1700):
+            clock.track("right", circle(chest, k))
+            start = time.perf_counter()
+            clock.step_now()
+            times.append(time.perf_counter() - start)
+    arms = np.array(parts["arms"]).reshape(-1, 2).sum(axis=1) * 1e3
+    fingers = np.array(parts["fingers"]).reshape(-1, 10).sum(axis=1) * 1e3
+    rest = np.array(times) * 1e3 - arms - fingers
+    print(f"  of which, medians: the two arms {np.median(arms):.2f} ms, the ten fingers {np.median(fingers):.2f} ms, "
+          f"the rest (requests, recording, snapshot) {np.median(rest):.2f} ms")
     program, _ = load_gesture_file(EXAMPLES / "pointing.yaml", character)
     clock = WallClock(Scheduler(character, maps))
     clock.play(program)
