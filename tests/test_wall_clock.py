@@ -137,3 +137,21 @@ def test_a_recording_begun_away_from_rest_replays_from_its_first_pose():
     assert np.allclose(first.targets[0].position, wrist(recording.motion.q["right_arm"][0]))
     motion = Scheduler(CHARACTER).run(recording.program())
     assert np.linalg.norm(wrist(motion.q["right_arm"][-1]) - target) < 0.03
+
+
+def test_a_failing_step_is_logged_once_and_the_clock_goes_on(caplog):
+    clock = WallClock(Scheduler(CHARACTER))
+    program, _ = load_gesture_file(EXAMPLES / "pointing.yaml", CHARACTER)
+
+    def broken(gesture):
+        raise RuntimeError("broken gesture")
+        yield
+
+    clock.scheduler.playing = broken
+    clock.play(program)
+    with caplog.at_level("ERROR", logger="asmm.gestures.wall_clock"):
+        for _ in range(3):
+            clock.step_now()
+    assert sum("control step failed" in r.getMessage() for r in caplog.records) == 1
+    assert clock.snapshot().playing == ""
+    assert clock.snapshot().time > 0

@@ -208,6 +208,7 @@ class WallClock:
         self._stop = threading.Event()
         self._thread = None
         self._lock = threading.Lock()  # one step at a time (the thread, or step_now)
+        self._failure = ""  # the last error of a control step, logged once
         scheduler.start()
         scheduler.listener = self._handed_over
         self._snapshot = self._make_snapshot()
@@ -339,7 +340,14 @@ class WallClock:
                     request()
                 except Exception as exc:  # a request from outside never stops the loop
                     log.warning("request ignored: %s", exc)
-            self._advance()
+            try:
+                self._advance()
+            except Exception as exc:  # the loop goes on: the gesture being played is dropped, said once
+                if str(exc) != self._failure:
+                    log.exception("control step failed; the gesture being played is dropped")
+                self._failure = str(exc)
+                self._queue.clear()
+                self._gesture = None
             self._step_times.append(time.perf_counter() - started)
             self._snapshot = self._make_snapshot()
         if self.on_step is not None:
