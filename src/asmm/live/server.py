@@ -42,6 +42,7 @@ from ..gestures.targets import hand_shape, palm_direction, place_position
 from ..gestures.wall_clock import WallClock
 from ..kinematics.body import Character
 from ..kinematics.presets import SIDES
+from ..validation import check_positive
 from ..kinematics.hand import PALM_NORMALS
 from .meshes import LimbMeshes, body_meshes, colour_u8
 
@@ -195,7 +196,7 @@ class LiveViewer:
         self.character = Character() if character is None else character
         self.gestures = gesture_files(gesture_dirs)
         self.out_dir = Path(out_dir)
-        self.fps = float(fps)
+        self.fps = float(check_positive(fps, "fps"))
         self.clock: WallClock | None = None
         self.expressivity = Expressivity()
         self._lock = threading.RLock()
@@ -203,11 +204,14 @@ class LiveViewer:
         self._frames_sent = collections.deque(maxlen=100)
         self._last_palm = {}
         self._quiet = set()  # choosers being set from here, whose update is not an action
-        self._recording_dir = None
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.host = host
-        self._build_scene()
-        self._build_gui()
+        try:
+            self._build_scene()
+            self._build_gui()
+        except BaseException:
+            self.server.stop()
+            raise
         self._pusher = threading.Thread(target=self._push_frames, name="asmm-live-frames", daemon=True)
         self._pusher.start()
 
@@ -244,7 +248,8 @@ class LiveViewer:
                                           color=colour_u8(colour), cast_shadow=False)
             for colour, vertices in self._limbs.vertices(rest).items()}
         self._gizmos, self._marks, self._trails, self._palms = {}, {}, {}, {}
-        self._trail_points = {side: collections.deque(maxlen=int(TRAIL_SECONDS * 50)) for side in SIDES}
+        trail = max(2, int(TRAIL_SECONDS * self.fps))
+        self._trail_points = {side: collections.deque(maxlen=trail) for side in SIDES}
         s = h / 1.75
         for side in SIDES:
             colour = colour_u8(side)
