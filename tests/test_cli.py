@@ -1,6 +1,7 @@
 import json
 from pathlib import Path
 
+import imageio.v3 as iio
 import numpy as np
 import pytest
 
@@ -56,6 +57,12 @@ def test_reach_with_gsmm(capsys):
         (["reproduce", "--out", "d", "--targets", "0"], "n_targets (--targets) must be >= 1, got 0"),
         (["reproduce", "--out", "d", "--direction-weight", "-1"], "direction_weight (--direction-weight) must be >= 0"),
         (["demo", "--fps", "0"], "fps (--fps) must be > 0, got 0"),
+        (["demo", "--size", "big"], "argument --size: expected WIDTHxHEIGHT in pixels like 720x960, got 'big'"),
+        (["demo", "--size", "640x481"], "argument --size: expected WIDTHxHEIGHT as two even numbers of pixels from 32 "
+                                        "to 4096 like 720x960, got '640x481'"),
+        (["animate", "g.yaml", "--size", "16x16"], "from 32 to 4096 like 720x960, got '16x16'"),
+        (["demo", "--view", "back"], "argument --view: invalid choice: 'back' (choose from 'front', 'three-quarter', "
+                                     "'side', 'top')"),
         (["frobnicate"], "invalid choice"),
     ],
 )
@@ -80,18 +87,14 @@ def test_missing_and_corrupt_model(tmp_path, capsys):
     assert "truncated or not an asmm map" in capsys.readouterr().err
 
 
+REPRODUCE_OUTPUTS = {"results.json", "fig6_error_rate.png", "fig7_time_to_target.png", "fig8_residual_distance.png",
+                     "fig9_successive_targets.png", "report.md"}
+
+
 def test_reproduce_quick_writes_every_file(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["reproduce", "--quick", "--workers", "1", "--out", str(out)]) == 0
-    names = {p.name for p in out.iterdir()}
-    assert names == {
-        "results.json",
-        "fig6_error_rate.png",
-        "fig7_time_to_target.png",
-        "fig8_residual_distance.png",
-        "fig9_successive_targets.png",
-        "report.md",
-    }
+    assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS
     result = json.loads((out / "results.json").read_text())
     keys = {"controller", "n_samples", "run", "n_targets", "error_rate", "mean_time_to_target", "mean_residual_distance"}
     assert all(set(r) == keys for r in result["records"])
@@ -119,10 +122,13 @@ def test_animate_writes_the_video_bvh_figures_and_summary(tmp_path, capsys):
     assert all(t["wrist_error_m"] < 0.03 for t in summary["targets"])
     root = bvhio.readAsHierarchy(str(out / "motion.bvh"))
     assert root.Name == "hips"
-    # a second run reuses the cached maps
+    assert iio.imread(out / "still_01.png").shape == (960, 720, 3)  # the default size
+    # a second run reuses the cached maps; --view and --size reach the video and the stills
     assert main(["animate", str(EXAMPLES / "figure11.yaml"), "--out", str(out), "--cache-dir", str(tmp_path / "cache"),
-                 "--no-gif", "--fps", "10"]) == 0
+                 "--no-gif", "--fps", "10", "--view", "side", "--size", "160x120"]) == 0
     assert "learned" not in capsys.readouterr().out
+    assert iio.imread(out / "still_01.png").shape == (120, 160, 3)
+    assert iio.imread(out / "motion.mp4", index=0).shape == (120, 160, 3)
 
 
 def test_animate_reports_a_bad_gesture_file(tmp_path, capsys):
@@ -144,6 +150,11 @@ def test_learn_a_urdf_robot(tmp_path, capsys):
     learned = ASMMMap.load(out)
     assert learned.n_dof == 7 and learned.chain_name == "lbr_iiwa"
     assert isinstance(learned.settings.joint_scale, tuple)  # measured, the default with --urdf
+    assert (learned.settings.novelty, learned.settings.epsilon, learned.settings.n_neighbors) == ("sensory", 0.2, 80)
+    assert learned.n_candidates > learned.n_samples  # the sensory test rejects some
+    assert main(["learn", "--urdf", str(urdf), "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out),
+                 "--novelty", "joint", "--neighbors", "20"]) == 0
+    assert (ASMMMap.load(out).settings.novelty, ASMMMap.load(out).settings.n_neighbors) == ("joint", 20)
     assert main(["learn", "--urdf", str(urdf), "--tip", "no_link", "--samples", "300", "--out", str(out)]) == 2
     assert "tip (--tip) must be a link" in capsys.readouterr().err
     assert main(["learn", "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out)]) == 2
@@ -169,10 +180,71 @@ def test_reach_a_urdf_robot_with_its_map(tmp_path, capsys):
     assert main(["learn", *robot, "--samples", "300", "--out", model]) == 0
     code = main(["reach", "--model", model, *robot, "--target", "0.3", "0.3", "0.8", "--start", *["10"] * 7])
     assert code in (0, 1) and "ASMM (N=300)" in capsys.readouterr().out  # reached or not: it ran on the robot
-    assert main(["reach", "--model", model, "--target", "0.3", "0.3", "0.8"]) == 2  # the arm is not the robot
+    assert main(["reach", "--model", model, "--height", "1.75", "--target", "0.3", "0.3", "0.8"]) == 2  # the arm is not the robot
     assert "learned within other limits" in capsys.readouterr().err
     assert main(["reach", "--gsmm", *robot, "--target", "0.3", "0.3", "0.8", "--start", "0", "0", "0"]) == 2
     assert "q0 (--start) must have shape (7,)" in capsys.readouterr().err
+
+
+def test_a_robot_map_finds_its_urdf_where_it_was_or_beside_it(tmp_path, capsys):
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    import shutil
+
+    first = tmp_path / "first"
+    first.mkdir()
+    shutil.copy(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf", first / "iiwa.urdf")
+    assert main(["learn", "--urdf", str(first / "iiwa.urdf"), "--tip", "lbr_iiwa_link_7", "--samples", "300",
+                 "--out", str(first / "iiwa.npz")]) == 0
+    reach = ["reach", "--target", "0.3", "0.3", "0.8", "--start", *["10"] * 7]
+    assert main([*reach, "--model", str(first / "iiwa.npz")]) in (0, 1)  # the robot of the map, no --urdf
+    assert "ASMM (N=300)" in capsys.readouterr().out
+    moved = tmp_path / "moved"
+    first.rename(moved)  # the map and its robot moved together
+    assert main([*reach, "--model", str(moved / "iiwa.npz")]) in (0, 1)
+    assert "ASMM (N=300)" in capsys.readouterr().out
+    (moved / "iiwa.urdf").unlink()
+    assert main([*reach, "--model", str(moved / "iiwa.npz")]) == 2
+    err = capsys.readouterr().err
+    assert "learned on the URDF robot" in err and "give its file with --urdf" in err
+
+
+def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")
+    robot = ["--urdf", urdf, "--tip", "lbr_iiwa_link_7"]
+    out = tmp_path / "iiwa"
+    tiny = ["--quick", "--runs", "1", "--targets", "6", "--sizes", "100,150", "--workers", "1"]
+    assert main(["reproduce", *tiny, *robot, "--out", str(out)]) == 0
+    assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS
+    result = json.loads((out / "results.json").read_text())
+    assert result["settings"]["urdf"] == urdf and result["settings"]["learning"]["joint_scale"] == "sensitivity"
+    assert result["settings"]["learning"]["novelty"] == "sensory" and result["settings"]["loop"]["limit_avoidance"] == 0.5
+    reach = result["chain"]["reach"]
+    report = (out / "report.md").read_text()
+    assert "on the robot `lbr_iiwa`" in report and "`lbr_iiwa`, 7 DOF" in report
+    assert f"reach {reach:.3f} m" in report and f"{0.05 * reach:.3g} m (5% of the reach)" in report
+    # the options change the robot's defaults
+    import asmm.experiments
+
+    given = []
+    monkeypatch.setattr(asmm.experiments, "reproduce", lambda settings, *a, **k: given.append(settings) or [])
+    assert main(["reproduce", *tiny, *robot, "--tolerance", "0.1", "--joint-scale", "uniform", "--out", str(out)]) == 0
+    assert given[0].loop.tolerance == 0.1 and given[0].learning.joint_scale == "uniform"
+    assert main(["reproduce", "--height", "1.6", "--out", str(out)]) == 0  # the arm's height
+    assert given[1].height == 1.6 and given[1].urdf is None and given[1].learning.joint_scale == "uniform"
+    capsys.readouterr()
+    # refused before any work, with the option named
+    for argv, message in (
+        ([*robot, "--height", "1.8"], "--height is the body height of the arm preset and does not apply to a URDF robot"),
+        (["--urdf", urdf, "--tip", "no_link"], "tip (--tip) must be a link"),
+        (["--urdf", str(tmp_path / "none.urdf"), "--tip", "x"], "path (--urdf) must be an existing URDF file"),
+        (["--tip", "lbr_iiwa_link_7"], "--urdf and --tip go together"),
+    ):
+        assert main(["reproduce", *tiny, *argv, "--out", str(tmp_path / "refused")]) == 2
+        assert message in capsys.readouterr().err
+    assert not (tmp_path / "refused").exists()
 
 
 class _FakeViewer:

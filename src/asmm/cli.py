@@ -29,6 +29,19 @@ def _int_list(text: str) -> tuple:
         raise argparse.ArgumentTypeError(f"expected comma-separated integers like 1000,5000,85000, got {text!r}") from None
 
 
+def _size(text: str) -> tuple:
+    """An image size WIDTHxHEIGHT [px]: two even integers from 32 to 4096 (H.264 needs even sizes)."""
+    parts = text.lower().replace(" ", "").split("x")
+    try:
+        width, height = (int(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels like 720x960, got {text!r}") from None
+    if not all(32 <= v <= 4096 and v % 2 == 0 for v in (width, height)):
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT as two even numbers of pixels from 32 to 4096 like 720x960, got {text!r}")
+    return width, height
+
+
 def _tolerance(text: str):
     """A distance in metres, or a share of the chain's reach like 5%."""
     if text.strip().endswith("%"):
@@ -60,6 +73,13 @@ _OPTIONS = {
     "base": "--base",
     "path": "--urdf",
     "port": "--port",
+    "urdf": "--urdf",
+    "joint_scale": "--joint-scale",
+    "limit_avoidance": "--limit-avoidance",
+    "novelty": "--novelty",
+    "epsilon": "--epsilon",
+    "size": "--size",
+    "view": "--view",
 }
 
 
@@ -97,10 +117,9 @@ class _Progress:
 
 # ---------------------------------------------------------------------- commands
 def _cmd_learn(args) -> int:
-    from .control import LearningSettings, learn_asmm_map
+    from .control import ROBOT_LEARNING, LearningSettings, learn_asmm_map
 
-    scale = args.joint_scale or ("uniform" if args.urdf is None else "sensitivity")
-    settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors, joint_scale=scale)
+    settings = _learning(ROBOT_LEARNING if args.urdf else LearningSettings(), args, n_samples=args.samples)
     out = Path(args.out)
     if not out.parent.is_dir():  # checked before the learning, not only at the save
         raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
@@ -121,23 +140,28 @@ def _chain(args):
 
     if (args.urdf is None) != (args.tip is None) or (args.base is not None and args.urdf is None):
         raise ASMMError("--urdf and --tip go together (and --base with them)")
+    if args.urdf is not None and args.height is not None:
+        raise ASMMError("--height is the body height of the arm preset and does not apply to a URDF robot (--urdf)")
     if args.urdf is None:
-        return human_arm(args.height)
+        return human_arm() if args.height is None else human_arm(args.height)
     from .kinematics.urdf import load_urdf
 
     return load_urdf(args.urdf, tip=args.tip, base=args.base)
 
 
 def _cmd_reach(args) -> int:
-    from .control import ASMM, GSMM, ASMMMap, LoopParameters
+    from .control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LoopParameters
 
-    arm = _chain(args)
-    params = LoopParameters(tolerance=args.tolerance, max_steps=args.max_steps)
+    learned = None if args.gsmm else ASMMMap.load(args.model)
+    # the chain: --urdf, else the URDF robot the map was learned on, else the arm preset
+    arm = learned.chain(args.model) if learned is not None and args.urdf is None and args.height is None else None
+    arm = _chain(args) if arm is None else arm
+    robot = getattr(arm, "source", None) is not None
+    params = _loop(ROBOT_LOOP if robot else LoopParameters(), args).replace(max_steps=args.max_steps)
     if args.gsmm:
         loop = GSMM(arm, params)
         name = "GSMM"
     else:
-        learned = ASMMMap.load(args.model)
         loop = ASMM(arm, learned, params)
         name = f"ASMM (N={learned.n_samples})"
     if args.start is not None:
@@ -153,6 +177,19 @@ def _cmd_reach(args) -> int:
     return 0 if result.reached else 1
 
 
+def _learning(defaults, args, **fixed):
+    """The chain's learning ``defaults`` with the learning options given (and ``fixed`` fields)."""
+    options = ("n_neighbors", "novelty", "epsilon", "joint_scale", "direction_weight")
+    given = {k: getattr(args, k) for k in options if getattr(args, k, None) is not None}
+    return replace(defaults, **given, **fixed) if given or fixed else defaults
+
+
+def _loop(defaults, args):
+    """The chain's loop ``defaults`` with the --tolerance and --limit-avoidance given."""
+    given = {k: v for k, v in (("tolerance", args.tolerance), ("limit_avoidance", args.limit_avoidance)) if v is not None}
+    return defaults.replace(**given) if given else defaults
+
+
 def _write_trajectory(path: Path, arm, result) -> None:
     ends = arm.forward(result.q)
     with atomic_write(path) as handle:
@@ -165,18 +202,17 @@ def _write_trajectory(path: Path, arm, result) -> None:
 
 
 def _cmd_reproduce(args) -> int:
-    from .control import LearningSettings, LoopParameters
     from .experiments import QUICK, ReproduceSettings, reproduce
 
-    base = dict(QUICK) if args.quick else {}
+    _chain(args)  # the chain's options checked before any work, as learn and reach do
+    protocol = dict(QUICK) if args.quick else {}
     for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
         if value is not None:
-            base[key] = value
-    learning = LearningSettings()  # n_samples follows the largest size
-    if args.direction_weight is not None:
-        learning = replace(learning, direction_weight=args.direction_weight)
-    loop = LoopParameters() if args.tolerance is None else LoopParameters(tolerance=args.tolerance)
-    settings = ReproduceSettings(**base, learning=learning, loop=loop)
+            protocol[key] = value
+    # the learning and the loop default to the chain's (the paper's for the arm); options change them
+    settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base)
+    changes = {"learning": _learning(settings.learning, args), "loop": _loop(settings.loop, args)}
+    settings = replace(settings, **changes)
     progress = _Progress("reproduce", "tasks")
     command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm reproduce"
     try:
@@ -231,7 +267,7 @@ def _animate(program, character, args, warnings=()) -> int:
 
     try:
         result = animate(program, args.out, character=character, maps=maps, gif=not args.no_gif, fps=args.fps,
-                         progress=progress)
+                         size=args.size, view=args.view, progress=progress)
     finally:
         for bar in stages.values():
             bar.close()
@@ -297,14 +333,48 @@ def _cmd_live(args) -> int:
 
 
 def _add_animation_options(p) -> None:
+    from .render.video import DEFAULT_SIZE
+    from .render.camera import VIEWS
+
     p.add_argument("--out", default=None, help="output folder (default: out/demo or out/<file name>)")
     p.add_argument("--cache-dir", help="where learned maps are kept (default: $ASMM_CACHE_DIR, $XDG_CACHE_HOME/asmm or ~/.cache/asmm)")
     p.add_argument("--gsmm", action="store_true", help="drive the arms with the true gradient instead of learned maps")
     p.add_argument("--fps", type=int, default=25, help="video frame rate (default 25)")
     p.add_argument("--no-gif", action="store_true", help="skip the GIF")
+    p.add_argument("--view", choices=tuple(VIEWS), default="front",
+                   help="the camera: front (the default, centred on the body), three-quarter (from the front right), "
+                        "side (from the right) or top (from above, in front)")
+    p.add_argument("--size", type=_size, default=DEFAULT_SIZE, metavar="WxH",
+                   help=f"video and still size in pixels, both even (default {DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}; "
+                        "the GIF is half of it)")
 
 
-def _urdf_options(p) -> None:
+def _learning_options(p) -> None:
+    """The learning's options, whose defaults are the chain's (read by :func:`_learning`)."""
+    p.add_argument("--neighbors", type=int, dest="n_neighbors",
+                   help="GRNN neighbours k (default 40 for the arm, 80 with --urdf)")
+    p.add_argument("--novelty", choices=("joint", "sensory"),
+                   help="what a candidate must be new in to be stored: its joint change (the paper's test, "
+                        "default for the arm) or the sensory change the map's estimate makes (default with --urdf)")
+    p.add_argument("--epsilon", type=float, help="novelty threshold (default 0.1 for the arm, 0.2 with --urdf)")
+    p.add_argument("--joint-scale", choices=("uniform", "sensitivity"),
+                   help="the metric over the joints: the paper's uniform one (default for the arm) or "
+                        "per-joint weights measured from probes (default with --urdf)")
+
+
+def _loop_options(p) -> None:
+    """--tolerance and --limit-avoidance, whose defaults are the chain's (read by :func:`_loop`)."""
+    p.add_argument("--tolerance", type=_tolerance,
+                   help="reached below this distance [m], or a share of the chain's reach like 5%% "
+                        "(default 0.05 for the arm, 5%% with --urdf)")
+    p.add_argument("--limit-avoidance", type=float, metavar="WEIGHT",
+                   help="push the joints towards the middle of their ranges with this weight "
+                        "(default 0, the paper's loop, for the arm; 0.5 with --urdf)")
+
+
+def _chain_options(p) -> None:
+    """--height for the arm preset, or --urdf, --tip and --base for a robot (read by :func:`_chain`)."""
+    p.add_argument("--height", type=float, help="body height of the arm [m] (default 1.75; not with --urdf)")
     p.add_argument("--urdf", help="the chain of this URDF robot instead of the arm (needs asmm[urdf])")
     p.add_argument("--tip", help="with --urdf: the link whose origin is the end point")
     p.add_argument("--base", help="with --urdf: the link the chain starts from (default: the root link)")
@@ -326,13 +396,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, required=True, help="number N of samples to store")
     p.add_argument("--out", required=True, help="file to write (.npz)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--neighbors", type=int, default=learning.n_neighbors,
-                   help=f"GRNN neighbours k (default {learning.n_neighbors})")
-    p.add_argument("--height", type=float, default=1.75, help="body height [m] (default 1.75)")
-    _urdf_options(p)
-    p.add_argument("--joint-scale", choices=("uniform", "sensitivity"),
-                   help="the metric over the joints: the paper's uniform one (default for the arm) or "
-                        "per-joint weights measured from probes (default with --urdf)")
+    _chain_options(p)
+    _learning_options(p)
     p.set_defaults(func=_cmd_learn)
 
     p = sub.add_parser("reach", help="one reach of the arm towards a target")
@@ -343,26 +408,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--start", type=float, nargs="+", metavar="DEG",
                    help="initial joint angles [deg], one per joint (default: random)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random start (default 0)")
-    p.add_argument("--tolerance", type=_tolerance, default=loop.tolerance,
-                   help=f"reached below this distance [m], or a share of the reach like 5%% (default {loop.tolerance})")
+    _loop_options(p)
     p.add_argument("--max-steps", type=int, default=loop.max_steps,
                    help=f"longest reach [steps] (default {loop.max_steps})")
-    p.add_argument("--height", type=float, default=1.75, help="body height [m] (default 1.75)")
-    _urdf_options(p)
+    _chain_options(p)
     p.add_argument("--out", help="write the trajectory to this CSV file")
     p.set_defaults(func=_cmd_reach)
 
-    p = sub.add_parser("reproduce", help="the experiments of paper section 6.3: results, figures and report")
+    p = sub.add_parser("reproduce", help="the experiments of paper section 6.3 (on the arm or a URDF robot): "
+                                         "results, figures and report")
     p.add_argument("--quick", action="store_true", help="a reduced protocol for smoke tests")
     p.add_argument("--runs", type=int, help="learning runs (default 5)")
     p.add_argument("--targets", type=int, help="targets per run (default 250)")
     p.add_argument("--sizes", type=_int_list, help="comma-separated N values (default 16 sizes, 1000 to 85000)")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
     p.add_argument("--seed", type=int, help="random seed (default 0)")
-    p.add_argument("--tolerance", type=_tolerance,
-                   help="reached below this distance [m], or a share of the arm's reach like 5%% (default 0.05)")
+    _loop_options(p)
     p.add_argument("--direction-weight", type=float,
                    help=f"weight of da in W (default {learning.direction_weight:g})")
+    _learning_options(p)
+    _chain_options(p)
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_reproduce)
 
