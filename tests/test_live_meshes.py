@@ -21,7 +21,7 @@ def test_the_fixed_body_is_the_ellipsoids_of_the_volumes_in_their_colours():
 def test_limb_meshes_follow_the_bones_and_the_capsule_radii():
     character = Character()
     limbs = LimbMeshes(character)
-    assert limbs.colours == ("shirt", "skin")
+    assert limbs.colours == ("shirt", "skin", "palm")
     frames = character.rest_bone_frames()
     vertices = limbs.vertices(frames)
     for colour in limbs.colours:
@@ -46,3 +46,19 @@ def test_a_pose_moves_the_vertices():
     q["right_arm"][0, 1] = 1.0
     moved = limbs.vertices({k: v[0] for k, v in character.bone_frames(q).items()})
     assert not np.allclose(rest["shirt"], moved["shirt"])
+
+
+def test_the_palm_shows_on_the_palm_face_only():
+    from asmm.kinematics.hand import PALM_NORMALS
+
+    character = Character()
+    limbs = LimbMeshes(character)
+    frames = character.rest_bone_frames()
+    palm = limbs.vertices(frames)["palm"].astype(float)
+    n = len(palm) // 2  # the right hand's patch first
+    wrist = frames["right_wrist"]
+    normal = wrist[:3, :3] @ np.array(PALM_NORMALS["right"])
+    out = (palm[:n] - wrist[:3, 3]) @ normal
+    radius = limb_capsules("right")[2].start_radius
+    assert out.max() > 0.45 * radius  # beyond the hand's face on the palm side
+    assert out.min() > 0.0  # nothing on the back of the hand

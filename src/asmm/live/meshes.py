@@ -10,7 +10,8 @@ capsules of :func:`asmm.render.limbs.limb_segments`, in the colours of
 * :class:`LimbMeshes` builds, for a pose (bone frames), the vertices of all
   the moving capsules of one colour at once, with fixed faces: the viewer
   sends new vertices each frame, never new topology.  The hand capsule is
-  flattened across the palm so its orientation reads.
+  flattened across the palm, and its palm face has the palm's colour, so its
+  orientation reads.
 """
 
 from __future__ import annotations
@@ -30,6 +31,9 @@ __all__ = ["Mesh", "body_meshes", "LimbMeshes", "unit_sphere", "colour_u8", "PAL
 
 #: Thickness of the hand across the palm, as a share of its breadth (the capsule's diameter).
 PALM_THICKNESS = 0.45
+#: The palm's patch: its radius, its shift towards the palm and its thickness, as shares of the hand's radius
+#: (its face lies 0.46 of the radius out, just beyond the hand's 0.45).
+_PALM_PATCH = (0.8, 0.3, 0.2)
 
 
 @dataclass(frozen=True)
@@ -107,6 +111,8 @@ class LimbMeshes:
             for limb in (upper_arm, forearm):
                 caps.append((limb.start, limb.end, limb.start_radius, limb.end_radius, "shirt", None))
             caps.append((hand.start, hand.end, hand.start_radius, hand.end_radius, "skin", side))
+        if "palm" in COLOURS:  # the palm's own colour, as the video draws it: an oval on the palm face of the hand
+            caps += [(c[0], c[1], c[2], c[3], "palm", c[5]) for c in caps if c[5] is not None]
         arm_bones = {c[0] for c in caps}
         caps += [(a, b, r0, r1, colour, None) for a, b, r0, r1, colour in limb_segments(character)
                  if a not in arm_bones]
@@ -157,6 +163,11 @@ class LimbMeshes:
             e2 = np.cross(axis, e1)
             flat = np.array([PALM_THICKNESS if c[5] else 1.0 for c in cs])
             r0, r1 = self._radii[colour]
+            if colour == "palm":  # smaller and flatter, pushed towards the palm so that only its face shows
+                flat = flat * _PALM_PATCH[2] / PALM_THICKNESS
+                a = a + _PALM_PATCH[1] * r0[:, None] * e1
+                b = b + _PALM_PATCH[1] * r1[:, None] * e1
+                r0, r1 = _PALM_PATCH[0] * r0, _PALM_PATCH[0] * r1
             radius = np.where(self._end, r1[:, None], r0[:, None])  # (N, V)
             centre = np.where(self._end[None, :, None], b[:, None], a[:, None])
             v = centre + radius[..., None] * (self._h[None, :, None] * axis[:, None]
