@@ -183,7 +183,24 @@ class KinematicChain(ChainBase):
         return True
 
     def _frames(self, q: np.ndarray) -> np.ndarray:
-        """Joint frames for ``q`` of shape (n, n_dof): returns (n, n_dof, 4, 4). Assumes checked input."""
+        """Joint frames for ``q`` of shape (n, n_dof): returns (n, n_dof, 4, 4). Assumes checked input.
+
+        A controller asks for the frames of one configuration several times in a control step
+        (its direction models, its distance): the frames of the last single configuration are
+        kept, and a copy returned when the same angles come again.
+        """
+        n = q.shape[0]
+        if n == 1:
+            key = q.tobytes()
+            last = self.__dict__.get("_last_frames")  # (key, frames), replaced whole: safe across threads
+            if last is not None and last[0] == key:
+                return last[1].copy()
+            frames = self._compute_frames(q)
+            self.__dict__["_last_frames"] = (key, frames.copy())
+            return frames
+        return self._compute_frames(q)
+
+    def _compute_frames(self, q: np.ndarray) -> np.ndarray:
         n = q.shape[0]
         rot = rotation_matrices(self.axes[None, :, :], q)  # (n, n_dof, 3, 3)
         frames = np.empty((n, self.n_dof, 4, 4))
