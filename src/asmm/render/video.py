@@ -48,9 +48,9 @@ __all__ = ["render_frame", "render_frames", "write_video", "write_videos", "writ
            "VIDEO_SUFFIXES", "TRAIL_SECONDS", "DEFAULT_SIZE"]
 
 #: Picture size (width, height) [px] by default: a portrait frame, as the standing figure is taller
-#: than wide, holding it head to feet (the hands about 1.5 times as tall in pixels as in a 640 x 480
-#: frame showing it from the knees up; docs/rendering.md).
-DEFAULT_SIZE = (720, 960)
+#: than wide, holding it head to feet (the hands a seventh taller in pixels than in a 640 x 480
+#: frame showing it from the knees up, for the same rendering time; docs/rendering.md).
+DEFAULT_SIZE = (540, 720)
 #: File suffixes :func:`write_video` accepts.
 VIDEO_SUFFIXES = (".mp4", ".gif")
 #: H.264 constant rate factor of the MP4 files (lower is better; 18 is visually lossless for most content).
