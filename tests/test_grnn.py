@@ -85,3 +85,35 @@ def test_public_as_asmm_grnnregressor():
 
     assert asmm.GRNNRegressor is GRNNRegressor
     assert {"GRNNRegressor", "Character", "Scheduler"} <= set(asmm.__all__)
+
+
+def test_remove_forgets_samples_like_a_fit_without_them():
+    rng = np.random.default_rng(7)
+    X, Y = rng.normal(size=(1500, 5)), rng.normal(size=(1500, 2))
+    Q = rng.normal(size=(60, 5))
+    for n_gone in (10, 200):  # masked only, then compacted (more than FORGET_BUFFER)
+        model = GRNNRegressor(n_neighbors=25).fit(X, Y)
+        gone = rng.choice(1500, size=n_gone, replace=False)
+        assert model.remove(gone) == n_gone
+        keep = np.setdiff1d(np.arange(1500), gone)
+        reference = GRNNRegressor(n_neighbors=25).fit(X[keep], Y[keep])
+        assert model.n_samples_fit_ == keep.size
+        np.testing.assert_allclose(model.predict(Q), reference.predict(Q), rtol=1e-10)
+        Xs, Ys = model.stored_samples()
+        np.testing.assert_array_equal(Xs, X[keep])
+        np.testing.assert_array_equal(Ys, Y[keep])
+
+
+def test_remove_then_partial_fit_and_bad_rows():
+    rng = np.random.default_rng(8)
+    X, y = rng.normal(size=(300, 3)), rng.normal(size=300)
+    model = GRNNRegressor(n_neighbors=10).fit(X, y)
+    model.remove([0, 0, 1])
+    assert model.remove([1]) == 0  # already forgotten
+    model.partial_fit(X[:2] + 10.0, y[:2])
+    assert model.n_samples_fit_ == 300
+    assert model.stored_samples()[1].shape == (300,)
+    with pytest.raises(ValueError, match="index"):
+        model.remove([10_000])
+    with pytest.raises(ValueError, match="at least one"):
+        model.remove(np.arange(302))

@@ -79,6 +79,10 @@ _OPTIONS = {
     "epsilon": "--epsilon",
     "size": "--size",
     "view": "--view",
+    "change": "--change",
+    "reaches": "--reaches",
+    "n_samples_adapt": "--samples",
+    "learner": "--learner",
 }
 
 
@@ -204,7 +208,8 @@ def _cmd_reproduce(args) -> int:
         if value is not None:
             protocol[key] = value
     # the learning and the loop default to the chain's (the paper's for the arm); options change them
-    settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base)
+    settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base,
+                                 learner=args.learner)
     learning = {k: v for k, v in (("direction_weight", args.direction_weight), ("joint_scale", args.joint_scale)) if v is not None}
     changes = {"learning": replace(settings.learning, **learning)} if learning else {}
     changes["loop"] = _loop(settings.loop, args)
@@ -216,6 +221,42 @@ def _cmd_reproduce(args) -> int:
     finally:
         progress.close()
     print(f"wrote {len(paths)} files to {args.out}:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+def _reaches(text: str) -> tuple:
+    """Reaches after the change (``300``), or before, after and in the washout (``50,300,100``)."""
+    parts = _int_list(text)
+    if len(parts) not in (1, 3):
+        raise argparse.ArgumentTypeError(f"expected N (reaches after the change) or BEFORE,AFTER,WASHOUT, got {text!r}")
+    return parts
+
+
+def _cmd_adapt(args) -> int:
+    import time
+
+    from .experiments import ADAPT_QUICK, AdaptSettings, adapt
+
+    values = dict(ADAPT_QUICK) if args.quick else {}
+    if args.change is not None:
+        values["changes"] = (args.change,)
+    if args.reaches is not None:
+        base = values.get("reaches", AdaptSettings.__dataclass_fields__["reaches"].default)
+        values["reaches"] = args.reaches if len(args.reaches) == 3 else (base[0], args.reaches[0], base[2])
+    for key, value in (("runs", args.runs), ("n_samples", args.samples), ("seed", args.seed), ("learner", args.learner)):
+        if value is not None:
+            values[key] = value
+    settings = AdaptSettings(**values)
+    progress = _Progress("adapt", "tasks")
+    command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm adapt"
+    started = time.perf_counter()
+    try:
+        paths = adapt(settings, args.out, workers=args.workers, progress=progress, command=command)
+    finally:
+        progress.close()
+    print(f"wrote {len(paths)} files to {args.out} in {time.perf_counter() - started:.0f} s:")
     for p in paths:
         print(f"  {p}")
     return 0
@@ -387,8 +428,30 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"weight of da in W (default {learning.direction_weight:g})")
     _joint_scale_option(p)
     _chain_options(p)
+    p.add_argument("--learner", choices=("grnn", "mlp"), default="grnn",
+                   help="grnn (default): the paper's learner; mlp: also a perceptron trained on the same samples "
+                        "at every N, side by side in the report and figure 6 (section 5.1)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_reproduce)
+
+    from .kinematics.changes import BODY_CHANGES
+
+    p = sub.add_parser("adapt", help="adaptation of the arm to a changed body: online ASMM against frozen maps, "
+                                     "GSMM and a relearned map (learning curves, after-effects)")
+    p.add_argument("--change", choices=BODY_CHANGES,
+                   help="the body change (default: all of them): a 30 deg rotation of the sensed hand, a forearm 20 %% "
+                        "longer, a 15 cm tool, the elbow's range halved")
+    p.add_argument("--reaches", type=_reaches, metavar="N|B,A,W",
+                   help="reaches after the change (default 300), or before, after and in the washout (50,300,100)")
+    p.add_argument("--runs", type=int, help="runs per change (default 2)")
+    p.add_argument("--samples", type=int, help="size N of the learned maps (default 10000)")
+    p.add_argument("--learner", choices=("grnn", "mlp"),
+                   help="grnn (default) or mlp: a perceptron trained on the GRNN's samples (and online on its stream)")
+    p.add_argument("--seed", type=int, help="random seed (default 0)")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
+    p.add_argument("--quick", action="store_true", help="a reduced experiment for smoke tests (rotation, 1 run, few reaches)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.set_defaults(func=_cmd_adapt)
 
     p = sub.add_parser("demo", help="the gesture demo: video, BVH, figures and a summary")
     _add_animation_options(p)

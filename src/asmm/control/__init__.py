@@ -13,6 +13,7 @@ from .direction import (
 from .gsmm import GSMM
 from .learned_map import ASMMMap
 from .learning import learn_asmm_map
+from .online import OnlineDirection, OnlineLearning
 from .loop import BatchReachResult, LoopState, ReachResult, SensoryMotorLoop, gain
 from .settings import ROBOT_LOOP, LearningSettings, LoopParameters
 
@@ -23,6 +24,8 @@ __all__ = [
     "LearningSettings",
     "learn_asmm_map",
     "LoopParameters",
+    "OnlineLearning",
+    "OnlineDirection",
     "ROBOT_LOOP",
     "LoopState",
     "ReachResult",

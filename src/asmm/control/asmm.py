@@ -5,12 +5,20 @@ The same loop as GSMM, but the direction is the learned map of equation 2,
 towards the target in the sensory space, estimated by the GRNN memory
 (:class:`~asmm.control.direction.LearnedDirection`).  Only the chain's
 observed end point is used: no Jacobian, no model.
+
+With ``online`` settings (:mod:`asmm.control.online`; off by default, as in
+the paper) the memory also learns from every step the loop takes, and
+forgets what a newer observation contradicts: reaches then run one after
+the other, each learning from those before it.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from .direction import LearnedDirection
-from .loop import SensoryMotorLoop
+from .loop import BatchReachResult, SensoryMotorLoop
+from .online import OnlineDirection, OnlineLearning
 from .settings import LoopParameters
 
 __all__ = ["ASMM"]
@@ -23,18 +31,49 @@ class ASMM(SensoryMotorLoop):
     ----------
     chain : chain
         Anything with ``n_dof``, ``lower``, ``upper`` and a batched ``forward``.
-    model : ASMMMap or GRNNRegressor
+    model : ASMMMap, GRNNRegressor or regressor
         The learned map; a regressor must take ``n_dof + 3`` inputs ``[q, da]``
-        and give ``n_dof`` outputs.
+        and give ``n_dof`` outputs (any fitted regressor with ``predict`` when not learning online).
     params : LoopParameters, optional
+    online : OnlineLearning, optional
+        Learn while moving (a GRNN memory only; a regressor given is changed in place).
+        None (the default) leaves the memory as it is.
 
     Attributes
     ----------
-    regressor : GRNNRegressor
-        The GRNN memory that gives the direction.
+    regressor : GRNNRegressor or regressor
+        The memory that gives the direction.
     """
 
-    def __init__(self, chain, model, params: LoopParameters | None = None):
-        super().__init__(LearnedDirection(chain, model), params)
+    def __init__(self, chain, model, params: LoopParameters | None = None, online: OnlineLearning | None = None):
+        direction = LearnedDirection(chain, model) if online is None else OnlineDirection(chain, model, online)
+        super().__init__(direction, params)
         self.chain = chain
         self.regressor = self.direction_model.regressor
+
+    @property
+    def online(self) -> OnlineLearning | None:
+        """The online learning settings, None when the memory does not learn."""
+        model = self.direction_model
+        return model.settings if isinstance(model, OnlineDirection) else None
+
+    def _run(self, targets: np.ndarray, q0: np.ndarray, record: bool) -> BatchReachResult:
+        if self.online is None:
+            return super()._run(targets, q0, record)
+        parts = []
+        for i in range(targets.shape[0]):  # one after the other: each reach learns from those before
+            self.direction_model.break_series()
+            parts.append(super()._run(targets[i : i + 1], q0[i : i + 1], record))
+        self.direction_model.break_series()
+        first = parts[0]
+        return BatchReachResult(
+            reached=np.concatenate([p.reached for p in parts]),
+            steps=np.concatenate([p.steps for p in parts]),
+            residual=np.concatenate([p.residual for p in parts]),
+            status=np.concatenate([p.status for p in parts]),
+            q_final=np.concatenate([p.q_final for p in parts]),
+            distance=np.concatenate([p.distance for p in parts]),
+            q=np.concatenate([p.q for p in parts]) if record else None,
+            dt=first.dt,
+            direction=first.direction,
+        )

@@ -47,6 +47,7 @@ __all__ = [
     "LearnedDirection",
     "PalmNormalGradient",
     "AngleGradient",
+    "InternalModelGradient",
     "gradient_model",
 ]
 
@@ -268,6 +269,39 @@ class FiniteDifferenceGradient(_PositionTask):
         return self.gradient_direction(end, jac, target)
 
 
+class InternalModelGradient(_PositionTask):
+    """The gradient of an internal model of the body, with the error the sensors see.
+
+    The direction is ``J_m(q)^T (a_c - a)``: the Jacobian ``J_m`` of ``model`` (the body as it was
+    known) and the end point ``a`` sensed on ``chain`` (the body as it is).  When the body changes,
+    the model does not follow: GSMM with a model that cannot adapt.
+
+    Parameters
+    ----------
+    chain : chain
+        The body as sensed: ``forward`` and the joint limits.
+    model : chain
+        A chain with an analytic Jacobian and as many joints.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``model`` has no Jacobian or another number of joints.
+    """
+
+    name = "internal-model gradient"
+
+    def __init__(self, chain, model):
+        super().__init__(chain)
+        self.model = JacobianGradient(model)
+        if self.model.n_dof != self.n_dof:
+            raise InvalidInputError(f"model must have {self.n_dof} joints like the chain, got {self.model.n_dof}")
+
+    def evaluate(self, q, target):
+        end = np.asarray(self.chain.forward(q), dtype=np.float64)
+        return self.gradient_direction(end, np.asarray(self.model.chain.jacobian(q), dtype=np.float64), target)
+
+
 def gradient_model(chain, step: float = 1e-6) -> DirectionModel:
     """The gradient of a chain: :class:`JacobianGradient` when ``chain.has_jacobian``, else :class:`FiniteDifferenceGradient`."""
     if getattr(chain, "has_jacobian", False):
@@ -285,9 +319,11 @@ class LearnedDirection(_PositionTask):
     ----------
     chain : chain
         Anything with ``n_dof``, ``lower``, ``upper`` and a batched ``forward``.
-    model : ASMMMap or GRNNRegressor
+    model : ASMMMap, GRNNRegressor or regressor
         The learned map; a regressor must be fitted, take ``n_dof + 3`` inputs
-        ``[q, da]`` and give ``n_dof`` outputs.
+        ``[q, da]`` and give ``n_dof`` outputs.  Any fitted regressor with a
+        ``predict`` of that shape will do (a parametric one such as scikit-learn's
+        ``MLPRegressor``, for the comparison of paper section 5.1).
 
     Raises
     ------
@@ -312,12 +348,15 @@ class LearnedDirection(_PositionTask):
                     f"got a map of {model.chain_name!r} for {list(model.joint_names)}"
                 )
             model = model.regressor()
-        if not isinstance(model, GRNNRegressor) or not hasattr(model, "n_features_in_"):
-            raise InvalidInputError(f"model must be an ASMMMap or a fitted GRNNRegressor, got {model!r}")
+        if not callable(getattr(model, "predict", None)) or not hasattr(model, "n_features_in_"):
+            raise InvalidInputError(f"model must be an ASMMMap, a fitted GRNNRegressor or a fitted regressor, got {model!r}")
         if model.n_features_in_ != self.n_dof + 3:
             raise InvalidInputError(f"model must take {self.n_dof + 3} inputs [q, da], got {model.n_features_in_}")
         self.regressor = model
-        self.name = f"learned map (N={model.n_samples_fit_})"
+        if isinstance(model, GRNNRegressor):
+            self.name = f"learned map (N={model.n_samples_fit_})"
+        else:
+            self.name = f"learned map ({type(model).__name__})"
 
     def evaluate(self, q, target):
         delta = target - self.chain.forward(q)
@@ -326,7 +365,7 @@ class LearnedDirection(_PositionTask):
         ok = distance > 1e-12
         if ok.any():
             da = delta[ok] / distance[ok, None]
-            out[ok] = self.regressor.predict(np.hstack([q[ok], da]))
+            out[ok] = np.asarray(self.regressor.predict(np.hstack([q[ok], da])), dtype=np.float64).reshape(-1, self.n_dof)
         return out, distance
 
 

@@ -1,6 +1,9 @@
-"""Experiments: the protocol of paper section 6.3, its figures and its report."""
+"""Experiments: the protocol of paper section 6.3, its figures and its report; adaptation to a changed body."""
 
+from .adapt import ADAPT_QUICK, AdaptSettings, run_adaptation
+from .adapt_report import adapt
 from .protocol import QUICK, ProtocolResult, ReproduceSettings, draw_trials, run_protocol
 from .reproduce import reproduce
 
-__all__ = ["QUICK", "ProtocolResult", "ReproduceSettings", "draw_trials", "run_protocol", "reproduce"]
+__all__ = ["QUICK", "ProtocolResult", "ReproduceSettings", "draw_trials", "run_protocol", "reproduce",
+           "ADAPT_QUICK", "AdaptSettings", "run_adaptation", "adapt"]

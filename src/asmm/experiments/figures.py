@@ -23,8 +23,8 @@ _METRICS = {
 }
 
 
-def aggregate(records: list, metric: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
-    """Min, mean and max over runs of ``metric`` for ASMM at each N, and the same for GSMM.
+def aggregate(records: list, metric: str, controller: str = "asmm") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+    """Min, mean and max over runs of ``metric`` for ASMM (or ``controller``) at each N, and the same for GSMM.
 
     Returns
     -------
@@ -33,14 +33,14 @@ def aggregate(records: list, metric: str) -> tuple[np.ndarray, np.ndarray, np.nd
     gsmm : dict
         ``{"min", "mean", "max"}`` over runs (NaN if none).
     """
-    sizes = sorted({r["n_samples"] for r in records if r["controller"] == "asmm"})
+    sizes = sorted({r["n_samples"] for r in records if r["controller"] == controller})
     low, mean, high = [], [], []
     for n in sizes:
-        vals = [r[metric] for r in records if r["controller"] == "asmm" and r["n_samples"] == n and r[metric] is not None]
+        vals = [r[metric] for r in records if r["controller"] == controller and r["n_samples"] == n and r.get(metric) is not None]
         low.append(min(vals) if vals else np.nan)
         mean.append(float(np.mean(vals)) if vals else np.nan)
         high.append(max(vals) if vals else np.nan)
-    g = [r[metric] for r in records if r["controller"] == "gsmm" and r[metric] is not None]
+    g = [r[metric] for r in records if r["controller"] == "gsmm" and r.get(metric) is not None]
     gsmm = {"min": min(g) if g else np.nan, "mean": float(np.mean(g)) if g else np.nan, "max": max(g) if g else np.nan}
     return np.array(sizes), np.array(low), np.array(mean), np.array(high), gsmm
 
@@ -71,6 +71,10 @@ def write_figures(result: dict, out_dir) -> list[Path]:
         ax.plot(sizes, mean, "o-", color="tab:blue", label="ASMM mean")
         ax.plot(sizes, low, "v", color="tab:blue", ms=4)
         ax.plot(sizes, high, "^", color="tab:blue", ms=4)
+        if any(r["controller"] == "mlp" for r in records):
+            m_sizes, m_low, m_mean, m_high, _ = aggregate(records, metric, "mlp")
+            ax.fill_between(m_sizes, m_low, m_high, color="tab:purple", alpha=0.15, label="MLP min-max over runs")
+            ax.plot(m_sizes, m_mean, "s-", color="tab:purple", ms=4, label="MLP (same samples) mean")
         if np.isfinite(gsmm["mean"]):
             ax.axhline(gsmm["mean"], color="tab:red", ls="--", label="GSMM (true gradient), mean")
             ax.axhspan(gsmm["min"], gsmm["max"], color="tab:red", alpha=0.08)

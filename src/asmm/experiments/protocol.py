@@ -22,6 +22,7 @@ import concurrent.futures as cf
 import functools
 import os
 import platform
+import time
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -30,6 +31,7 @@ from threadpoolctl import threadpool_limits
 from .. import __version__
 from ..validation import check_int
 from ..control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
+from ..control.parametric import LEARNERS, fit_mlp
 from ..errors import InvalidInputError
 from ..kinematics import human_arm
 from ..kinematics.urdf import load_urdf
@@ -73,6 +75,11 @@ class ReproduceSettings:
         Map size N learned for each weight of the sweep (run 0's targets).
     fig9_tries : int
         Seeded tries of three successive targets for figure 9.
+    learner : "grnn" or "mlp"
+        ``"mlp"`` adds the parametric baseline of section 5.1: at every N a perceptron
+        (:mod:`asmm.control.parametric`) trained on the same N samples as the GRNN drives the
+        same loop to the same targets (records of controller ``"mlp"``, with ``train_seconds``;
+        the ASMM records then carry the GRNN's ``insert_seconds``).
     """
 
     runs: int = 5
@@ -88,8 +95,11 @@ class ReproduceSettings:
     w_sweep: tuple = (0.005, 0.05, 0.5, 2.0, 8.0)
     w_sweep_samples: int = 20000
     fig9_tries: int = 100
+    learner: str = "grnn"
 
     def __post_init__(self):
+        if self.learner not in LEARNERS:
+            raise InvalidInputError(f"learner must be one of {LEARNERS}, got {self.learner!r}")
         self._resolve_chain()
         check_int(self.runs, "runs", minimum=1)
         check_int(self.n_targets, "n_targets", minimum=1)
@@ -213,8 +223,17 @@ def _task_eval_asmm(settings: ReproduceSettings, run: int, m: ASMMMap, sizes):
         targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, run))
         records = []
         for n in sizes:
-            result = ASMM(arm, m.regressor(n), settings.loop).reach_batch(targets, q0)
+            started = time.perf_counter()
+            memory = m.regressor(n)
+            inserted = time.perf_counter() - started
+            result = ASMM(arm, memory, settings.loop).reach_batch(targets, q0)
             records.append({"controller": "asmm", "n_samples": int(n), "run": run, **_summary(result)})
+            if settings.learner == "mlp":
+                records[-1]["insert_seconds"] = inserted
+                mlp, seconds = fit_mlp(m.inputs[:n], m.outputs[:n], seed=run)
+                result = ASMM(arm, mlp, settings.loop).reach_batch(targets, q0)
+                records.append({"controller": "mlp", "n_samples": int(n), "run": run, **_summary(result),
+                                "train_seconds": seconds})
         return records
 
 

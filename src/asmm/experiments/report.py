@@ -86,6 +86,7 @@ def render_report(result: dict, command: str) -> str:
         f"| time to target levels off | near N = 80,000 | {_f(final_t, '{:.1f}')} iterations at N = {sizes[-1] if len(sizes) else 'n/a'} "
         f"(GSMM {_f(t_g['mean'], '{:.1f}')}) |",
     ]
+    lines += _mlp_section(records)
     sweep = result.get("w_sweep") or []
     if sweep:
         lines += [
@@ -121,6 +122,34 @@ def render_report(result: dict, command: str) -> str:
     lines += ["", "## Discussion", ""]
     lines += _discussion(e_mean, e_g, sizes, match, plateau, sweep, fig9)
     return "\n".join(lines) + "\n"
+
+
+def _mlp_section(records: list) -> list:
+    """The GRNN and the perceptron side by side (paper section 5.1), when the protocol ran both."""
+    mlp = [r for r in records if r["controller"] == "mlp"]
+    if not mlp:
+        return []
+    sizes, _, e_grnn, _, _ = aggregate(records, "error_rate")
+    _, _, e_mlp, _, _ = aggregate(records, "error_rate", "mlp")
+    _, _, t_grnn, _, _ = aggregate(records, "mean_time_to_target")
+    _, _, t_mlp, _, _ = aggregate(records, "mean_time_to_target", "mlp")
+    _, _, s_grnn, _, _ = aggregate(records, "insert_seconds")
+    _, _, s_mlp, _, _ = aggregate(records, "train_seconds", "mlp")
+    lines = [
+        "",
+        "## Non-parametric against parametric learning (section 5.1)",
+        "",
+        "At each N a perceptron (scikit-learn MLPRegressor, two hidden layers of 64, Adam with early stopping) "
+        "is trained on exactly the N samples the GRNN stores and drives the same loop to the same targets. "
+        "GRNN insertion: building the memory (kd-tree) from the N samples; MLP training: its fit on them.",
+        "",
+        "| N | GRNN error rate | MLP error rate | GRNN time to target [it] | MLP time to target [it] | GRNN insertion [s] | MLP training [s] |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for i, n in enumerate(sizes):
+        lines.append(f"| {n} | {_pct(e_grnn[i])} | {_pct(e_mlp[i])} | {_f(t_grnn[i], '{:.1f}')} | {_f(t_mlp[i], '{:.1f}')} | "
+                     f"{_f(s_grnn[i], '{:.3f}')} | {_f(s_mlp[i], '{:.1f}')} |")
+    return lines
 
 
 def _discussion(e_mean, e_g, sizes, match, plateau, sweep, fig9) -> list:

@@ -19,10 +19,12 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from .kernel import nadaraya_watson
 from .neighbours import NeighbourIndex
 
-__all__ = ["GRNNRegressor", "DEFAULT_N_NEIGHBORS"]
+__all__ = ["GRNNRegressor", "DEFAULT_N_NEIGHBORS", "FORGET_BUFFER"]
 
 #: Default number ``k`` of neighbours in each estimate (the paper: "at least 40 neighbors").
 DEFAULT_N_NEIGHBORS = 40
+#: Forgotten neurons kept masked before the memory is compacted and its tree rebuilt.
+FORGET_BUFFER = 64
 
 
 class GRNNRegressor(RegressorMixin, BaseEstimator):
@@ -125,7 +127,8 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         ValueError
             On non-finite or mis-shaped input or bad hyperparameters.
         """
-        for attr in ("n_features_in_", "n_samples_fit_", "feature_weights_", "_index", "_y", "_y_1d", "_sqrt_w"):
+        for attr in ("n_features_in_", "n_samples_fit_", "feature_weights_", "_index", "_y", "_y_1d", "_sqrt_w", "_X",
+                     "_alive", "_n_dead"):
             self.__dict__.pop(attr, None)
         return self._add(X, y, reset=True)
 
@@ -152,14 +155,95 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
             self.feature_weights_ = weights
             self._sqrt_w = np.sqrt(weights)
             self._index = NeighbourIndex(X.shape[1], leaf_size=self.leaf_size, rebuild_fraction=self.rebuild_fraction)
-            self._y = np.empty((0, y2.shape[1]))
+            self._y_buf = np.empty((0, y2.shape[1]))
+            self._X_buf = np.empty((0, X.shape[1]))
+            self._alive_buf = np.empty(0, dtype=bool)
+            self._n_dead = 0
             self._y_1d = y_1d
-        elif y2.shape[1] != self._y.shape[1]:
-            raise ValueError(f"y must have {self._y.shape[1]} output(s) like the stored samples, got {y2.shape[1]}")
+        elif y2.shape[1] != self._y_buf.shape[1]:
+            raise ValueError(f"y must have {self._y_buf.shape[1]} output(s) like the stored samples, got {y2.shape[1]}")
         self._index.add(X * self._sqrt_w)
-        self._y = np.concatenate([self._y, y2]) if self._y.shape[0] else y2.copy()
-        self.n_samples_fit_ = len(self._index)
+        size = len(self._index)
+        old = size - X.shape[0]
+        if size > self._y_buf.shape[0]:  # amortised growth: one sample at a time stays O(1)
+            capacity = max(size, 2 * self._y_buf.shape[0])
+            for name, width, dtype in (("_y_buf", y2.shape[1], float), ("_X_buf", X.shape[1], float), ("_alive_buf", None, bool)):
+                grown = np.empty((capacity,) if width is None else (capacity, width), dtype=dtype)
+                grown[:old] = getattr(self, name)[:old]
+                setattr(self, name, grown)
+        self._y_buf[old:size] = y2
+        self._X_buf[old:size] = X
+        self._alive_buf[old:size] = True
+        self._set_views(size)
         return self
+
+    def _set_views(self, size):
+        self._y = self._y_buf[:size]
+        self._X = self._X_buf[:size]
+        self._alive = self._alive_buf[:size]
+        self.n_samples_fit_ = size - self._n_dead
+
+    # ------------------------------------------------------------------ forgetting
+    def remove(self, index):
+        """Forget stored samples (neurons).
+
+        Parameters
+        ----------
+        index : array_like of int
+            Row numbers of the samples, as :meth:`kneighbors` gives them (repeats and rows
+            already forgotten are ignored).  Rows are renumbered when the memory is compacted,
+            which only happens inside this call: numbers from an earlier query are stale after it.
+
+        Returns
+        -------
+        int
+            How many samples were forgotten.
+
+        Raises
+        ------
+        ValueError
+            If a row number is out of range, or the memory would be left empty.
+        """
+        check_is_fitted(self, "_index")
+        rows = np.unique(np.asarray(index, dtype=np.intp).ravel())
+        if rows.size and (rows[0] < 0 or rows[-1] >= self._alive.shape[0]):
+            raise ValueError(f"index must hold row numbers in [0, {self._alive.shape[0]}), got {rows.min()}..{rows.max()}")
+        rows = rows[self._alive[rows]]
+        if rows.size >= self.n_samples_fit_:
+            raise ValueError(f"remove would forget all {self.n_samples_fit_} stored samples; at least one must stay")
+        self._alive[rows] = False
+        self._n_dead += int(rows.size)
+        self.n_samples_fit_ -= int(rows.size)
+        if self._n_dead > FORGET_BUFFER:
+            self._compact()
+        return int(rows.size)
+
+    def _compact(self):
+        """Drop the forgotten rows for good and rebuild the tree over the others."""
+        keep = np.flatnonzero(self._alive)
+        points = self._index.points[keep]
+        self._index = NeighbourIndex(points.shape[1], leaf_size=self.leaf_size, rebuild_fraction=self.rebuild_fraction)
+        self._index.add(points)
+        self._index.rebuild()
+        n = keep.size
+        self._y_buf = self._y_buf[keep].copy()
+        self._X_buf = self._X_buf[keep].copy()
+        self._alive_buf = np.ones(n, dtype=bool)
+        self._n_dead = 0
+        self._set_views(n)
+
+    def stored_samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """The samples in memory now (forgotten ones left out), in the order they were stored.
+
+        Returns
+        -------
+        X : ndarray of shape (n_samples_fit_, n_features)
+        y : ndarray of shape (n_samples_fit_,) or (n_samples_fit_, n_outputs)
+        """
+        check_is_fitted(self, "_index")
+        keep = self._alive
+        y = self._y[keep]
+        return self._X[keep].copy(), (y[:, 0] if self._y_1d else y)
 
     # ------------------------------------------------------------------ queries
     def _check_X(self, X) -> np.ndarray:
@@ -193,7 +277,12 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
             Row numbers of the samples in the order they were stored.
         """
         X = self._check_X(X)
-        return self._index.query(X * self._sqrt_w, min(self.n_neighbors, self.n_samples_fit_))
+        k = min(self.n_neighbors, self.n_samples_fit_)
+        if not self._n_dead:
+            return self._index.query(X * self._sqrt_w, k)
+        sq, idx = self._index.query(X * self._sqrt_w, min(k + self._n_dead, len(self._index)))
+        first = np.argsort(~self._alive[idx], axis=1, kind="stable")[:, :k]  # the living ones, nearest first
+        return np.take_along_axis(sq, first, axis=1), np.take_along_axis(idx, first, axis=1)
 
     def predict(self, X):
         """Kernel estimate at each query point (equations 3 and 4).
@@ -213,6 +302,6 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
 
     @property
     def stored_y_(self) -> np.ndarray:
-        """The stored outputs, shape (n_samples_fit_, n_outputs)."""
+        """The stored outputs by row number, shape (n_rows, n_outputs) (forgotten rows included until a compaction)."""
         check_is_fitted(self, "_index")
         return self._y
