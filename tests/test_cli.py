@@ -56,6 +56,7 @@ def test_reach_with_gsmm(capsys):
         (["reproduce", "--out", "d", "--runs", "0"], "runs (--runs) must be >= 1, got 0"),
         (["reproduce", "--out", "d", "--targets", "0"], "n_targets (--targets) must be >= 1, got 0"),
         (["reproduce", "--out", "d", "--direction-weight", "-1"], "direction_weight (--direction-weight) must be >= 0"),
+        (["reproduce", "--out", "d", "--learner", "svm"], "argument --learner: invalid choice"),
         (["demo", "--fps", "0"], "fps (--fps) must be > 0, got 0"),
         (["demo", "--size", "big"], "argument --size: expected WIDTHxHEIGHT in pixels like 720x960, got 'big'"),
         (["demo", "--size", "640x481"], "argument --size: expected WIDTHxHEIGHT as two even numbers of pixels from 32 "
@@ -104,6 +105,16 @@ def test_reproduce_quick_writes_every_file(tmp_path, capsys):
     gsmm = np.mean([r["error_rate"] for r in result["records"] if r["controller"] == "gsmm"])
     assert f"| GSMM (true gradient) error rate | 12.5 % | {100 * gsmm:.1f} % |" in (out / "report.md").read_text()
     assert (out / "fig6_error_rate.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_reproduce_quick_with_the_mlp_learner(tmp_path, capsys):
+    out = tmp_path / "mlp"
+    assert main(["reproduce", "--quick", "--learner", "mlp", "--workers", "1", "--runs", "1", "--targets", "20",
+                 "--out", str(out)]) == 0
+    result = json.loads((out / "results.json").read_text())
+    assert {r["controller"] for r in result["records"]} == {"asmm", "gsmm", "mlp"}
+    assert result["settings"]["learner"] == "mlp"
+    assert "## Non-parametric against parametric learning (section 5.1)" in (out / "report.md").read_text()
 
 
 def test_animate_writes_the_video_bvh_figures_and_summary(tmp_path, capsys):

@@ -70,3 +70,27 @@ def test_a_bad_chain_is_refused(chain, message):
         chain = {**chain, "urdf": _iiwa()}
     with pytest.raises(InvalidInputError, match=message):
         ReproduceSettings(**QUICK, **chain)
+
+
+def test_the_paper_protocol_is_unchanged_by_online_learning_and_the_mlp_option():
+    """The records of a small protocol are those the code gave before online learning existed."""
+    import json
+    from pathlib import Path
+
+    from asmm.experiments import QUICK
+
+    settings = ReproduceSettings(**{**QUICK, "w_sweep": (2.0,), "fig9_tries": 0, "runs": 1, "n_targets": 30})
+    reference = json.loads((Path(__file__).parent / "data" / "protocol_reference_records.json").read_text())
+    assert json.loads(json.dumps(run_protocol(settings).records)) == reference
+
+
+def test_the_mlp_learner_runs_beside_the_grnn():
+    from asmm.experiments import QUICK
+
+    settings = ReproduceSettings(**{**QUICK, "w_sweep": (2.0,), "fig9_tries": 0, "runs": 1, "n_targets": 20,
+                                    "sizes": (500, 1000)}, learner="mlp")
+    records = run_protocol(settings).records
+    mlp = [r for r in records if r["controller"] == "mlp"]
+    assert [r["n_samples"] for r in mlp] == [500, 1000]
+    assert all(r["train_seconds"] > 0 and 0 <= r["error_rate"] <= 1 for r in mlp)
+    assert all(r["insert_seconds"] >= 0 for r in records if r["controller"] == "asmm")

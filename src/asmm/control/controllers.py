@@ -38,6 +38,7 @@ from .direction import AngleGradient, DirectionModel, LearnedDirection, PalmNorm
 from .posture import BodyAvoidance, SwivelPosture
 from .learned_map import ASMMMap
 from .loop import LoopState, SensoryMotorLoop
+from .online import OnlineDirection, OnlineLearning
 from .settings import LoopParameters
 
 __all__ = ["AngleController", "ArmController", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "TRANSPORT_DISTANCE", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
@@ -231,6 +232,9 @@ class ArmController:
     natural_posture : bool
         Turn the swivel towards the natural elbow position (:class:`~asmm.control.posture.SwivelPosture`);
         False leaves the swivel to the palm alone.
+    online : OnlineLearning, optional
+        Let the wrist map keep learning from every step of the position loop
+        (:mod:`asmm.control.online`; needs ``wrist_map``).  None (the default) leaves the map as learned.
 
     Attributes
     ----------
@@ -243,11 +247,19 @@ class ArmController:
     """
 
     def __init__(self, arm: KinematicChain, wrist_map: ASMMMap | None, palm_normal, position_params=None,
-                 palm_params=None, q0=None, body=(), height: float = REFERENCE_HEIGHT, natural_posture: bool = True):
+                 palm_params=None, q0=None, body=(), height: float = REFERENCE_HEIGHT, natural_posture: bool = True,
+                 online: OnlineLearning | None = None):
         self.arm = check_arm(arm)
         self.wrist = arm_wrist_chain(arm)
         body = tuple(body)
-        self.position_model = gradient_model(self.wrist) if wrist_map is None else LearnedDirection(self.wrist, wrist_map)
+        if online is not None and wrist_map is None:
+            raise InvalidInputError("online learning needs a wrist map (wrist_map): GSMM has nothing to learn")
+        #: The online-learning wrist direction (None when the map does not learn).
+        self.online_model = None if online is None else OnlineDirection(self.wrist, wrist_map, online)
+        if self.online_model is not None:
+            self.position_model = self.online_model
+        else:
+            self.position_model = gradient_model(self.wrist) if wrist_map is None else LearnedDirection(self.wrist, wrist_map)
         if body:
             self.position_model = BodyAvoidance(self.position_model, body, radius=_HAND_RADIUS * height / REFERENCE_HEIGHT, height=height)
         self.posture_model = SwivelPosture(arm, body, height) if natural_posture else None
@@ -425,6 +437,8 @@ class ArmController:
         """Advance both sub-loops one control step (both see the same pose)."""
         q = self.q
         if self.resting:
+            if self.online_model is not None:
+                self.online_model.break_series()  # the rest loop moves the joints: no step of the map
             self._pos.step(None, np.zeros(4), self._rest_models[0])
             self._palm.step(None, np.r_[self._palm.q[0], 0.0, 0.0, 0.0], self._rest_models[1])
             self._frames = None
@@ -464,9 +478,16 @@ class ArmController:
         """An independent copy sharing the direction models (for a dry run).
 
         The models hold no state of the arm; the posture's cache of scored wrist cells is shared
-        too (a scoring depends on the wrist position, not on who asked).
+        too (a scoring depends on the wrist position, not on who asked).  A wrist map learning online
+        does not learn in the copy: the copy reads the same memory without changing it.
         """
         shared = (self.position_model, self.palm_model, self.transport_model, self.posture_model, *self._rest_models,
                   self.arm, self.wrist)
         memo = {id(m): m for m in shared}
-        return copy.deepcopy(self, memo)
+        if self.online_model is not None:
+            memo.pop(id(self.position_model))  # copied (a BodyAvoidance around the frozen direction)...
+            memo[id(self.online_model)] = self.online_model.frozen()  # ...or the frozen direction itself
+        twin = copy.deepcopy(self, memo)
+        if self.online_model is not None:
+            twin.online_model = None
+        return twin

@@ -68,7 +68,7 @@ class OnlineMLP:
     Parameters
     ----------
     model : MLPRegressor
-        Fitted; changed in place.
+        Fitted; changed in place (its early stopping is turned off: every update trains it).
     batch : int
         Samples per update.
     passes : int
@@ -83,6 +83,10 @@ class OnlineMLP:
 
     def __init__(self, model: MLPRegressor, batch: int = 16, passes: int = 4):
         self.model = model
+        if model.early_stopping:
+            model.set_params(early_stopping=False)
+            if getattr(model, "best_loss_", None) is None:  # kept only without early stopping; partial_fit reads it
+                model.best_loss_ = float(np.min(model.loss_curve_))
         self.batch = check_int(batch, "batch", minimum=1)
         self.passes = check_int(passes, "passes", minimum=1)
         self._x, self._d = [], []

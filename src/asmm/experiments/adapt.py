@@ -155,7 +155,7 @@ class AdaptSettings:
 
 
 #: The reduced experiment of ``asmm adapt --quick`` (a smoke test, seconds).
-ADAPT_QUICK = dict(changes=("rotation",), reaches=(6, 30, 10), runs=1, n_samples=2000)
+ADAPT_QUICK = dict(changes=("rotation",), reaches=(4, 16, 4), runs=1, n_samples=1500)
 
 
 def _stream(settings: AdaptSettings, *key: int) -> np.random.Generator:
@@ -241,7 +241,6 @@ def _task(settings: AdaptSettings, change: str, run: int) -> dict:
         trainer = None
         if settings.learner == "mlp":
             online_mlp, _ = fit_mlp(nominal_map.inputs, nominal_map.outputs, seed=run)
-            online_mlp.set_params(early_stopping=False)
             trainer = OnlineMLP(online_mlp)
         rng = _stream(settings, 2, ci, run)
         records, stats = [], {"online": {}, "reach_seconds": {}}
