@@ -103,3 +103,8 @@ def test_adapt_bad_input_exits_2_with_the_option_named(argv, message, capsys, tm
     assert status == 2
     assert message in err
     assert "Traceback" not in err
+
+
+def test_records_are_the_same_serial_or_parallel():
+    settings = AdaptSettings(changes=("tool", "stiff-elbow"), reaches=(2, 3, 2), runs=1, n_samples=300)
+    assert run_adaptation(settings, workers=2).records == run_adaptation(settings, workers=1).records

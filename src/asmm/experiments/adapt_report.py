@@ -34,10 +34,8 @@ _COLOURS = {"asmm-online": "tab:blue", "asmm-frozen": "tab:orange", "gsmm-nomina
 
 #: Human figures of Krakauer et al. 2000 (J. Neurosci. 20(23):8916-8924), visuomotor rotation of 30 deg.
 HUMAN = {
-    "time_constant": "initial-direction error decays over roughly 50-100 reaches (to near baseline within a few "
-                     "cycles of targets with one to eight targets)",
-    "after_effect": "an after-effect opposite to the rotation when it is removed, of the order of the rotation "
-                    "at first, washed out over tens of reaches",
+    "time_constant": "people's initial-direction error decays over roughly 50-100 reaches",
+    "after_effect": "an after-effect (an initial-direction error the other way) when the rotation is removed",
 }
 
 
@@ -178,6 +176,24 @@ def write_curves(result: dict, path) -> Path:
     return save_figure(fig, Path(path))
 
 
+def _improvement(row: dict) -> float | None:
+    """How much the error fell after the change: first WINDOW reaches less the last LATE [deg]."""
+    first, late = row["error_after_first"], row["error_after_late"]
+    return None if first is None or late is None else first - late
+
+
+def _verdict(row: dict) -> str:
+    """A sentence on whether a controller that cannot learn recovered, and how the test saw it."""
+    name, late, pre, gain = row["controller"], row["error_after_late"], row["error_before"], _improvement(row)
+    if not row["recovered"]:
+        return f"{name} does not recover ({_f(late)} deg against {_f(pre)} deg before)."
+    if gain is None or gain < 3.0:
+        return (f"{name} stays where the change put it ({_f(late)} deg against {_f(pre)} deg before, "
+                f"{_f(gain, '{:+.1f}')} deg after the first reaches): within twice its pre-change error only because "
+                "that error is large, not by improving.")
+    return f"{name} improves too ({_f(late)} deg against {_f(pre)} deg before)."
+
+
 def _f(x, fmt="{:.1f}"):
     return "n/a" if x is None else fmt.format(x)
 
@@ -245,14 +261,13 @@ def render_adapt_report(result: dict, command: str) -> str:
         if r["controller"] != "asmm-online":
             continue
         others = [x for x in rows if x["change"] == r["change"] and x["controller"] in ("asmm-frozen", "gsmm-nominal")]
-        stuck = all(not x["recovered"] for x in others)
         tau = "no decaying exponential could be fitted" if r["fit_tau"] is None else f"a time constant of {r['fit_tau']:.0f} reaches"
         lines.append(
-            f"- `{r['change']}`: the online ASMM {'recovers' if r['recovered'] else 'does not recover'} "
-            f"(last {LATE} reaches {_f(r['error_after_late'])} deg against {_f(r['error_before'])} deg before), with "
-            f"{tau}; after-effect {_f(r['after_effect'], '{:+.1f}')} deg. The frozen ASMM and the nominal GSMM "
-            f"{'do not recover' if stuck else 'recover too (the change is small for them)'}: "
-            + ", ".join(f"{x['controller']} {_f(x['error_after_late'])} deg" for x in others) + "."
+            f"- `{r['change']}`: the online ASMM {'recovers' if r['recovered'] else 'does not recover'} by the test above "
+            f"(last {LATE} reaches {_f(r['error_after_late'])} deg against {_f(r['error_before'])} deg before; "
+            f"{_f(_improvement(r), '{:+.1f}')} deg from the first {WINDOW} reaches after the change), with "
+            f"{tau}; after-effect {_f(r['after_effect'], '{:+.1f}')} deg. "
+            + " ".join(_verdict(x) for x in others)
         )
     lines += [
         "",

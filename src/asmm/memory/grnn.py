@@ -147,7 +147,8 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         return self._add(X, y, reset=not hasattr(self, "_index"))
 
     def _add(self, X, y, reset):
-        X, y = validate_data(self, X, y, reset=reset, multi_output=True, y_numeric=True, dtype=np.float64)
+        if not (not reset and self._fast_rows(X, y)):  # one sample at a time (online learning) skips the checks
+            X, y = validate_data(self, X, y, reset=reset, multi_output=True, y_numeric=True, dtype=np.float64)
         y_1d = y.ndim == 1
         y2 = y.reshape(-1, 1) if y_1d else y
         if reset:
@@ -176,6 +177,13 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         self._alive_buf[old:size] = True
         self._set_views(size)
         return self
+
+    def _fast_rows(self, X, y) -> bool:
+        """Whether ``(X, y)`` are already finite float64 arrays of the stored samples' shapes."""
+        return (type(X) is np.ndarray and type(y) is np.ndarray and X.dtype == np.float64 and y.dtype == np.float64
+                and X.ndim == 2 and X.shape[1] == self.n_features_in_ and X.shape[0] > 0 and y.shape[0] == X.shape[0]
+                and ((y.ndim == 1 and self._y_1d) or (y.ndim == 2 and not self._y_1d))
+                and not hasattr(self, "feature_names_in_") and bool(np.isfinite(X).all()) and bool(np.isfinite(y).all()))
 
     def _set_views(self, size):
         self._y = self._y_buf[:size]
