@@ -6,7 +6,7 @@ import pytest
 from asmm.cli import main
 from asmm.errors import InvalidInputError
 from asmm.experiments import AdaptSettings, run_adaptation
-from asmm.experiments.adapt import CONTROLLERS, PHASES, RECORD_KEYS
+from asmm.experiments.adaptation import CONTROLLERS, PHASES, RECORD_KEYS
 from asmm.experiments.adapt_report import fit_time_constant, summarise
 
 

@@ -1,8 +1,10 @@
 import numpy as np
+import pytest
 
 from asmm import human_arm
 from asmm.control import ASMM, LearningSettings, learn_asmm_map
 from asmm.control.parametric import OnlineMLP, fit_mlp
+from asmm.errors import InvalidInputError
 
 
 def test_a_perceptron_trained_on_a_maps_samples_drives_the_loop_and_trains_online():
@@ -18,3 +20,9 @@ def test_a_perceptron_trained_on_a_maps_samples_drives_the_loop_and_trains_onlin
         trainer(x, d)
     assert trainer.received == 9 and trainer.seconds > 0
     assert any(not np.array_equal(a, b) for a, b in zip(before, mlp.coefs_))
+    replaying = OnlineMLP(mlp, batch=2, memory=m.regressor(), replay=3)
+    replaying(m.inputs[0], m.outputs[0])
+    replaying(m.inputs[1], m.outputs[1])
+    assert replaying.seconds > 0
+    with pytest.raises(InvalidInputError, match="memory"):
+        OnlineMLP(mlp, replay=1)

@@ -19,6 +19,7 @@ import numpy as np
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.neural_network import MLPRegressor
 
+from ..errors import InvalidInputError
 from ..validation import check_int
 
 __all__ = ["MLP_HIDDEN", "fit_mlp", "OnlineMLP", "LEARNERS"]
@@ -63,7 +64,10 @@ class OnlineMLP:
     """Keep training a fitted perceptron on a stream of samples (a listener of an online memory).
 
     Every ``batch`` samples received, the perceptron takes ``passes`` steps of
-    :meth:`~sklearn.neural_network.MLPRegressor.partial_fit` on them.
+    :meth:`~sklearn.neural_network.MLPRegressor.partial_fit` on them, mixed with ``replay``
+    times as many samples drawn at random from ``memory`` (the samples the GRNN holds now):
+    without them, a stream of samples along a few reaches pulls the whole map towards them
+    (the global effect of a local change of section 5.1).
 
     Parameters
     ----------
@@ -73,6 +77,12 @@ class OnlineMLP:
         Samples per update.
     passes : int
         ``partial_fit`` calls per update.
+    memory : GRNNRegressor, optional
+        Where replayed samples are drawn from (needed when ``replay > 0``).
+    replay : int
+        Replayed samples per new sample.
+    seed : int
+        Seed of the replay draws.
 
     Attributes
     ----------
@@ -81,8 +91,13 @@ class OnlineMLP:
     received : int
     """
 
-    def __init__(self, model: MLPRegressor, batch: int = 16, passes: int = 4):
+    def __init__(self, model: MLPRegressor, batch: int = 32, passes: int = 1, memory=None, replay: int = 0, seed: int = 0):
         self.model = model
+        self.replay = check_int(replay, "replay", minimum=0)
+        if self.replay and memory is None:
+            raise InvalidInputError("replay needs the memory to draw samples from")
+        self.memory = memory
+        self._rng = np.random.default_rng(seed)
         if model.early_stopping:
             model.set_params(early_stopping=False)
             if getattr(model, "best_loss_", None) is None:  # kept only without early stopping; partial_fit reads it
@@ -100,6 +115,10 @@ class OnlineMLP:
         if len(self._x) >= self.batch:
             started = time.perf_counter()
             X, Y = np.array(self._x), np.array(self._d)
+            if self.replay:
+                stored_x, stored_d = self.memory.stored_samples()
+                pick = self._rng.integers(0, stored_x.shape[0], size=self.replay * X.shape[0])
+                X, Y = np.vstack([X, stored_x[pick]]), np.vstack([Y, stored_d[pick]])
             for _ in range(self.passes):
                 self.model.partial_fit(X, Y)
             self._x, self._d = [], []

@@ -1,7 +1,7 @@
 """Experiments: the protocol of paper section 6.3, its figures and its report; adaptation to a changed body."""
 
-from .adapt import ADAPT_QUICK, AdaptSettings, run_adaptation
-from .adapt_report import adapt
+from .adapt import adapt
+from .adaptation import ADAPT_QUICK, AdaptSettings, run_adaptation
 from .protocol import QUICK, ProtocolResult, ReproduceSettings, draw_trials, run_protocol
 from .reproduce import reproduce
 

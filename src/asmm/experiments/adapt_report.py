@@ -21,7 +21,7 @@ from matplotlib.figure import Figure
 from scipy.optimize import OptimizeWarning, curve_fit
 
 from ..render.figures import save_figure
-from .adapt import CONTROLLERS, PHASES
+from .adaptation import CONTROLLERS, PHASES
 
 __all__ = ["summarise", "write_curves", "render_adapt_report", "WINDOW", "LATE", "fit_time_constant"]
 
@@ -61,8 +61,8 @@ def fit_time_constant(curve: np.ndarray) -> dict:
     Returns
     -------
     dict
-        ``tau`` [reaches], ``plateau`` ``c`` and ``amplitude`` ``b`` (None when the fit fails or
-        the curve does not decay: ``b <= 0``).
+        ``tau`` [reaches], ``plateau`` ``c`` and ``amplitude`` ``b``; ``tau`` is None when the fit
+        fails or the curve does not decay within its length (``b <= 0`` or ``tau`` longer than the curve).
     """
     n = np.arange(curve.size, dtype=float)
     ok = np.isfinite(curve)
@@ -78,7 +78,7 @@ def fit_time_constant(curve: np.ndarray) -> dict:
                                        bounds=([-np.inf, -np.inf, 0.1], [np.inf, np.inf, 10.0 * curve.size]), maxfev=20000)
     except (RuntimeError, ValueError):
         return empty
-    if b <= 0:
+    if b <= 0 or tau > curve.size:  # no decay, or none within the curve (a straight line)
         return {"tau": None, "plateau": float(c), "amplitude": float(b)}
     return {"tau": float(tau), "plateau": float(c), "amplitude": float(b)}
 
@@ -277,42 +277,3 @@ def render_adapt_report(result: dict, command: str) -> str:
     ]
     return "\n".join(lines) + "\n"
 
-
-def adapt(settings, out_dir, workers: int = 1, progress=None, command: str = "asmm adapt") -> list[Path]:
-    """Run the adaptation experiment and write ``adapt.json``, ``adapt_curves.png`` and ``adapt.md``.
-
-    Parameters
-    ----------
-    settings : AdaptSettings
-    out_dir : path
-        Folder for the outputs; created if missing.
-    workers : int
-        Processes to use; the records do not depend on it.
-    progress : callable, optional
-        ``progress(done, total, label)``.
-    command : str
-        The command line, quoted in the report.
-
-    Returns
-    -------
-    list of Path
-    """
-    import json
-
-    from ..errors import InvalidInputError
-    from ..fileio import atomic_write
-    from .adapt import run_adaptation
-
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InvalidInputError(f"out must be a directory, got the file {str(out_dir)!r}")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    result = run_adaptation(settings, workers=workers, progress=progress).to_json()
-    json_path = out_dir / "adapt.json"
-    with atomic_write(json_path) as handle:
-        handle.write(json.dumps(result, indent=1, allow_nan=False) + "\n")
-    curves = write_curves(result, out_dir / "adapt_curves.png")
-    report = out_dir / "adapt.md"
-    with atomic_write(report) as handle:
-        handle.write(render_adapt_report(result, command))
-    return [json_path, curves, report]
