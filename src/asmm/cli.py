@@ -81,7 +81,6 @@ _OPTIONS = {
     "view": "--view",
     "change": "--change",
     "reaches": "--reaches",
-    "n_samples_adapt": "--samples",
     "learner": "--learner",
 }
 
