@@ -110,7 +110,7 @@ def test_reproduce_quick_writes_every_file(tmp_path, capsys):
 def test_reproduce_quick_with_the_mlp_learner(tmp_path, capsys):
     out = tmp_path / "mlp"
     assert main(["reproduce", "--quick", "--learner", "mlp", "--workers", "1", "--runs", "1", "--targets", "20",
-                 "--out", str(out)]) == 0
+                 "--sizes", "500,1000", "--out", str(out)]) == 0
     result = json.loads((out / "results.json").read_text())
     assert {r["controller"] for r in result["records"]} == {"asmm", "gsmm", "mlp"}
     assert result["settings"]["learner"] == "mlp"

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from asmm import human_arm
-from asmm.control import ASMM, LearningSettings, learn_asmm_map
+from asmm.control import ASMM, LearningSettings, LoopParameters, learn_asmm_map
 from asmm.control.parametric import OnlineMLP, fit_mlp
 from asmm.errors import InvalidInputError
 
@@ -12,7 +12,7 @@ def test_a_perceptron_trained_on_a_maps_samples_drives_the_loop_and_trains_onlin
     m = learn_asmm_map(arm, LearningSettings(n_samples=600), rng=0)
     mlp, seconds = fit_mlp(m.inputs, m.outputs, seed=0)
     assert seconds > 0 and mlp.predict(m.inputs[:3]).shape == (3, 7)
-    result = ASMM(arm, mlp).reach_batch(arm.forward(arm.random_configurations(3, 1)), arm.random_configurations(3, 2))
+    result = ASMM(arm, mlp, LoopParameters(max_steps=30)).reach_batch(arm.forward(arm.random_configurations(3, 1)), arm.random_configurations(3, 2))
     assert len(result) == 3 and "MLPRegressor" in result.direction
     trainer = OnlineMLP(mlp, batch=4, passes=2)
     before = [w.copy() for w in mlp.coefs_]

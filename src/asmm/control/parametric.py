@@ -18,6 +18,7 @@ import warnings
 import numpy as np
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.neural_network import MLPRegressor
+from threadpoolctl import threadpool_limits
 
 from ..errors import InvalidInputError
 from ..validation import check_int
@@ -49,12 +50,13 @@ def fit_mlp(X, y, seed: int = 0) -> tuple[MLPRegressor, float]:
     model : MLPRegressor
         Fitted (Adam, early stopping on 10 % of the samples).
     seconds : float
-        Wall-clock training time [s].
+        Wall-clock training time [s], with one BLAS thread (as the GRNN's insertion, and so that
+        the weights do not depend on the machine's threads).
     """
     check_int(seed, "seed", minimum=0)
     model = MLPRegressor(hidden_layer_sizes=MLP_HIDDEN, max_iter=MLP_MAX_ITER, early_stopping=True, random_state=seed)
     started = time.perf_counter()
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), threadpool_limits(1):
         warnings.simplefilter("ignore", ConvergenceWarning)
         model.fit(X, y)
     return model, time.perf_counter() - started
