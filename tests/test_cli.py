@@ -161,6 +161,11 @@ def test_learn_a_urdf_robot(tmp_path, capsys):
     learned = ASMMMap.load(out)
     assert learned.n_dof == 7 and learned.chain_name == "lbr_iiwa"
     assert isinstance(learned.settings.joint_scale, tuple)  # measured, the default with --urdf
+    assert (learned.settings.novelty, learned.settings.epsilon, learned.settings.n_neighbors) == ("sensory", 0.2, 80)
+    assert learned.n_candidates > learned.n_samples  # the sensory test rejects some
+    assert main(["learn", "--urdf", str(urdf), "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out),
+                 "--novelty", "joint", "--neighbors", "20"]) == 0
+    assert (ASMMMap.load(out).settings.novelty, ASMMMap.load(out).settings.n_neighbors) == ("joint", 20)
     assert main(["learn", "--urdf", str(urdf), "--tip", "no_link", "--samples", "300", "--out", str(out)]) == 2
     assert "tip (--tip) must be a link" in capsys.readouterr().err
     assert main(["learn", "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out)]) == 2
@@ -221,11 +226,12 @@ def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
     urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")
     robot = ["--urdf", urdf, "--tip", "lbr_iiwa_link_7"]
     out = tmp_path / "iiwa"
-    tiny = ["--quick", "--runs", "1", "--targets", "6", "--sizes", "60,100", "--workers", "1"]
+    tiny = ["--quick", "--runs", "1", "--targets", "6", "--sizes", "100,150", "--workers", "1"]
     assert main(["reproduce", *tiny, *robot, "--out", str(out)]) == 0
     assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS
     result = json.loads((out / "results.json").read_text())
     assert result["settings"]["urdf"] == urdf and result["settings"]["learning"]["joint_scale"] == "sensitivity"
+    assert result["settings"]["learning"]["novelty"] == "sensory" and result["settings"]["loop"]["limit_avoidance"] == 0.5
     reach = result["chain"]["reach"]
     report = (out / "report.md").read_text()
     assert "on the robot `lbr_iiwa`" in report and "`lbr_iiwa`, 7 DOF" in report
@@ -250,3 +256,43 @@ def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
         assert main(["reproduce", *tiny, *argv, "--out", str(tmp_path / "refused")]) == 2
         assert message in capsys.readouterr().err
     assert not (tmp_path / "refused").exists()
+
+
+class _FakeViewer:
+    """Stands in for the live viewer: records how it was made, stops at once (no server is started)."""
+
+    made = []
+
+    def __init__(self, character, *, host, port, gesture_dirs, out_dir):
+        self.made.append({"host": host, "port": port, "folders": list(gesture_dirs)})
+        self.url, self.gestures = f"http://{host}:{port}/", {}
+
+    def start_controllers(self, maps):
+        raise KeyboardInterrupt  # Ctrl-C
+
+    def close(self):
+        self.made[-1]["closed"] = True
+
+
+def test_live_binds_the_loopback_address_unless_host_says_otherwise(monkeypatch, capsys, tmp_path):
+    import asmm.live.server
+
+    monkeypatch.setattr(asmm.live.server, "LiveViewer", _FakeViewer)
+    assert main(["live", "--gsmm", "--gestures", str(tmp_path)]) == 0
+    out, err = capsys.readouterr()
+    made = _FakeViewer.made[-1]
+    assert made["host"] == "127.0.0.1" and made["port"] == 8080 and made["closed"]
+    assert tmp_path in made["folders"] or str(tmp_path) in map(str, made["folders"])
+    assert "open http://127.0.0.1:8080/" in out and "warning" not in err and "stopped" in err
+    assert main(["live", "--gsmm", "--host", "192.0.2.7", "--port", "9000"]) == 0
+    err = capsys.readouterr().err
+    assert _FakeViewer.made[-1]["host"] == "192.0.2.7"
+    assert "warning: binding 192.0.2.7" in err
+
+
+def test_live_without_viser_says_what_to_install(monkeypatch, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "viser", None)
+    assert main(["live", "--gsmm", "--port", "0"]) == 2
+    assert "pip install 'asmm[live]'" in capsys.readouterr().err

@@ -72,6 +72,7 @@ _OPTIONS = {
     "tip": "--tip",
     "base": "--base",
     "path": "--urdf",
+    "port": "--port",
     "urdf": "--urdf",
     "joint_scale": "--joint-scale",
     "limit_avoidance": "--limit-avoidance",
@@ -119,11 +120,9 @@ class _Progress:
 
 # ---------------------------------------------------------------------- commands
 def _cmd_learn(args) -> int:
-    from .control import LearningSettings, learn_asmm_map
+    from .control import ROBOT_LEARNING, LearningSettings, learn_asmm_map
 
-    scale = args.joint_scale or ("uniform" if args.urdf is None else "sensitivity")
-    settings = LearningSettings(n_samples=args.samples, n_neighbors=args.neighbors, joint_scale=scale,
-                                novelty=args.novelty, epsilon=args.epsilon)
+    settings = _learning(ROBOT_LEARNING if args.urdf else LearningSettings(), args, n_samples=args.samples)
     out = Path(args.out)
     if not out.parent.is_dir():  # checked before the learning, not only at the save
         raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
@@ -181,6 +180,13 @@ def _cmd_reach(args) -> int:
     return 0 if result.reached else 1
 
 
+def _learning(defaults, args, **fixed):
+    """The chain's learning ``defaults`` with the learning options given (and ``fixed`` fields)."""
+    options = ("n_neighbors", "novelty", "epsilon", "joint_scale", "direction_weight")
+    given = {k: getattr(args, k) for k in options if getattr(args, k, None) is not None}
+    return replace(defaults, **given, **fixed) if given or fixed else defaults
+
+
 def _loop(defaults, args):
     """The chain's loop ``defaults`` with the --tolerance and --limit-avoidance given."""
     given = {k: v for k, v in (("tolerance", args.tolerance), ("limit_avoidance", args.limit_avoidance)) if v is not None}
@@ -209,9 +215,7 @@ def _cmd_reproduce(args) -> int:
     # the learning and the loop default to the chain's (the paper's for the arm); options change them
     settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base,
                                  learner=args.learner)
-    learning = {k: v for k, v in (("direction_weight", args.direction_weight), ("joint_scale", args.joint_scale)) if v is not None}
-    changes = {"learning": replace(settings.learning, **learning)} if learning else {}
-    changes["loop"] = _loop(settings.loop, args)
+    changes = {"learning": _learning(settings.learning, args), "loop": _loop(settings.loop, args)}
     settings = replace(settings, **changes)
     progress = _Progress("reproduce", "tasks")
     command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm reproduce"
@@ -261,31 +265,36 @@ def _cmd_adapt(args) -> int:
     return 0
 
 
+def _wrist_maps(character, cache_dir) -> dict:
+    """The wrist maps of both arms, learned with a progress bar (first run only) or loaded from the cache."""
+    from .control.cache import wrist_maps
+
+    bars = {}
+
+    def learning(side, done, total):
+        if side not in bars:
+            bars[side] = _Progress(f"learning the {side} arm map (first run only)", "samples")
+        bars[side](done, total)
+
+    try:
+        maps, seconds = wrist_maps(character, cache=cache_dir, progress=learning)
+    finally:
+        for bar in bars.values():
+            bar.close()
+    for side, spent in seconds.items():
+        if spent is not None:
+            print(f"learned the {side} arm map in {spent:.1f} s (cached for later runs)")
+    return maps
+
+
 def _animate(program, character, args, warnings=()) -> int:
     """Learn or load the wrist maps, play ``program`` and write the files (shared by demo and animate)."""
     from .animation import animate
-    from .control.cache import wrist_maps
 
     check_positive(args.fps, "fps")  # refused before any learning, not after it
     for warning in warnings:
         print(f"asmm {args.command}: warning: {warning}", file=sys.stderr)
-    maps = None
-    if not args.gsmm:
-        bars = {}
-
-        def learning(side, done, total):
-            if side not in bars:
-                bars[side] = _Progress(f"learning the {side} arm map (first run only)", "samples")
-            bars[side](done, total)
-
-        try:
-            maps, seconds = wrist_maps(character, cache=args.cache_dir, progress=learning)
-        finally:
-            for bar in bars.values():
-                bar.close()
-        for side, spent in seconds.items():
-            if spent is not None:
-                print(f"learned the {side} arm map in {spent:.1f} s (cached for later runs)")
+    maps = None if args.gsmm else _wrist_maps(character, args.cache_dir)
     stages = {}
 
     def progress(stage, done, total):
@@ -331,6 +340,38 @@ def _cmd_animate(args) -> int:
     return _animate(program, character, args, warnings)
 
 
+def _cmd_live(args) -> int:
+    import logging
+    import time
+
+    from .kinematics.body import Character
+    from .live.server import LiveViewer, default_gesture_dirs, is_loopback
+
+    if not is_loopback(args.host):
+        print(f"asmm live: warning: binding {args.host}: anyone who can reach this machine on port {args.port} "
+              "can see and drive the viewer", file=sys.stderr)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("asmm live: %(message)s"))
+    logger = logging.getLogger("asmm")
+    logger.addHandler(handler)
+    logger.setLevel(logging.INFO)
+    character = Character()
+    folders = [*default_gesture_dirs(), *(args.gestures or [])]
+    viewer = LiveViewer(character, host=args.host, port=args.port, gesture_dirs=folders, out_dir=args.out)
+    try:
+        print(f"asmm live: open {viewer.url} (Ctrl-C stops)", flush=True)
+        viewer.start_controllers(None if args.gsmm else _wrist_maps(character, args.cache_dir))
+        print(f"asmm live: running; {len(viewer.gestures)} gesture files; recordings go to {args.out}", flush=True)
+        while True:
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        print("asmm live: stopped", file=sys.stderr)
+    finally:
+        viewer.close()
+        logger.removeHandler(handler)
+    return 0
+
+
 def _add_animation_options(p) -> None:
     from .render.video import DEFAULT_SIZE
     from .render.camera import VIEWS
@@ -348,7 +389,14 @@ def _add_animation_options(p) -> None:
                         "the GIF is half of it)")
 
 
-def _joint_scale_option(p) -> None:
+def _learning_options(p) -> None:
+    """The learning's options, whose defaults are the chain's (read by :func:`_learning`)."""
+    p.add_argument("--neighbors", type=int, dest="n_neighbors",
+                   help="GRNN neighbours k (default 40 for the arm, 80 with --urdf)")
+    p.add_argument("--novelty", choices=("joint", "sensory"),
+                   help="what a candidate must be new in to be stored: its joint change (the paper's test, "
+                        "default for the arm) or the sensory change the map's estimate makes (default with --urdf)")
+    p.add_argument("--epsilon", type=float, help="novelty threshold (default 0.1 for the arm, 0.2 with --urdf)")
     p.add_argument("--joint-scale", choices=("uniform", "sensitivity"),
                    help="the metric over the joints: the paper's uniform one (default for the arm) or "
                         "per-joint weights measured from probes (default with --urdf)")
@@ -388,15 +436,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, required=True, help="number N of samples to store")
     p.add_argument("--out", required=True, help="file to write (.npz)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--neighbors", type=int, default=learning.n_neighbors,
-                   help=f"GRNN neighbours k (default {learning.n_neighbors})")
-    p.add_argument("--novelty", choices=("joint", "sensory"), default=learning.novelty,
-                   help="what a candidate must be new in to be stored: its joint change (the paper's test, "
-                        "default) or the sensory change the map's estimate makes")
-    p.add_argument("--epsilon", type=float, default=learning.epsilon,
-                   help=f"novelty threshold (default {learning.epsilon:g})")
     _chain_options(p)
-    _joint_scale_option(p)
+    _learning_options(p)
     p.set_defaults(func=_cmd_learn)
 
     p = sub.add_parser("reach", help="one reach of the arm towards a target")
@@ -425,7 +466,7 @@ def build_parser() -> argparse.ArgumentParser:
     _loop_options(p)
     p.add_argument("--direction-weight", type=float,
                    help=f"weight of da in W (default {learning.direction_weight:g})")
-    _joint_scale_option(p)
+    _learning_options(p)
     _chain_options(p)
     p.add_argument("--learner", choices=("grnn", "mlp"), default="grnn",
                    help="grnn (default): the paper's learner; mlp: also a perceptron trained on the same samples "
@@ -460,6 +501,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("gesture_file", help="a gesture file (YAML or JSON, see docs/gestures.md)")
     _add_animation_options(p)
     p.set_defaults(func=_cmd_animate)
+
+    p = sub.add_parser("live", help="the character in a browser, following the targets you drag (needs asmm[live])")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to serve on (default 127.0.0.1: this machine only; another address is warned about)")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
+    p.add_argument("--gestures", action="append", metavar="DIR",
+                   help="a folder of gesture files to play from the page (repeatable; the examples are always there)")
+    p.add_argument("--gsmm", action="store_true", help="drive the arms with the true gradient instead of learned maps")
+    p.add_argument("--cache-dir", help="where learned maps are kept (as for asmm demo)")
+    p.add_argument("--out", default="out/live", help="where recordings are written (default out/live)")
+    p.set_defaults(func=_cmd_live)
     return parser
 
 

@@ -15,7 +15,7 @@ from .learned_map import ASMMMap
 from .learning import learn_asmm_map
 from .online import OnlineDirection, OnlineLearning
 from .loop import BatchReachResult, LoopState, ReachResult, SensoryMotorLoop, gain
-from .settings import ROBOT_LOOP, LearningSettings, LoopParameters
+from .settings import ROBOT_LEARNING, ROBOT_LOOP, LearningSettings, LoopParameters
 
 __all__ = [
     "ASMM",
@@ -26,6 +26,7 @@ __all__ = [
     "LoopParameters",
     "OnlineLearning",
     "OnlineDirection",
+    "ROBOT_LEARNING",
     "ROBOT_LOOP",
     "LoopState",
     "ReachResult",
