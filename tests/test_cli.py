@@ -133,7 +133,7 @@ def test_animate_writes_the_video_bvh_figures_and_summary(tmp_path, capsys):
     assert all(t["wrist_error_m"] < 0.03 for t in summary["targets"])
     root = bvhio.readAsHierarchy(str(out / "motion.bvh"))
     assert root.Name == "hips"
-    assert iio.imread(out / "still_01.png").shape == (960, 720, 3)  # the default size
+    assert iio.imread(out / "still_01.png").shape == (720, 540, 3)  # the default size
     # a second run reuses the cached maps; --view and --size reach the video and the stills
     assert main(["animate", str(EXAMPLES / "figure11.yaml"), "--out", str(out), "--cache-dir", str(tmp_path / "cache"),
                  "--no-gif", "--fps", "10", "--view", "side", "--size", "160x120"]) == 0
