@@ -47,7 +47,7 @@ def test_reach_with_gsmm(capsys):
         (["learn", "--samples", "0", "--out", "x.npz"], "n_samples (--samples) must be >= 1, got 0"),
         (["learn", "--samples", "many", "--out", "x.npz"], "argument --samples: invalid int value: 'many'"),
         (["learn", "--samples", "100", "--neighbors", "0", "--out", "x.npz"], "n_neighbors (--neighbors) must be >= 1, got 0"),
-        (["learn", "--samples", "100", "--height", "-1", "--out", "x.npz"], "height (--height) must be > 0, got -1.0"),
+        (["learn", "--samples", "100", "--height", "-1", "--out", "x.npz"], "height (--height) must be between 0.5 and 2.75 m (a human body height"),
         (["reproduce", "--out", "d", "--workers", "0"], "workers (--workers) must be >= 1, got 0"),
         (["reproduce", "--out", "d", "--sizes", "5000,1000"], "sizes (--sizes) must be distinct and ascending"),
         (["reproduce", "--out", "d", "--sizes", "50,x"], "expected comma-separated integers"),

@@ -11,13 +11,14 @@ co-articulation, and one gesture played calm and then energetic.
 from __future__ import annotations
 
 import json
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .fileio import atomic_write
+from .fileio import atomic_write, check_output_folder, fresh_folder
 from .export import write_bvh
 from .gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, MotorProgram
 from .gestures.scheduler import Scheduler
@@ -27,9 +28,8 @@ from .kinematics.presets import SIDES, split_chain_name
 from .motion import Motion
 from .errors import InvalidInputError
 from .render.camera import check_view
-from .render.checks import check_size
+from .render.checks import check_fps, check_size
 from .render.video import DEFAULT_SIZE
-from .validation import check_positive
 from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_pngs, write_videos
 
 __all__ = ["AnimationResult", "demo_program", "animate"]
@@ -155,11 +155,28 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     AnimationResult
     """
     character = Character() if character is None else character
-    fps, size, view = check_positive(fps, "fps"), check_size(size), check_view(view)  # before the simulation
+    fps, size, view = check_fps(fps), check_size(size), check_view(view)  # before the simulation
     if size[0] % 2 or size[1] % 2:
         raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_output_folder(out_dir, "out_dir")
+    with fresh_folder(out, is_animation_output, "out_dir") as work:
+        result = _animate_into(work, program, character, maps, gif, fps, size, view, stills, progress)
+    files = {name: out / path.name for name, path in result.files.items()}
+    return AnimationResult(result.motion, files, result.summary)
+
+
+#: The files :func:`animate` writes (besides ``still_NN.png``).
+ANIMATION_FILES = frozenset({"motion.bvh", "motion.mp4", "motion.gif", "speed_profiles.png", "errors.png",
+                             "expressivity.png", "summary.json", "summary.md"})
+
+
+def is_animation_output(name: str) -> bool:
+    """Whether a file name is one :func:`animate` writes."""
+    return name in ANIMATION_FILES or re.fullmatch(r"still_\d+\.png", name) is not None
+
+
+def _animate_into(out: Path, program, character, maps, gif, fps, size, view, stills, progress) -> AnimationResult:
+    """The work of :func:`animate`, writing into the fresh folder ``out``."""
     report = (lambda stage: None) if progress is None else (lambda stage: (lambda d, t: progress(stage, d, t)))
     started = time.perf_counter()
     scheduler = Scheduler(character, maps)

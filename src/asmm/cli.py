@@ -13,9 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .fileio import atomic_write
+from .fileio import atomic_write, check_not_input, check_output_file, check_output_folder
 from .errors import ASMMError
-from .validation import check_positive
 
 __all__ = ["main", "build_parser"]
 
@@ -80,7 +79,38 @@ _OPTIONS = {
     "epsilon": "--epsilon",
     "size": "--size",
     "view": "--view",
+    "out": "--out",
+    "out_dir": "--out",
 }
+
+#: Maps with more samples than this are learned only with --yes: minutes of learning and a large file.
+BIG_SAMPLES = 200_000
+#: About how long the learning takes per sample of a 7-joint arm [s] (measured: 20,000 in 7 s on one core).
+_SECONDS_PER_SAMPLE = 4e-4
+#: About how many bytes a map takes on disk per sample of a 7-joint arm.
+_BYTES_PER_SAMPLE = 130
+
+
+def _check_big(n_samples: int, option: str, yes: bool) -> None:
+    """Refuse a map of more than :data:`BIG_SAMPLES` samples without --yes, saying what it would cost."""
+    if yes or n_samples <= BIG_SAMPLES:
+        return
+    minutes = n_samples * _SECONDS_PER_SAMPLE / 60.0
+    megabytes = n_samples * _BYTES_PER_SAMPLE / 1e6
+    raise ASMMError(f"{option} asks for a map of {n_samples:,} samples, more than {BIG_SAMPLES:,}: about {minutes:,.0f} min "
+                    f"of learning or more and {megabytes:,.0f} MB per map; pass --yes to run it anyway")
+
+
+def _check_workers(args) -> int:
+    """--workers checked before any work; a warning when it exceeds the cores of this machine."""
+    from .experiments.protocol import check_workers
+
+    workers = check_workers(args.workers)
+    cores = os.cpu_count() or 1
+    if workers > cores:
+        print(f"asmm {args.command}: warning: --workers {workers} is more than the {cores} cores of this machine: "
+              "the processes will share them, which is slower, not faster", file=sys.stderr)
+    return workers
 
 
 def _name_option(message: str) -> str:
@@ -120,9 +150,9 @@ def _cmd_learn(args) -> int:
     from .control import ROBOT_LEARNING, LearningSettings, learn_asmm_map
 
     settings = _learning(ROBOT_LEARNING if args.urdf else LearningSettings(), args, n_samples=args.samples)
-    out = Path(args.out)
-    if not out.parent.is_dir():  # checked before the learning, not only at the save
-        raise ASMMError(f"--out must be in an existing directory, got {str(out)!r}")
+    _check_big(settings.n_samples, "--samples", args.yes)
+    out = check_output_file(args.out, "--out")  # checked before the learning, not only at the save
+    check_not_input(out, {"--urdf": args.urdf})
     chain = _chain(args)
     progress = _Progress("learning", "samples")
     try:
@@ -152,6 +182,8 @@ def _chain(args):
 def _cmd_reach(args) -> int:
     from .control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LoopParameters
 
+    if args.out:  # checked before the reach
+        check_not_input(check_output_file(args.out, "--out"), {"--model": args.model, "--urdf": args.urdf})
     learned = None if args.gsmm else ASMMMap.load(args.model)
     # the chain: --urdf, else the URDF robot the map was learned on, else the arm preset
     arm = learned.chain(args.model) if learned is not None and args.urdf is None and args.height is None else None
@@ -205,6 +237,8 @@ def _cmd_reproduce(args) -> int:
     from .experiments import QUICK, ReproduceSettings, reproduce
 
     _chain(args)  # the chain's options checked before any work, as learn and reach do
+    workers = _check_workers(args)
+    check_output_folder(args.out, "--out")
     protocol = dict(QUICK) if args.quick else {}
     for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
         if value is not None:
@@ -213,10 +247,11 @@ def _cmd_reproduce(args) -> int:
     settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base)
     changes = {"learning": _learning(settings.learning, args), "loop": _loop(settings.loop, args)}
     settings = replace(settings, **changes)
+    _check_big(max(settings.sizes), "--sizes", args.yes)
     progress = _Progress("reproduce", "tasks")
     command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm reproduce"
     try:
-        paths = reproduce(settings, args.out, workers=args.workers, progress=progress, command=command)
+        paths = reproduce(settings, args.out, workers=workers, progress=progress, command=command)
     finally:
         progress.close()
     print(f"wrote {len(paths)} files to {args.out}:")
@@ -251,7 +286,10 @@ def _animate(program, character, args, warnings=()) -> int:
     """Learn or load the wrist maps, play ``program`` and write the files (shared by demo and animate)."""
     from .animation import animate
 
-    check_positive(args.fps, "fps")  # refused before any learning, not after it
+    from .render.checks import check_fps
+
+    check_fps(args.fps)  # refused before any learning, not after it
+    check_output_folder(args.out, "--out")
     for warning in warnings:
         print(f"asmm {args.command}: warning: {warning}", file=sys.stderr)
     maps = None if args.gsmm else _wrist_maps(character, args.cache_dir)
@@ -396,6 +434,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--samples", type=int, required=True, help="number N of samples to store")
     p.add_argument("--out", required=True, help="file to write (.npz)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--yes", action="store_true", help=f"learn a map of more than {BIG_SAMPLES:,} samples (minutes, large files)")
     _chain_options(p)
     _learning_options(p)
     p.set_defaults(func=_cmd_learn)
@@ -428,6 +467,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"weight of da in W (default {learning.direction_weight:g})")
     _learning_options(p)
     _chain_options(p)
+    p.add_argument("--yes", action="store_true", help=f"run with maps of more than {BIG_SAMPLES:,} samples (hours)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_reproduce)
 
@@ -453,20 +493,40 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that the same clean-up as for Ctrl-C runs."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
 def main(argv=None) -> int:
-    """Run the command; returns the exit status (2 on bad input)."""
+    """Run the command; returns the exit status (2 on bad input, 130 on Ctrl-C, 143 on SIGTERM)."""
+    import signal
+    import threading
+
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command in ("demo", "animate") and args.out is None:  # their default output folders
         args.out = "out/demo" if args.command == "demo" else str(Path("out") / Path(args.gesture_file).stem)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return args.func(args)
     except (ASMMError, OSError) as exc:
         print(f"asmm {args.command}: error: {_name_option(str(exc))}", file=sys.stderr)
         return 2
+    except _Terminated:
+        print(f"asmm {args.command}: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print(f"asmm {args.command}: interrupted", file=sys.stderr)
         return 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

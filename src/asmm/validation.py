@@ -20,6 +20,7 @@ __all__ = [
     "check_positive",
     "check_nonnegative",
     "check_int",
+    "check_between",
     "check_rng",
 ]
 
@@ -128,13 +129,50 @@ def check_nonnegative(value, name: str) -> float:
     return value
 
 
-def check_int(value, name: str, minimum: int | None = None) -> int:
-    """Return ``value`` as an int, refusing non-integers and values below ``minimum``."""
+def check_int(value, name: str, minimum: int | None = None, maximum: int | None = None, reason: str = "") -> int:
+    """Return ``value`` as an int, refusing non-integers and values outside [``minimum``, ``maximum``].
+
+    Parameters
+    ----------
+    value : int
+    name : str
+        The parameter name used in error messages.
+    minimum, maximum : int, optional
+        The accepted range (either end open when None).
+    reason : str
+        Why the maximum is what it is, added to the message of a value above it.
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise InvalidInputError(f"{name} must be an integer, got {value!r}")
     value = int(value)
     if minimum is not None and value < minimum:
         raise InvalidInputError(f"{name} must be >= {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        why = f" ({reason})" if reason else ""
+        raise InvalidInputError(f"{name} must be <= {maximum:,}{why}, got {value:,}")
+    return value
+
+
+def check_between(value, name: str, low: float, high: float, unit: str = "", reason: str = "") -> float:
+    """Return ``value`` as a float, refusing anything not finite or outside [``low``, ``high``].
+
+    Parameters
+    ----------
+    value : float
+    name : str
+        The parameter name used in error messages.
+    low, high : float
+        The accepted range, both ends included.
+    unit : str
+        The unit shown after the bounds (``"m"``, say).
+    reason : str
+        Why the range is what it is, added to the message.
+    """
+    value = _check_real(value, name)
+    if not low <= value <= high:
+        unit = f" {unit}" if unit else ""
+        why = f" ({reason})" if reason else ""
+        raise InvalidInputError(f"{name} must be between {low:g} and {high:g}{unit}{why}, got {value!r}")
     return value
 
 

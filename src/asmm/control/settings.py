@@ -19,7 +19,12 @@ from ..errors import InvalidInputError
 from ..memory import DEFAULT_N_NEIGHBORS, GRNNRegressor
 from ..validation import check_int, check_nonnegative, check_positive
 
-__all__ = ["LearningSettings", "LoopParameters", "JOINT_SCALES", "NOVELTY_TESTS", "ROBOT_LEARNING", "ROBOT_LOOP"]
+__all__ = ["LearningSettings", "LoopParameters", "MAX_SAMPLES", "MAX_STEPS", "JOINT_SCALES", "NOVELTY_TESTS", "ROBOT_LEARNING", "ROBOT_LOOP"]
+
+#: Most steps a reach may take (``LoopParameters.max_steps``).
+MAX_STEPS = 100_000
+#: Most neurons a map may store (``LearningSettings.n_samples``): 20 times the paper's largest map.
+MAX_SAMPLES = 2_000_000
 
 #: The named choices of ``LearningSettings.joint_scale``.
 JOINT_SCALES = ("uniform", "sensitivity")
@@ -74,7 +79,8 @@ class LearningSettings:
     joint_scale: str | tuple = "uniform"
 
     def __post_init__(self):
-        check_int(self.n_samples, "n_samples", minimum=1)
+        check_int(self.n_samples, "n_samples", minimum=1, maximum=MAX_SAMPLES,
+                  reason="20 times the paper's largest map; the learning's time and memory grow with it")
         check_int(self.n_neighbors, "n_neighbors", minimum=1)
         if self.n_samples < self.n_neighbors:
             raise InvalidInputError(
@@ -227,7 +233,8 @@ class LoopParameters:
         else:
             check_nonnegative(self.tolerance, "tolerance")
         check_nonnegative(self.stall_distance, "stall_distance")
-        check_int(self.max_steps, "max_steps", minimum=1)
+        check_int(self.max_steps, "max_steps", minimum=1, maximum=MAX_STEPS,
+                  reason="the history of every step is kept; at 50 Hz that is over half an hour of motion")
         check_int(self.stall_steps, "stall_steps", minimum=1)
 
     def replace(self, **changes) -> "LoopParameters":

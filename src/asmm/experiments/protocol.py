@@ -30,11 +30,19 @@ from threadpoolctl import threadpool_limits
 from .. import __version__
 from ..validation import check_int
 from ..control import ASMM, GSMM, ROBOT_LEARNING, ROBOT_LOOP, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
+from ..control.settings import MAX_SAMPLES
 from ..errors import InvalidInputError
 from ..kinematics import human_arm
 from ..kinematics.urdf import load_urdf
+from ..processes import stop_pool, watch_parent
 
-__all__ = ["ReproduceSettings", "QUICK", "run_protocol", "draw_trials", "ProtocolResult"]
+__all__ = ["ReproduceSettings", "QUICK", "run_protocol", "draw_trials", "ProtocolResult", "useful_workers", "check_workers", "MAX_WORKERS",
+           "MAX_RUNS", "MAX_TARGETS"]
+
+#: Most worker processes ``run_protocol`` starts (fewer when the protocol has fewer tasks).
+MAX_WORKERS = 256
+#: Most learning runs and targets per run of a protocol.
+MAX_RUNS, MAX_TARGETS = 1000, 100_000
 
 DEFAULT_SIZES = (1000, 2000, 3000, 5000, 7000, 9000, 12000, 15000, 20000, 30000, 40000, 50000, 60000, 70000, 80000, 85000)
 
@@ -92,15 +100,16 @@ class ReproduceSettings:
 
     def __post_init__(self):
         self._resolve_chain()
-        check_int(self.runs, "runs", minimum=1)
-        check_int(self.n_targets, "n_targets", minimum=1)
+        check_int(self.runs, "runs", minimum=1, maximum=MAX_RUNS, reason="200 times the paper's 5 runs")
+        check_int(self.n_targets, "n_targets", minimum=1, maximum=MAX_TARGETS, reason="400 times the paper's 250 targets")
         check_int(self.seed, "seed", minimum=0)
         check_int(self.fig9_tries, "fig9_tries", minimum=0)
         sizes = tuple(self.sizes)
         if not sizes:
             raise InvalidInputError("sizes must list at least one number of samples, got none")
         for n in sizes:
-            check_int(n, "sizes", minimum=1)
+            check_int(n, "sizes", minimum=1, maximum=MAX_SAMPLES,
+                      reason="20 times the paper's largest map; the learning's time and memory grow with it")
         if list(sizes) != sorted(set(sizes)):
             raise InvalidInputError(f"sizes must be distinct and ascending, got {list(sizes)}")
         if sizes[0] < self.learning.n_neighbors:
@@ -349,13 +358,13 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -
     -------
     ProtocolResult
     """
-    workers = check_int(workers, "workers", minimum=1)
+    workers = check_workers(workers)
     s = settings
     # each run's evaluations in two tasks of alternate sizes, so that the workers stay busy
     chunks = [s.sizes[0::2], s.sizes[1::2]] if len(s.sizes) > 1 else [s.sizes]
     total = s.runs * (1 + len(chunks) + 1) + 2 * len(s.w_sweep) + (1 if s.fig9_tries else 0)
     done = 0
-    records, sweep_rows, fig9 = [], [], None
+    records, sweep_rows, fig9_box = [], [], [None]
 
     def tick(label):
         nonlocal done
@@ -363,43 +372,71 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -
         if progress is not None:
             progress(done, total, label)
 
-    executor = _SerialExecutor() if workers == 1 else cf.ProcessPoolExecutor(max_workers=workers)
+    workers = min(workers, useful_workers(s))  # more would only wait (useful_workers(s) == total)
+    if workers == 1:
+        executor = _SerialExecutor()
+    else:
+        executor = cf.ProcessPoolExecutor(max_workers=workers, initializer=watch_parent, initargs=(os.getpid(),))
     with executor as pool:
-        pending = {}
-        for run in range(s.runs):
-            pending[pool.submit(_task_learn, s, run, s.learning, 0)] = ("learn", run)
-            pending[pool.submit(_task_eval_gsmm, s, run)] = ("gsmm", run)
-        for i, w in enumerate(s.w_sweep):
-            learning = replace(s.learning, n_samples=s.w_sweep_samples, direction_weight=w)
-            pending[pool.submit(_task_learn, s, i, learning, 3)] = ("learn_sweep", w)
-        while pending:
-            finished, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
-            for future in finished:
-                kind, key = pending.pop(future)
-                value = future.result()
-                if kind == "learn":
-                    for chunk in chunks:
-                        pending[pool.submit(_task_eval_asmm, s, key, value, chunk)] = ("asmm", key)
-                    if key == 0 and s.fig9_tries:
-                        pending[pool.submit(_task_fig9, s, value)] = ("fig9", 0)
-                    tick(f"learned run {key}")
-                elif kind == "learn_sweep":
-                    pending[pool.submit(_task_eval_sweep, s, key, value)] = ("sweep", key)
-                    tick(f"learned W sweep {key:g}")
-                elif kind in ("asmm", "gsmm"):
-                    records.extend(value)
-                    tick(f"evaluated {kind} run {key}")
-                elif kind == "sweep":
-                    sweep_rows.append(value)
-                    tick(f"evaluated W sweep {key:g}")
-                else:
-                    fig9 = value
-                    tick("successive targets")
+        try:
+            _drive(pool, s, chunks, tick, records, sweep_rows, fig9_box)
+        except BaseException:  # an error, Ctrl-C or SIGTERM: the workers are ended, not waited for
+            if workers > 1:
+                stop_pool(pool)
+            raise
+    fig9 = fig9_box[0]
     records.sort(key=lambda r: (r["controller"], r["n_samples"], r["run"]))
     sweep_rows.sort(key=lambda r: r["direction_weight"])
     meta = s.as_dict()
     meta["versions"] = _versions()
     return ProtocolResult(settings=meta, records=records, w_sweep=sweep_rows, fig9=fig9, chain=_describe(s))
+
+
+def _drive(pool, s, chunks, tick, records, sweep_rows, fig9_box) -> None:
+    """Submit the protocol's tasks to ``pool`` and collect their results as they finish."""
+    pending = {}
+    for run in range(s.runs):
+        pending[pool.submit(_task_learn, s, run, s.learning, 0)] = ("learn", run)
+        pending[pool.submit(_task_eval_gsmm, s, run)] = ("gsmm", run)
+    for i, w in enumerate(s.w_sweep):
+        learning = replace(s.learning, n_samples=s.w_sweep_samples, direction_weight=w)
+        pending[pool.submit(_task_learn, s, i, learning, 3)] = ("learn_sweep", w)
+    while pending:
+        finished, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+        for future in finished:
+            kind, key = pending.pop(future)
+            value = future.result()
+            if kind == "learn":
+                for chunk in chunks:
+                    pending[pool.submit(_task_eval_asmm, s, key, value, chunk)] = ("asmm", key)
+                if key == 0 and s.fig9_tries:
+                    pending[pool.submit(_task_fig9, s, value)] = ("fig9", 0)
+                tick(f"learned run {key}")
+            elif kind == "learn_sweep":
+                pending[pool.submit(_task_eval_sweep, s, key, value)] = ("sweep", key)
+                tick(f"learned W sweep {key:g}")
+            elif kind in ("asmm", "gsmm"):
+                records.extend(value)
+                tick(f"evaluated {kind} run {key}")
+            elif kind == "sweep":
+                sweep_rows.append(value)
+                tick(f"evaluated W sweep {key:g}")
+            else:
+                fig9_box[0] = value
+                tick("successive targets")
+
+
+def check_workers(workers) -> int:
+    """``workers`` as an int from 1 to :data:`MAX_WORKERS`, or :class:`~asmm.errors.InvalidInputError`."""
+    return check_int(workers, "workers", minimum=1, maximum=MAX_WORKERS,
+                     reason="each worker is a process of its own, and a protocol has at most a few dozen tasks at once")
+
+
+def useful_workers(settings: ReproduceSettings) -> int:
+    """The number of tasks of the protocol of ``settings``: more workers than that would only wait."""
+    s = settings
+    chunks = 2 if len(s.sizes) > 1 else 1
+    return s.runs * (1 + chunks + 1) + 2 * len(s.w_sweep) + (1 if s.fig9_tries else 0)
 
 
 def _describe(settings: ReproduceSettings) -> dict:

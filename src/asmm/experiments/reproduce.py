@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..fileio import atomic_write
+from ..fileio import atomic_write, check_output_folder, fresh_folder
 from ..errors import InvalidInputError
 from .figures import write_figures
 from .protocol import ReproduceSettings, run_protocol
@@ -34,16 +34,24 @@ def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=N
     list of Path
         ``results.json``, the four figures and ``report.md``.
     """
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InvalidInputError(f"out must be a directory, got the file {str(out_dir)!r}")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = check_output_folder(out_dir, "out")
     result = run_protocol(settings, workers=workers, progress=progress).to_json()
-    results_path = out_dir / "results.json"
-    with atomic_write(results_path) as handle:
-        handle.write(json.dumps(result, indent=1, allow_nan=False) + "\n")
-    figures = write_figures(result, out_dir)
-    report_path = out_dir / "report.md"
-    with atomic_write(report_path) as handle:
-        handle.write(render_report(result, command))
-    return [results_path, *figures, report_path]
+    with fresh_folder(out_dir, is_reproduce_output, "out") as work:
+        results_path = work / "results.json"
+        with atomic_write(results_path) as handle:
+            handle.write(json.dumps(result, indent=1, allow_nan=False) + "\n")
+        figures = write_figures(result, work)
+        report_path = work / "report.md"
+        with atomic_write(report_path) as handle:
+            handle.write(render_report(result, command))
+        written = [results_path, *figures, report_path]
+    return [out_dir / p.name for p in written]
+
+
+#: The files :func:`reproduce` writes.
+REPRODUCE_FILES = frozenset({"results.json", "report.md"})
+
+
+def is_reproduce_output(name: str) -> bool:
+    """Whether a file name is one :func:`reproduce` writes (its results, report and figures)."""
+    return name in REPRODUCE_FILES or (name.startswith("fig") and name.endswith(".png"))

@@ -23,11 +23,11 @@ from typing import Mapping
 
 import numpy as np
 
-from ..validation import as_float_array, check_positive
+from ..validation import as_float_array
 from ..errors import InvalidInputError
 from .chain import KinematicChain
 from .hand import FINGER_NAMES, human_finger
-from .presets import SIDES, WRIST_FRAME, chain_name, human_arm
+from .presets import SIDES, WRIST_FRAME, chain_name, check_height, human_arm
 
 __all__ = ["Bone", "Character", "LANDMARK_FRACTIONS", "SIDES"]
 
@@ -101,7 +101,7 @@ class Character:
     bones: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
-        h = check_positive(self.height, "height")
+        h = check_height(self.height)
         chains = {}
         for side in SIDES:
             chains[chain_name(side, "arm")] = human_arm(h, side)

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..validation import as_float_array, check_positive
+from ..validation import as_float_array, check_between, check_positive
 from ..errors import InvalidInputError
 from .chain import KinematicChain, rotation_matrices
 
@@ -96,6 +96,22 @@ POSITION_JOINTS = slice(0, 4)
 DISTAL_JOINTS = slice(4, 7)
 
 #: Segment lengths and shoulder placement as fractions of the body height (Winter; Drillis and Contini).
+#: Accepted body heights H [m]: the segment proportions are those of human bodies, whose heights lie in this range.
+HEIGHT_RANGE = (0.5, 2.75)
+
+
+def check_height(height, name: str = "height") -> float:
+    """``height`` as a float [m] if it is a human body height (within :data:`HEIGHT_RANGE`).
+
+    Raises
+    ------
+    InvalidInputError
+        Otherwise, naming the range and its reason.
+    """
+    return check_between(height, name, *HEIGHT_RANGE, unit="m",
+                         reason="a human body height, for which the anthropometric segment proportions hold")
+
+
 UPPER_ARM_FRACTION = 0.186
 FOREARM_FRACTION = 0.146
 HAND_FRACTION = 0.108
@@ -222,7 +238,7 @@ def human_arm(height: float = 1.75, side: str = "right") -> KinematicChain:
     Raises
     ------
     InvalidInputError
-        If ``height`` is not positive or ``side`` is unknown.
+        If ``height`` is outside :data:`HEIGHT_RANGE` or ``side`` is unknown.
 
     Examples
     --------
@@ -232,7 +248,7 @@ def human_arm(height: float = 1.75, side: str = "right") -> KinematicChain:
     >>> round(float(np.linalg.norm(arm.forward(np.zeros(7)) - arm.base[:3, 3])), 4)
     0.77
     """
-    height = check_positive(height, "height")
+    height = check_height(height)
     check_side(side)
     upper_arm = UPPER_ARM_FRACTION * height
     forearm = FOREARM_FRACTION * height

@@ -15,9 +15,14 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..motion.motion import Motion
-from ..validation import check_int
+from ..validation import check_int, check_positive
 
-__all__ = ["check_motion", "check_output_path", "check_size", "check_time"]
+__all__ = ["check_motion", "check_output_path", "check_size", "check_time", "check_fps", "MAX_FPS", "MAX_SIZE"]
+
+#: Highest video frame rate [frames/s]: above the refresh rate of screens, while the motion is sampled at 50 Hz.
+MAX_FPS = 120
+#: Largest image width or height [px].
+MAX_SIZE = 4096
 
 
 def check_motion(motion, name: str = "motion", min_frames: int = 1) -> Motion:
@@ -62,7 +67,24 @@ def check_size(size) -> tuple:
     """
     if not isinstance(size, (tuple, list)) or len(size) != 2:
         raise InvalidInputError(f"size must be two positive integers (width, height) [px], got {size!r}")
-    return check_int(size[0], "size[0] (width)", minimum=1), check_int(size[1], "size[1] (height)", minimum=1)
+    why = "a 4K frame; the rendering time and memory grow with the number of pixels"
+    return (check_int(size[0], "size[0] (width)", minimum=1, maximum=MAX_SIZE, reason=why),
+            check_int(size[1], "size[1] (height)", minimum=1, maximum=MAX_SIZE, reason=why))
+
+
+def check_fps(fps, name: str = "fps") -> float:
+    """``fps`` [frames/s] as a float, if it is > 0 and at most :data:`MAX_FPS`.
+
+    Raises
+    ------
+    InvalidInputError
+        Otherwise, naming the limit and its reason.
+    """
+    fps = check_positive(fps, name)
+    if fps > MAX_FPS:
+        raise InvalidInputError(f"{name} must be <= {MAX_FPS} frames/s (more than screens show, and the motion is "
+                                f"sampled at 50 Hz: every frame costs rendering time), got {fps:g}")
+    return fps
 
 
 def check_time(time, name: str = "time") -> float:

@@ -37,9 +37,9 @@ from ..fileio import atomic_path, atomic_write
 from ..errors import InvalidInputError
 from ..kinematics.presets import SIDES, chain_name
 from ..motion.motion import Motion
-from ..validation import check_positive
+from ..processes import watch_parent
 from .camera import check_view, view_camera
-from .checks import check_motion, check_output_path, check_size, check_time
+from .checks import check_fps, check_motion, check_output_path, check_size, check_time
 from .scene import FrameRenderer
 from .shading import COLOURS
 from .text import caption_rows
@@ -142,8 +142,9 @@ _PARALLEL_FRAMES = 64
 _worker_player = None  # the _Player of a worker process of _rendered
 
 
-def _start_worker(motion: Motion, size, view) -> None:
+def _start_worker(motion: Motion, size, view, parent: int | None = None) -> None:
     global _worker_player
+    watch_parent(parent)  # a worker whose parent was killed exits instead of rendering on
     _worker_player = _Player(motion, size, view)
 
 
@@ -168,7 +169,7 @@ def _rendered(motion: Motion, size, view, times: np.ndarray, player: _Player):
         return
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     chunks = [times[i:i + _FRAMES_PER_TASK] for i in range(0, len(times), _FRAMES_PER_TASK)]
-    with multiprocessing.get_context(method).Pool(workers, _start_worker, (motion, size, view)) as pool:
+    with multiprocessing.get_context(method).Pool(workers, _start_worker, (motion, size, view, os.getpid())) as pool:
         for frames in pool.imap(_render_task, chunks):
             yield from frames
 
@@ -237,7 +238,7 @@ def render_frames(motion: Motion, *, fps: float = 25, size=DEFAULT_SIZE, view: s
         On a bad ``motion``, ``fps`` or ``size`` (when called, before the first frame).
     """
     motion = check_motion(motion)
-    fps = check_positive(fps, "fps")
+    fps = check_fps(fps)
     size = check_size(size)
     player = _Player(motion, size, check_view(view))
     return player.render(_frame_times(motion, fps))
@@ -375,7 +376,7 @@ def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=DE
         The files written, MP4 first.
     """
     motion = check_motion(motion)
-    fps = check_positive(fps, "fps")
+    fps = check_fps(fps)
     size = check_size(size)
     view = check_view(view)
     if progress is not None and not callable(progress):
