@@ -1,7 +1,8 @@
 import numpy as np
+import pytest
 
 from asmm.control import LearningSettings
-from asmm.control.cache import cache_dir, cached_map, map_cache_path
+from asmm.control.cache import CacheRepairWarning, cache_dir, cached_map, map_cache_path
 from asmm.kinematics import human_arm
 from asmm.kinematics.presets import arm_wrist_chain
 
@@ -35,5 +36,7 @@ def test_a_damaged_cache_entry_is_learned_again(tmp_path):
     cached_map(chain, SMALL, seed=0, folder=tmp_path)
     path = map_cache_path(chain, SMALL, 0, tmp_path)
     path.write_bytes(path.read_bytes()[:100])
-    restored, learned = cached_map(chain, SMALL, seed=0, folder=tmp_path)
+    with pytest.warns(CacheRepairWarning, match="moved to"):
+        restored, learned = cached_map(chain, SMALL, seed=0, folder=tmp_path)
     assert learned and restored.n_samples == SMALL.n_samples
+    assert len(list(tmp_path.glob("*.damaged-*.npz"))) == 1  # kept for the user to inspect

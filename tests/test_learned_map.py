@@ -71,14 +71,19 @@ def test_a_failed_save_keeps_the_old_file(tmp_path, small_map, monkeypatch):
     assert zipfile.is_zipfile(path)
 
 
-def _rewrite_metadata(path, change):
-    """Rewrite a map file's metadata JSON through ``change(meta)`` (the arrays and their checksum untouched)."""
+def _rewrite_metadata(path, change, seal=True):
+    """Rewrite a map file's metadata JSON through ``change(meta)``, with its checksum made again (``seal``)."""
     import json
+
+    from asmm.control.learned_map import _digest
 
     with np.load(path, allow_pickle=False) as data:
         arrays = {k: data[k] for k in data.files}
     meta = json.loads(str(arrays.pop("metadata")[()]))
     change(meta)
+    if seal:
+        version = meta.get("format_version")
+        meta["sha256"] = _digest(arrays, meta if isinstance(version, int) and version >= 3 else None)
     np.savez_compressed(path, metadata=np.array(json.dumps(meta)), **arrays)
 
 
@@ -110,7 +115,7 @@ def test_a_format_1_file_still_loads(tmp_path, small_map):
 @pytest.mark.parametrize(
     "change, message",
     [
-        (lambda m: m.update(format_version=99), r"format_version 99, expected one of \[1, 2\]: learn the map again"),
+        (lambda m: m.update(format_version=99), r"format_version 99, expected one of \[1, 2, 3\]: learn the map again"),
         (lambda m: m["settings"].update(n_neighbors=0), "inconsistent: n_neighbors must be >= 1, got 0"),
         (lambda m: m["settings"].update(bandwidth="x"), "inconsistent: bandwidth must be a real number, got 'x'"),
         (lambda m: m["settings"].update(colour="red"), r"inconsistent: settings must have only the keys .*got \['colour'\]"),
@@ -140,3 +145,10 @@ def test_joint_names_travel_with_the_map_and_guard_it(tmp_path):
     LearnedDirection(chain(("yaw", "pitch")), again)  # the same joints: accepted
     with pytest.raises(InvalidInputError, match="joints of"):
         LearnedDirection(chain(("pitch", "yaw")), again)
+
+
+def test_edited_metadata_without_a_new_checksum_is_altered(tmp_path, small_map):
+    path = small_map.save(tmp_path / "arm.npz")
+    _rewrite_metadata(path, lambda m: m["settings"].update(n_neighbors=41), seal=False)
+    with pytest.raises(ModelFileError, match="altered: its checksum does not match its contents"):
+        ASMMMap.load(path)

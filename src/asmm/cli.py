@@ -80,6 +80,7 @@ _OPTIONS = {
     "size": "--size",
     "view": "--view",
     "out": "--out",
+    "model": "--model",
     "out_dir": "--out",
 }
 
@@ -271,11 +272,22 @@ def _wrist_maps(character, cache_dir) -> dict:
             bars[side] = _Progress(f"learning the {side} arm map (first run only)", "samples")
         bars[side](done, total)
 
+    import warnings
+
+    from .control.cache import CacheRepairWarning
+
     try:
-        maps, seconds = wrist_maps(character, cache=cache_dir, progress=learning)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", CacheRepairWarning)
+            maps, seconds = wrist_maps(character, cache=cache_dir, progress=learning)
     finally:
         for bar in bars.values():
             bar.close()
+    for warning in caught:
+        if issubclass(warning.category, CacheRepairWarning):
+            print(f"asmm: warning: {warning.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
     for side, spent in seconds.items():
         if spent is not None:
             print(f"learned the {side} arm map in {spent:.1f} s (cached for later runs)")

@@ -6,6 +6,11 @@ argument, the environment variable ``ASMM_CACHE_DIR``,
 digest of everything it depends on (the chain's geometry and limits, the
 learning settings, the seed and the map format), so a changed chain or
 setting is learned anew instead of reusing a stale map.
+
+The cache heals itself: a cached map that cannot be loaded (damaged, truncated, altered) or that
+belongs to another chain (the left arm's map in the right arm's place, say) is moved aside, beside
+it, as ``<name>.damaged-<date>.npz`` for the user to inspect, a :class:`CacheRepairWarning` says
+where, and the map is learned again.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import hashlib
 import json
 import os
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +31,11 @@ from .learned_map import FORMAT_VERSION, ASMMMap
 from .learning import learn_asmm_map
 from .settings import LearningSettings
 
-__all__ = ["cache_dir", "cached_map", "map_cache_path", "wrist_maps", "WRIST_LEARNING"]
+__all__ = ["cache_dir", "cached_map", "map_cache_path", "wrist_maps", "WRIST_LEARNING", "CacheRepairWarning"]
+
+
+class CacheRepairWarning(UserWarning):
+    """A cached map could not be used: it was moved aside and is learned again."""
 
 #: How the wrist map of each arm of the character is learned (4 joints: 20,000 neurons, about a second each).
 WRIST_LEARNING = LearningSettings(n_samples=20_000)
@@ -76,11 +86,18 @@ def cached_map(chain, settings: LearningSettings, seed: int = 0, folder=None, pr
         True when the map had to be learned now.
     """
     path = map_cache_path(chain, settings, seed, folder)
-    if path.is_file():
+    if path.exists() or path.is_symlink():
         try:
-            return ASMMMap.load(path), False
-        except ModelFileError:
-            pass  # a damaged cache entry is learned again and replaced
+            found = ASMMMap.load(path)
+            problem = found.mismatch(chain)
+            if problem is None:
+                return found, False
+            problem = f"is not a map of {chain.name!r}: {problem}"
+        except ModelFileError as exc:
+            problem = str(exc).replace(f"model file {str(path)!r} ", "", 1)
+        aside = _move_aside(path)
+        warnings.warn(f"the cached map {str(path)!r} {problem}; it was moved to {str(aside)!r} and is learned again",
+                      CacheRepairWarning, stacklevel=2)
     try:  # a folder that cannot be made or written is reported before the learning, not after
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -90,6 +107,21 @@ def cached_map(chain, settings: LearningSettings, seed: int = 0, folder=None, pr
     learned = learn_asmm_map(chain, settings, rng=seed, progress=progress)
     learned.save(path)
     return learned, True
+
+
+def _move_aside(path: Path) -> Path:
+    """Rename the unusable cached map ``path`` to ``<stem>.damaged-<date>[-n].npz`` beside it; the new name."""
+    stamp = time.strftime("%Y%m%dT%H%M%S")
+    for n in range(100):
+        aside = path.with_name(f"{path.stem}.damaged-{stamp}{f'-{n}' if n else ''}{path.suffix}")
+        if not aside.exists():
+            break
+    try:
+        os.replace(path, aside)
+    except OSError as exc:
+        raise InvalidInputError(f"the cached map {str(path)!r} cannot be used and cannot be moved aside "
+                                f"({exc.strerror}): remove it") from None
+    return aside
 
 
 def wrist_maps(character: Character, settings: LearningSettings = WRIST_LEARNING, seed: int = 0, cache=None,

@@ -292,7 +292,8 @@ class LearnedDirection(_PositionTask):
     Raises
     ------
     InvalidInputError
-        If the map was learned for another number of joints or other joint limits.
+        If the map was learned for another number of joints, other joint limits, other joint names or
+        on a chain of another name (the other arm, say).
     """
 
     def __init__(self, chain, model):
@@ -311,6 +312,9 @@ class LearnedDirection(_PositionTask):
                     f"model must be learned for the joints of {getattr(chain, 'name', 'the chain')!r} {list(names)}, "
                     f"got a map of {model.chain_name!r} for {list(model.joint_names)}"
                 )
+            reason = model.mismatch(chain)  # another chain of the same joints: the other arm, say
+            if reason is not None:
+                raise InvalidInputError(f"model must be a map of {getattr(chain, 'name', 'the chain')!r}: {reason}")
             model = model.regressor()
         if not isinstance(model, GRNNRegressor) or not hasattr(model, "n_features_in_"):
             raise InvalidInputError(f"model must be an ASMMMap or a fitted GRNNRegressor, got {model!r}")

@@ -14,17 +14,26 @@ array          shape / dtype       content
 ``lower``      (n_dof,) f8         joint limits the map was learned within [rad]
 ``upper``      (n_dof,) f8
 ``metadata``   () unicode          JSON: ``format`` ("asmm-map"),
-                                   ``format_version`` (2), ``chain_name``,
+                                   ``format_version`` (3), ``chain_name``,
                                    ``joint_names`` (a list; may be absent),
                                    ``chain_source`` (``{"urdf", "tip", "base"}``
                                    for a URDF robot; may be absent),
                                    ``settings`` (every field of
                                    :class:`~asmm.control.settings.LearningSettings`),
                                    ``n_candidates``, ``asmm_version``,
-                                   ``sha256`` of the four arrays
+                                   ``sha256`` of the four arrays and of the
+                                   rest of the metadata
 =============  ==================  =========================================
 
-Files of format version 1 (``n_candidates`` inside ``settings``) still load.
+Files of format versions 1 (``n_candidates`` inside ``settings``) and 2 (whose checksum covers
+the arrays only) still load; every field of every version is checked on load.
+
+Loading is bounded in time and memory: the zip entries' declared sizes, the ``.npy`` headers'
+dtypes and shapes are checked before any array is decompressed, so a file that declares more
+than a map can hold (:data:`MAX_MAP_BYTES`, or more than :data:`MAX_COMPRESSION` times its own
+size), an encrypted entry, an array of another dtype or shape, a non-finite value, a map of
+fewer samples than its ``n_neighbors`` or a damaged stream is a
+:class:`~asmm.errors.ModelFileError` naming the file.
 
 A save writes a temporary file beside the target and renames it, so an
 interrupted save never leaves a half-written map.
@@ -34,7 +43,11 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
+import os
+import stat
 import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -43,25 +56,38 @@ import numpy as np
 from ..fileio import atomic_write
 from ..errors import InvalidInputError, ModelFileError
 from ..memory import GRNNRegressor
-from ..validation import check_int
+from ..validation import as_float_array, check_int
 from .settings import LearningSettings
 
-__all__ = ["ASMMMap", "FORMAT_VERSION"]
+__all__ = ["ASMMMap", "FORMAT_VERSION", "MAX_MAP_BYTES", "MAX_COMPRESSION"]
 
 FORMAT_NAME = "asmm-map"
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 #: Older versions that still load.
-_READABLE_VERSIONS = (1, FORMAT_VERSION)
+_READABLE_VERSIONS = (1, 2, FORMAT_VERSION)
 _ARRAYS = ("inputs", "outputs", "lower", "upper")
+#: Most bytes the arrays of a map file may declare uncompressed (2,000,000 samples of a 30-joint chain fit).
+MAX_MAP_BYTES = 1 << 30
+#: Most a map file's entries may declare uncompressed per byte of the file (learned maps compress by less than 2).
+MAX_COMPRESSION = 20
+#: Bytes every file may declare beyond ``MAX_COMPRESSION`` times its size (headers, metadata, tiny maps).
+_SLACK_BYTES = 1 << 20
+#: Longest metadata JSON [characters].
+_MAX_METADATA = 1 << 20
 
 
-def _digest(arrays: dict) -> str:
+def _digest(arrays: dict, meta: dict | None = None) -> str:
+    """The checksum of a map file: of the arrays, and from format 3 of the metadata but its ``sha256``."""
     h = hashlib.sha256()
     for name in _ARRAYS:
         a = np.ascontiguousarray(arrays[name], dtype=np.float64)
         h.update(name.encode())
         h.update(str(a.shape).encode())
         h.update(a.tobytes())
+    if meta is not None:
+        rest = {k: v for k, v in meta.items() if k != "sha256"}
+        h.update(b"metadata")
+        h.update(json.dumps(rest, sort_keys=True, separators=(",", ":")).encode())
     return h.hexdigest()
 
 
@@ -113,11 +139,22 @@ class ASMMMap:
         if names and (len(names) != self.lower.shape[0] or not all(isinstance(n, str) for n in names)):
             raise InvalidInputError(f"joint_names must be {self.lower.shape[0]} strings, got {list(names)!r}")
         object.__setattr__(self, "joint_names", names)
-        n_dof = self.lower.shape[0]
-        if self.inputs.ndim != 2 or self.inputs.shape[1] != n_dof + 3:
-            raise InvalidInputError(f"inputs must have shape (N, {n_dof + 3}), got {self.inputs.shape}")
-        if self.outputs.shape != (self.inputs.shape[0], n_dof):
-            raise InvalidInputError(f"outputs must have shape ({self.inputs.shape[0]}, {n_dof}), got {self.outputs.shape}")
+        if not isinstance(self.chain_name, str) or not 0 < len(self.chain_name) <= 200:
+            raise InvalidInputError(f"chain_name must be a name of 1 to 200 characters, got {self.chain_name!r}")
+        lower = as_float_array(self.lower, "lower", ndim=1)
+        n_dof = lower.shape[0]
+        if n_dof < 1:
+            raise InvalidInputError("lower must have one limit per joint (at least one), got none")
+        upper = as_float_array(self.upper, "upper", shape=(n_dof,))
+        if np.any(lower > upper):
+            raise InvalidInputError(f"lower must be <= upper, joint by joint, got lower {lower.tolist()} and upper {upper.tolist()}")
+        inputs = as_float_array(self.inputs, "inputs", shape=(None, n_dof + 3))
+        outputs = as_float_array(self.outputs, "outputs", shape=(inputs.shape[0], n_dof))
+        if inputs.shape[0] < self.settings.n_neighbors:
+            raise InvalidInputError(f"inputs must hold at least n_neighbors={self.settings.n_neighbors} samples, "
+                                    f"got {inputs.shape[0]}")
+        for name, value in (("lower", lower), ("upper", upper), ("inputs", inputs), ("outputs", outputs)):
+            object.__setattr__(self, name, value)
 
     @property
     def n_samples(self) -> int:
@@ -188,56 +225,67 @@ class ASMMMap:
             "settings": self.settings.as_dict(),
             "n_candidates": int(self.n_candidates),
             "asmm_version": __version__,
-            "sha256": _digest(arrays),
         }
+        meta["sha256"] = _digest(arrays, meta)
         with atomic_write(path, "wb") as handle:
             np.savez_compressed(handle, metadata=np.array(json.dumps(meta)), **arrays)
         return path
 
     @classmethod
     def load(cls, path) -> "ASMMMap":
-        """Read a map written by :meth:`save`.
+        """Read a map written by :meth:`save`, checking every field (see the module docstring).
 
         Raises
         ------
         ModelFileError
-            If the file is missing, not an asmm map, truncated, altered or of an unknown version.
+            If the file is missing, not a regular file, not an asmm map, truncated, damaged, altered,
+            of an unknown version, or declares more than a map can hold.
         """
         path = Path(path)
-        if not path.is_file():
-            raise ModelFileError(f"model file {str(path)!r} does not exist")
+        where = f"model file {str(path)!r}"
         try:
-            with np.load(path, allow_pickle=False) as data:
-                names = set(data.files)
-                missing = {"metadata", *_ARRAYS} - names
-                if missing:
-                    raise ModelFileError(f"model file {str(path)!r} is not an asmm map: missing {sorted(missing)}")
-                arrays = {name: np.array(data[name], dtype=np.float64) for name in _ARRAYS}
-                meta_text = str(data["metadata"][()])
-        except ModelFileError:
-            raise
-        except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError, TypeError) as exc:
-            raise ModelFileError(f"model file {str(path)!r} is truncated or not an asmm map ({type(exc).__name__}: {exc})") from None
+            mode = os.stat(path).st_mode
+        except FileNotFoundError:
+            raise ModelFileError(f"{where} does not exist") from None
+        except OSError as exc:
+            raise ModelFileError(f"{where} cannot be read: {exc.strerror}") from None
+        if stat.S_ISDIR(mode):
+            raise ModelFileError(f"{where} is a directory, not a map file written by 'asmm learn'")
+        if not stat.S_ISREG(mode):
+            raise ModelFileError(f"{where} is not a regular file (a device, a FIFO or a socket), not a map file")
         try:
-            meta = json.loads(meta_text)
-        except json.JSONDecodeError:
-            raise ModelFileError(f"model file {str(path)!r} has unreadable metadata") from None
+            entries = _read_entries(path)
+        except ModelFileError as exc:
+            raise ModelFileError(f"{where} {exc}") from None
+        except (OSError, ValueError, zipfile.BadZipFile, zlib.error, EOFError, KeyError, TypeError,
+                RuntimeError, NotImplementedError, OverflowError, MemoryError) as exc:
+            raise ModelFileError(f"{where} is damaged: truncated or not an asmm map ({type(exc).__name__}: {exc})") from None
+        arrays = {name: entries[name] for name in _ARRAYS}
+        try:
+            meta = json.loads(str(entries["metadata"][()]))
+        except (json.JSONDecodeError, RecursionError, ValueError):
+            raise ModelFileError(f"{where} has unreadable metadata (not JSON)") from None
         if not isinstance(meta, dict) or meta.get("format") != FORMAT_NAME:
-            raise ModelFileError(f"model file {str(path)!r} is not an asmm map (format {meta.get('format') if isinstance(meta, dict) else None!r})")
+            raise ModelFileError(f"{where} is not an asmm map (format {meta.get('format') if isinstance(meta, dict) else None!r})")
         version = meta.get("format_version")
-        if version not in _READABLE_VERSIONS:
+        if isinstance(version, bool) or version not in _READABLE_VERSIONS:
             raise ModelFileError(
-                f"model file {str(path)!r} has format_version {version!r}, expected one of {list(_READABLE_VERSIONS)}: "
+                f"{where} has format_version {version!r}, expected one of {list(_READABLE_VERSIONS)}: "
                 "learn the map again with this version of asmm"
             )
-        if meta.get("sha256") != _digest(arrays):
-            raise ModelFileError(f"model file {str(path)!r} was altered: its checksum does not match its contents")
+        expected = _digest(arrays, meta if version >= 3 else None)
+        if meta.get("sha256") != expected:
+            what = "its contents" if version >= 3 else "its arrays"
+            raise ModelFileError(f"{where} was altered: its checksum does not match {what}")
         settings = meta.get("settings")
         n_candidates = meta.get("n_candidates", 0)
         if version == 1 and isinstance(settings, dict):  # n_candidates was kept among the settings
             settings = dict(settings)
             n_candidates = settings.pop("n_candidates", 0)
+        joint_names = meta.get("joint_names") or ()
         try:
+            if not isinstance(joint_names, (list, tuple)):
+                raise InvalidInputError(f"joint_names must be a list of names, got {joint_names!r}")
             return cls(
                 inputs=arrays["inputs"],
                 outputs=arrays["outputs"],
@@ -245,9 +293,94 @@ class ASMMMap:
                 upper=arrays["upper"],
                 settings=LearningSettings.from_dict(settings),
                 n_candidates=n_candidates,
-                chain_name=str(meta.get("chain_name", "chain")),
-                joint_names=tuple(meta.get("joint_names") or ()),
+                chain_name=meta.get("chain_name", "chain"),
+                joint_names=tuple(joint_names),
                 chain_source=meta.get("chain_source"),
             )
-        except (InvalidInputError, TypeError) as exc:
-            raise ModelFileError(f"model file {str(path)!r} is inconsistent: {exc}") from None
+        except (InvalidInputError, TypeError, ValueError, OverflowError) as exc:
+            raise ModelFileError(f"{where} is inconsistent: {exc}") from None
+
+    def mismatch(self, chain) -> str | None:
+        """Why this map does not belong to ``chain`` (another name, joints or limits), or None if it does."""
+        name = getattr(chain, "name", None)
+        n_dof = getattr(chain, "n_dof", None)
+        if n_dof is not None and self.n_dof != n_dof:
+            return f"it was learned for {self.n_dof} joints, and {name or 'the chain'!r} has {n_dof}"
+        if isinstance(name, str) and name != "chain" and self.chain_name != "chain" and name != self.chain_name:
+            return f"it was learned on {self.chain_name!r}, not on {name!r}"
+        names = tuple(getattr(chain, "joint_names", ()) or ())
+        if self.joint_names and names and self.joint_names != names:
+            return f"it was learned for the joints {list(self.joint_names)}, and {name or 'the chain'!r} has {list(names)}"
+        lower, upper = getattr(chain, "lower", None), getattr(chain, "upper", None)
+        if lower is not None and upper is not None and not (
+                np.allclose(self.lower, np.asarray(lower, dtype=float)) and np.allclose(self.upper, np.asarray(upper, dtype=float))):
+            return f"it was learned within other joint limits than those of {name or 'the chain'!r}"
+        return None
+
+
+def _read_entries(path: Path) -> dict:
+    """The five arrays of a map file, each checked from its ``.npy`` header before it is decompressed.
+
+    Raises ModelFileError (its message to follow the file's name) on a file that is not a map.
+    """
+    size = path.stat().st_size
+    try:
+        archive = zipfile.ZipFile(path)
+    except zipfile.BadZipFile:
+        raise ModelFileError("is truncated or not an asmm map: not a readable .npz (zip) archive") from None
+    with archive:
+        infos = archive.infolist()
+        names = [info.filename for info in infos]
+        wanted = {f"{n}.npy" for n in ("metadata", *_ARRAYS)}
+        missing = sorted(n[:-4] for n in wanted - set(names))
+        if missing:
+            raise ModelFileError(f"is not an asmm map: missing {missing}")
+        extra = sorted(set(names) - wanted)
+        if extra or len(names) != len(set(names)):
+            raise ModelFileError(f"is not an asmm map: it holds other or repeated entries {extra or sorted(names)}")
+        declared = sum(info.file_size for info in infos)
+        bound = min(MAX_MAP_BYTES, MAX_COMPRESSION * size + _SLACK_BYTES)
+        if declared > bound:
+            raise ModelFileError(f"declares {declared:,} bytes uncompressed in a file of {size:,} bytes, more than a map "
+                                 f"can hold (at most {bound:,}): a damaged file or a zip bomb")
+        out = {}
+        for info in infos:
+            name = info.filename[:-4]
+            if info.flag_bits & 0x1:
+                raise ModelFileError(f"has an encrypted entry {info.filename!r}; map files are never encrypted")
+            if info.compress_type not in (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED):
+                raise ModelFileError(f"has entry {info.filename!r} compressed with method {info.compress_type}, "
+                                     "expected stored or deflated")
+            with archive.open(info) as handle:
+                out[name] = _read_npy(handle, info, name)
+    return out
+
+
+def _read_npy(handle, info, name: str) -> np.ndarray:
+    """One ``.npy`` entry: its header checked (dtype, shape, declared size), then its data read."""
+    version = np.lib.format.read_magic(handle)
+    if version == (1, 0):
+        shape, fortran, dtype = np.lib.format.read_array_header_1_0(handle, max_header_size=10_000)
+    elif version == (2, 0):
+        shape, fortran, dtype = np.lib.format.read_array_header_2_0(handle, max_header_size=10_000)
+    else:
+        raise ModelFileError(f"has entry {name!r} in .npy format {version}, expected 1.0 or 2.0")
+    if name == "metadata":
+        if dtype.kind != "U" or shape != () or dtype.itemsize > 4 * _MAX_METADATA:
+            raise ModelFileError(f"has metadata of dtype {dtype} and shape {shape}, expected one unicode string")
+    else:
+        want_ndim = 2 if name in ("inputs", "outputs") else 1
+        if dtype != np.dtype("<f8") and dtype != np.dtype(">f8"):
+            raise ModelFileError(f"has array {name!r} of dtype {dtype}, expected float64")
+        if len(shape) != want_ndim:
+            raise ModelFileError(f"has array {name!r} of shape {shape}, expected {want_ndim} dimension(s)")
+    nbytes = math.prod(shape) * dtype.itemsize
+    header = handle.tell()
+    if header + nbytes != info.file_size:
+        raise ModelFileError(f"has array {name!r} whose header declares shape {shape} ({nbytes:,} bytes), "
+                             f"but the entry holds {info.file_size - header:,} bytes")
+    data = handle.read(nbytes)
+    if len(data) != nbytes or handle.read(1):
+        raise ModelFileError(f"has array {name!r} shorter or longer than its header declares")
+    array = np.frombuffer(data, dtype=dtype)
+    return array.reshape(shape, order="F" if fortran else "C")
