@@ -12,6 +12,9 @@ located warnings with :meth:`~asmm.gestures.yaml_nodes.NodeReader.warn`:
 from __future__ import annotations
 
 import math
+import weakref
+
+import numpy as np
 
 from ..kinematics.body import Character
 from ..kinematics.hand import FINGER_JOINT_NAMES, THUMB_JOINT_NAMES
@@ -21,6 +24,18 @@ from .targets import format_vector
 from .yaml_nodes import NodeReader
 
 __all__ = ["warn_out_of_reach", "warn_shape_out_of_range", "warn_sync_apart", "warn_path_beyond_timeout"]
+
+
+#: Character -> side -> (shoulder, reach), so that a file of 20,000 gestures does not recompute them for each target.
+_REACHES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _shoulder_and_reach(character: Character, side: str) -> tuple:
+    """The shoulder position (a list) and the arm's reach of ``side``, computed once per character and side."""
+    cache = _REACHES.setdefault(character, {})
+    if side not in cache:
+        cache[side] = (character.arm(side).base[:3, 3].tolist(), character.arm_reach(side))
+    return cache[side]
 
 
 def warn_out_of_reach(reader: NodeReader, character: Character, target: HandTarget, points: list,
@@ -44,10 +59,9 @@ def warn_out_of_reach(reader: NodeReader, character: Character, target: HandTarg
     """
     positions = [target.position] if target.path is None else list(target.path[:, 1:])
     side = target.side
-    shoulder = character.arm(side).base[:3, 3]
-    reach = character.arm_reach(side)
+    shoulder, reach = _shoulder_and_reach(character, side)
     for position, (node, where) in zip(positions, points):
-        distance = math.hypot(*(float(p) - float(s) for p, s in zip(position, shoulder)))
+        distance = math.dist(np.asarray(position, dtype=float).tolist(), shoulder)
         if distance > reach + 1e-9:
             copy = " (its mirror for the left hand)" if mirrored else ""
             reader.warn(node, where,

@@ -175,6 +175,14 @@ class NodeReader:
     # ------------------------------------------------------------ reading nodes
     def compose(self):
         """The node tree of the document (None if it is empty), with YAML errors located."""
+        if _FAST_LOADER is not None:
+            fast = _FAST_LOADER(self.text)
+            try:
+                return fast.get_single_node()
+            except yaml.YAMLError:
+                pass  # read again below, by PyYAML's own composer, for its more precise message
+            finally:
+                fast.dispose()
         loader = None
         try:
             loader = yaml.SafeLoader(self.text)
@@ -227,6 +235,10 @@ class NodeReader:
     def visit(self, node, where: str) -> None:
         """Count a node and refuse the tags of anything but plain values."""
         self.count(node, where)
+        if isinstance(node, ScalarNode) and not _encodable(node.value):
+            bad = next(c for c in node.value if not _encodable(c))
+            self.fail(node, where, "text that can be written as UTF-8",
+                      f"the lone surrogate \\u{ord(bad):04x} (an escape such as \"\\ud800\" that is half of a character)")
         if node.tag not in _ALLOWED_TAGS:
             tag = node.tag.replace(_TAG, "!!", 1) if node.tag.startswith(_TAG) else node.tag
             self.fail(node, where, "plain YAML values (strings, numbers, lists, mappings; no tags such as "
@@ -326,7 +338,7 @@ class NodeReader:
                     value = float(self._constructor.construct_yaml_int(node))
                 elif node.tag == _FLOAT:
                     value = float(self._constructor.construct_yaml_float(node))
-                elif node.tag == _STR and node.style is None and _NUMBER.match(node.value) \
+                elif node.tag == _STR and not node.style and _NUMBER.match(node.value) \
                         and not _LEADING_ZERO.match(node.value):
                     value = float(node.value)
             except OverflowError:
@@ -357,6 +369,21 @@ class NodeReader:
             got = f"a mapping with only {present}" if present else "an empty mapping"
             self.fail(node, where, f"a {key!r} key ({expected})", got)
         return items[key][1]
+
+
+#: libyaml's composer when PyYAML has it: many times faster than PyYAML's own on large files, which is used
+#: only to word the message of a document libyaml refuses (a syntax error, nesting over 1,000 deep, a lone
+#: surrogate escape).
+_FAST_LOADER = getattr(yaml, "CSafeLoader", None)
+
+
+def _encodable(text: str) -> bool:
+    """Whether ``text`` can be written as UTF-8 (it holds no lone surrogate such as ``"\\ud800"``)."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return True
 
 
 def _key_id(key):
