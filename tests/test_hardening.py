@@ -1,0 +1,387 @@
+"""Hostile and careless inputs: each refused with exit 2 (or ModelFileError) and a clear message, in bounded
+time and memory, with nothing clobbered and nothing left behind (docs/reliability.md)."""
+
+import io
+import json
+import os
+import signal
+import stat
+import subprocess
+import sys
+import time
+import zipfile
+
+import numpy as np
+import pytest
+
+from asmm import ModelFileError, human_arm
+from asmm.cli import main
+from asmm.control import ASMMMap, LearningSettings, learn_asmm_map
+from asmm.control.learned_map import _digest
+from asmm.fileio import TMP_MARK, atomic_write, fresh_folder
+
+
+def run(argv, capsys):
+    try:
+        status = main(argv)
+    except SystemExit as exc:  # argparse's own errors
+        status = exc.code
+    return status, capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def small_map():
+    return learn_asmm_map(human_arm(), LearningSettings(n_samples=100), rng=0)
+
+
+@pytest.fixture
+def map_file(tmp_path, small_map):
+    return small_map.save(tmp_path / "m.npz")
+
+
+# ---------------------------------------------------------------------- command line
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["learn", "--samples", "100", "--out", "h.npz", "--height", "1e-10"], "height (--height) must be between 0.5 and 2.75 m"),
+        (["learn", "--samples", "100", "--out", "h.npz", "--height", "1e308"], "height (--height) must be between"),
+        (["reach", "--gsmm", "--target", "0.3", "0.3", "0.8", "--height", "1e300"], "height (--height) must be between"),
+        (["reach", "--gsmm", "--target", "0.3", "0.3", "0.8", "--max-steps", "99999999999"],
+         "max_steps (--max-steps) must be <= 100,000"),
+        (["reproduce", "--out", "d", "--workers", "2147483648"], "workers (--workers) must be <= 256"),
+        (["reproduce", "--out", "d", "--workers", "100000000"], "workers (--workers) must be <= 256"),
+        (["learn", "--samples", "100000000", "--out", "h.npz"], "n_samples (--samples) must be <= 2,000,000"),
+        (["learn", "--samples", "300000", "--out", "h.npz"], "pass --yes to run it anyway"),
+        (["reproduce", "--sizes", "99999999999999", "--out", "d"], "sizes (--sizes) must be <= 2,000,000"),
+        (["reproduce", "--sizes", "1000,300000", "--out", "d"], "pass --yes"),
+        (["demo", "--fps", "100000"], "fps (--fps) must be <= 120"),
+        (["reach", "--model", ".", "--target", "0.3", "0.3", "0.8"], "is a directory, not a map file"),
+        (["reach", "--model", "/dev/null", "--target", "0.3", "0.3", "0.8"], "is not a regular file"),
+        (["learn", "--samples", "100", "--out", "/proc/nowhere/h.npz"], "--out must be in an existing directory"),
+        (["learn", "--samples", "100", "--out", "/dev/null"], "--out must be a regular file or a new name, got a character device"),
+    ],
+)
+def test_limits_and_unclear_cases_exit_2_before_any_work(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    started = time.perf_counter()
+    status, err = run(argv, capsys)
+    assert status == 2 and message in err, err
+    assert "Traceback" not in err
+    assert time.perf_counter() - started < 10
+    assert not [p for p in tmp_path.iterdir() if p.name != "d"]  # nothing written
+
+
+def test_a_text_file_as_model_is_not_a_zip(tmp_path, capsys):
+    text = tmp_path / "t.npz"
+    text.write_text("hello")
+    status, err = run(["reach", "--model", str(text), "--target", "0.3", "0.3", "0.8"], capsys)
+    assert status == 2 and "not a readable .npz (zip) archive" in err and "allow_pickle" not in err
+
+
+def test_workers_above_the_cores_are_warned_about(capsys, tmp_path, monkeypatch):
+    import asmm.experiments as experiments
+
+    monkeypatch.setattr(experiments, "reproduce", lambda settings, out, workers, **kw: [])
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    status, err = run(["reproduce", "--quick", "--workers", "8", "--out", str(tmp_path / "r")], capsys)
+    assert status == 0 and "more than the 2 cores" in err
+
+
+def test_the_workers_are_at_most_the_tasks():
+    from asmm.experiments import QUICK, ReproduceSettings
+    from asmm.experiments.protocol import useful_workers
+
+    assert useful_workers(ReproduceSettings(**QUICK)) == 13
+
+
+# ---------------------------------------------------------------------- writes
+def test_out_refuses_a_fifo_a_symlink_and_an_input(tmp_path, capsys, map_file):
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    link = tmp_path / "link.csv"
+    link.symlink_to(tmp_path / "target.csv")
+    reach = ["reach", "--model", str(map_file), "--target", "0.3", "0.3", "0.8", "--out"]
+    for out, message in ((fifo, "got a FIFO"), (link, "must not be a symbolic link"), (map_file, "which is --model")):
+        before = map_file.read_bytes()
+        status, err = run([*reach, str(out)], capsys)
+        assert status == 2 and message in err, err
+        assert map_file.read_bytes() == before
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and link.is_symlink() and not (tmp_path / "target.csv").exists()
+
+
+def test_stale_temporary_files_are_removed_by_the_next_write(tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp_path / f".m.npz{TMP_MARK}{dead.pid}-abc.tmp"
+    stale.write_text("left by a killed run")
+    mine = tmp_path / f".m.npz{TMP_MARK}{os.getpid()}-abc.tmp"  # a live process's: kept
+    mine.write_text("in progress")
+    with atomic_write(tmp_path / "m.npz") as handle:
+        handle.write("x")
+    assert not stale.exists() and mine.exists()
+
+
+def test_a_killed_save_leaves_nothing_after_the_next_run(tmp_path):
+    code = ("import time, asmm.fileio as f\n"
+            f"with f.atomic_write({str(tmp_path / 'out.txt')!r}) as h:\n"
+            "    h.write('x'); h.flush(); print('ready', flush=True); time.sleep(60)\n")
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "ready"
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    assert [p.name for p in tmp_path.iterdir() if TMP_MARK in p.name]  # left behind by the kill
+    with atomic_write(tmp_path / "out.txt") as handle:
+        handle.write("y")
+    assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
+
+
+def test_an_output_folder_is_swapped_in_whole(tmp_path):
+    out = tmp_path / "out"
+    owned = lambda name: name.endswith(".txt")  # noqa: E731
+    with fresh_folder(out, owned) as work:
+        (work / "a.txt").write_text("1")
+        (work / "b.txt").write_text("1")
+    with pytest.raises(RuntimeError):
+        with fresh_folder(out, owned) as work:
+            (work / "a.txt").write_text("2")
+            raise RuntimeError("killed midway")
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "b.txt"] and (out / "a.txt").read_text() == "1"
+    with fresh_folder(out, owned) as work:
+        (work / "a.txt").write_text("3")
+    assert [p.name for p in out.iterdir()] == ["a.txt"]  # b.txt was the earlier run's
+    (out / "notes.md").write_text("the user's")
+    with fresh_folder(out, owned) as work:
+        (work / "c.txt").write_text("4")
+    assert sorted(p.name for p in out.iterdir()) == ["c.txt", "notes.md"]
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+def test_protocol_workers_end_with_a_killed_parent(tmp_path):
+    code = ("import os, time, concurrent.futures as cf\n"
+            "from asmm.processes import watch_parent\n"
+            "pool = cf.ProcessPoolExecutor(2, initializer=watch_parent, initargs=(os.getpid(),))\n"
+            "fs = [pool.submit(time.sleep, 60) for _ in range(2)]\n"
+            "time.sleep(1.0)\n"
+            "print(' '.join(str(p) for p in pool._processes), flush=True)\n"
+            "time.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    pids = [int(p) for p in parent.stdout.readline().split()]
+    assert len(pids) == 2
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and any(_running(p) for p in pids):
+        time.sleep(0.1)
+    assert not any(_running(p) for p in pids)
+
+
+def _running(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as handle:
+            return handle.read().split()[2] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_sigterm_stops_reproduce_and_its_workers(tmp_path):
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    child = subprocess.Popen([sys.executable, "-m", "asmm.cli", "reproduce", "--runs", "2", "--targets", "40",
+                              "--sizes", "3000,6000", "--workers", "2", "--out", str(tmp_path / "r")],
+                             stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.monotonic() + 20
+    kids = []
+    while time.monotonic() < deadline and len(kids) < 2:
+        kids = _children(child.pid)
+        time.sleep(0.2)
+    assert len(kids) >= 2
+    child.send_signal(signal.SIGTERM)
+    assert child.wait(timeout=10) == 143
+    assert "terminated" in child.stderr.read()
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and any(_running(p) for p in kids):
+        time.sleep(0.1)
+    assert not any(_running(p) for p in kids)
+    assert not (tmp_path / "r").exists() and not list(tmp_path.iterdir())
+
+
+def _children(pid):
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as handle:
+                    if int(handle.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        out.append(int(entry))
+            except (OSError, IndexError, ValueError):
+                pass
+    return out
+
+
+# ---------------------------------------------------------------------- model files
+def _members(path):
+    with zipfile.ZipFile(path) as archive:
+        return {info.filename: archive.read(info) for info in archive.infolist()}
+
+
+def _write_members(path, members, compression=zipfile.ZIP_DEFLATED):
+    with zipfile.ZipFile(path, "w", compression) as archive:
+        for name, data in members.items():
+            archive.writestr(name, data)
+
+
+def _npy(array):
+    buffer = io.BytesIO()
+    np.lib.format.write_array(buffer, np.asarray(array), allow_pickle=False)
+    return buffer.getvalue()
+
+
+def _craft(path, change_arrays=None, change_meta=None):
+    """Rewrite a map file with some arrays or metadata changed and its checksum made again."""
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays.pop("metadata")[()]))
+    if change_arrays:
+        change_arrays(arrays)
+    if change_meta:
+        change_meta(meta)
+    try:
+        meta["sha256"] = _digest({k: np.asarray(v, dtype=float) for k, v in arrays.items()}, meta)
+    except (TypeError, ValueError):
+        pass
+    members = {f"{k}.npy": _npy(v) for k, v in arrays.items()}
+    members["metadata.npy"] = _npy(np.array(json.dumps(meta)))
+    _write_members(path, members)
+
+
+@pytest.mark.parametrize(
+    "change_meta, message",
+    [
+        (lambda m: m["settings"].update(n_neighbors=0), "n_neighbors must be >= 1"),
+        (lambda m: m["settings"].update(n_neighbors=-3), "n_neighbors must be >= 1"),
+        (lambda m: m["settings"].update(n_neighbors=4.5), "n_neighbors must be an integer"),
+        (lambda m: m["settings"].update(n_neighbors="forty"), "n_neighbors must be an integer"),
+        (lambda m: m["settings"].update(n_neighbors=10 ** 12), "n_samples must be >= n_neighbors"),
+        (lambda m: m["settings"].update(n_neighbors=500, n_samples=1000), "at least n_neighbors=500 samples"),
+        (lambda m: m["settings"].update(bandwidth=0), "bandwidth must be > 0"),
+        (lambda m: m["settings"].update(bandwidth=float("nan")), "bandwidth must be finite"),
+        (lambda m: m["settings"].update(bandwidth="x"), "bandwidth must be a real number"),
+        (lambda m: m["settings"].update(joint_weight=-1), "joint_weight must be >= 0"),
+        (lambda m: m.update(settings=[1]), "settings must be a dictionary"),
+        (lambda m: m.update(settings=None), "settings must be a dictionary"),
+        (lambda m: m.update(chain_name=""), "chain_name must be a name"),
+        (lambda m: m.update(joint_names="abc"), "joint_names must be"),
+        (lambda m: m.update(format_version=True), "format_version True"),
+    ],
+)
+def test_edited_metadata_is_refused_even_with_a_new_checksum(map_file, change_meta, message):
+    _craft(map_file, change_meta=change_meta)
+    with pytest.raises(ModelFileError, match=message) as info:
+        ASMMMap.load(map_file)
+    assert str(map_file) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (lambda a: a["inputs"].__setitem__((0, 0), np.inf), "inputs must contain only finite numbers"),
+        (lambda a: a["outputs"].__setitem__((0, 0), np.nan), "outputs must contain only finite numbers"),
+        (lambda a: a.update(lower=a["lower"][:3]), "joint_names must be 3 strings"),
+        (lambda a: a.update(upper=a["upper"][:3]), "upper must have shape"),
+        (lambda a: a.update(inputs=a["inputs"][:5], outputs=a["outputs"][:5]), "at least n_neighbors=40 samples"),
+        (lambda a: a.update(inputs=a["inputs"] > 0), "of dtype bool, expected float64"),
+        (lambda a: a.update(lower=a["lower"].astype(np.int64)), "of dtype int64, expected float64"),
+        (lambda a: a.update(outputs=a["outputs"].astype(np.float16)), "of dtype float16, expected float64"),
+        (lambda a: a.update(upper=np.zeros(7, dtype="datetime64[s]")), "expected float64"),
+    ],
+)
+def test_crafted_arrays_are_refused(map_file, change, message):
+    _craft(map_file, change_arrays=change)
+    with pytest.raises(ModelFileError, match=message):
+        ASMMMap.load(map_file)
+
+
+def test_a_flipped_byte_is_a_model_file_error(map_file):
+    data = bytearray(map_file.read_bytes())
+    with zipfile.ZipFile(map_file) as archive:
+        info = archive.getinfo("inputs.npy")
+    data[info.header_offset + 30 + len(info.filename) + 200] ^= 0xFF
+    map_file.write_bytes(bytes(data))
+    with pytest.raises(ModelFileError, match="damaged|altered"):
+        ASMMMap.load(map_file)
+
+
+def test_a_huge_declared_shape_is_refused_before_reading(map_file):
+    members = _members(map_file)
+    header = b"{'descr': '<f8', 'fortran_order': False, 'shape': (3000000000, 10), }"
+    header += b" " * (118 - len(header)) + b"\n"
+    members["inputs.npy"] = b"\x93NUMPY\x01\x00" + len(header).to_bytes(2, "little") + header + b"\0" * 80
+    _write_members(map_file, members)
+    with pytest.raises(ModelFileError, match="header declares shape"):
+        ASMMMap.load(map_file)
+
+
+def test_an_encrypted_entry_is_refused(map_file):
+    data = bytearray(map_file.read_bytes())
+    with zipfile.ZipFile(map_file) as archive:
+        info = archive.getinfo("lower.npy")
+    data[info.header_offset + 6] |= 0x1  # the local header's flag
+    for at in range(len(data) - 4):  # every central directory record of lower.npy
+        if data[at:at + 4] == b"PK\x01\x02" and data[at + 46:at + 46 + 9] == b"lower.npy":
+            data[at + 8] |= 0x1
+    map_file.write_bytes(bytes(data))
+    with pytest.raises(ModelFileError, match="encrypted"):
+        ASMMMap.load(map_file)
+
+
+def test_a_zip_bomb_is_refused_at_once(map_file):
+    members = _members(map_file)
+    members["inputs.npy"] = _npy(np.zeros((4_000_000, 10)))  # 320 MB of zeros, a few hundred kB compressed
+    _write_members(map_file, members)
+    started = time.perf_counter()
+    with pytest.raises(ModelFileError, match="zip bomb"):
+        ASMMMap.load(map_file)
+    assert time.perf_counter() - started < 2
+
+
+# ---------------------------------------------------------------------- the cache and the chain of a map
+def test_a_map_of_the_left_arm_is_refused_for_the_right_one(tmp_path, capsys):
+    from asmm.control.cache import CacheRepairWarning, cached_map, map_cache_path
+    from asmm.kinematics.presets import arm_wrist_chain
+
+    small = LearningSettings(n_samples=100, batch_size=64)
+    right, left = arm_wrist_chain(human_arm()), arm_wrist_chain(human_arm(side="left"))
+    cached_map(left, small, 0, tmp_path)
+    map_cache_path(left, small, 0, tmp_path).replace(map_cache_path(right, small, 0, tmp_path))
+    with pytest.warns(CacheRepairWarning, match="is not a map of 'right_arm_wrist'"):
+        got, learned = cached_map(right, small, 0, tmp_path)
+    assert learned and got.chain_name == "right_arm_wrist"
+    left_map = learn_asmm_map(human_arm(side="left"), LearningSettings(n_samples=100), rng=0)
+    path = left_map.save(tmp_path / "left.npz")
+    status, err = run(["reach", "--model", str(path), "--target", "0.3", "0.3", "0.8"], capsys)
+    assert status == 2 and "learned on 'left_arm', not on 'right_arm'" in err
+
+
+# ---------------------------------------------------------------------- gesture files
+@pytest.mark.parametrize("where", ["name", "gesture"])
+def test_a_lone_surrogate_is_refused_with_its_place(tmp_path, capsys, where):
+    name, gesture = ('"a\\ud800"', "wave") if where == "name" else ("ok", '"w\\udc00"')
+    path = tmp_path / "g.yaml"
+    path.write_text(f"name: {name}\ngestures:\n  - name: {gesture}\n    targets:\n      - {{hand: right, place: chest}}\n")
+    status, err = run(["animate", str(path), "--out", str(tmp_path / "out")], capsys)
+    assert status == 2 and "lone surrogate" in err
+    assert ("line 1, column 7" if where == "name" else "line 3, column 11") in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_large_legal_gesture_file_reads_in_seconds(tmp_path):
+    from asmm.gestures import load_gesture_file
+
+    lines = ["name: big", "gestures:"]
+    lines += [f"- targets: [{{hand: right, place: chin, sync: s{i}}}, {{hand: left, place: chest}}]" for i in range(20000)]
+    path = tmp_path / "big.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    started = time.process_time()
+    program, _ = load_gesture_file(path)
+    assert len(program.gestures) == 20000
+    assert time.process_time() - started < 30  # about 15 s of CPU before libyaml; 3 to 6 s on a loaded machine
