@@ -44,6 +44,11 @@ from .settings import LearningSettings
 __all__ = ["learn_asmm_map", "draw_candidates", "joint_sensitivity"]
 
 
+#: The learning gives up, naming ``epsilon``, after this many candidates per neuron asked for
+#: (a 7-joint arm stores about every candidate, a robot with the sensory test about one in two).
+MAX_CANDIDATES_PER_SAMPLE = 200
+
+
 def draw_candidates(chain, n: int, step: float, rng: np.random.Generator):
     """Steps 1 and 2 of the algorithm for ``n`` candidates.
 
@@ -159,6 +164,11 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
         n_candidates += start
         if progress is not None:
             progress(n_stored, target)
+        if n_stored < target and n_candidates > MAX_CANDIDATES_PER_SAMPLE * target:
+            raise InvalidInputError(
+                f"epsilon must let the learning store n_samples={target:,} neurons, got {eps:g}: after "
+                f"{n_candidates:,} candidates ({MAX_CANDIDATES_PER_SAMPLE} per neuron asked for) only {n_stored:,} "
+                "were new by more than epsilon; lower it")
     return ASMMMap(
         inputs=np.concatenate(stored_x),
         outputs=np.concatenate(stored_d),
