@@ -276,15 +276,25 @@ def _swap_in(work: Path, path: Path, outputs) -> None:
     os.umask(umask)
     os.chmod(work, 0o777 & ~umask)  # mkdtemp's folder is 0700
     if not path.exists():
-        os.rename(work, path)
-        return
+        try:
+            os.rename(work, path)
+            return
+        except OSError:
+            pass  # another run made it meanwhile: replaced as below
     old = list(os.scandir(path))
     if all(outputs(e.name) and e.is_file(follow_symlinks=False) for e in old) and not path.is_symlink():
         aside = Path(tempfile.mkdtemp(prefix=f".{path.name}{TMP_MARK}{os.getpid()}-", dir=path.parent))
-        os.rename(path, aside / "old")
-        os.rename(work, path)
-        shutil.rmtree(aside, ignore_errors=True)
-        return
+        try:
+            os.rename(path, aside / "old")
+            os.rename(work, path)
+            return
+        except OSError:
+            if not path.exists() and (aside / "old").is_dir():
+                os.rename(aside / "old", path)  # another run swapped first: this run's files go in one by one
+            path.mkdir(exist_ok=True)
+            old = list(os.scandir(path))
+        finally:
+            shutil.rmtree(aside, ignore_errors=True)
     new = {p.name for p in work.iterdir()}
     for name in sorted(new):
         os.replace(work / name, path / name)
