@@ -65,7 +65,8 @@ def changed_arm(arm: KinematicChain, change: str):
     chain
         A :class:`KinematicChain` (``forearm``, ``tool``, ``stiff-elbow``) or a
         :class:`BlackBoxChain` whose ``forward`` is the sensed end point (``rotation``),
-        with the arm's joint names.
+        with the arm's joint names and its name: the changed body is the same arm, altered,
+        and the arm's map is meant to drive it (a map is refused on a chain of another name).
 
     Raises
     ------
@@ -85,7 +86,7 @@ def changed_arm(arm: KinematicChain, change: str):
     check_arm(arm)
     if change not in BODY_CHANGES:
         raise InvalidInputError(f"change must be one of {BODY_CHANGES}, got {change!r}")
-    name = f"{arm.name} ({change})"
+    name = arm.name
     if change == "rotation":
         centre, turn = arm.base[:3, 3].copy(), _turn_z(ROTATION_DEG)
 
