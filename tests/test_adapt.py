@@ -108,3 +108,12 @@ def test_adapt_bad_input_exits_2_with_the_option_named(argv, message, capsys, tm
 def test_records_are_the_same_serial_or_parallel():
     settings = AdaptSettings(changes=("tool", "stiff-elbow"), reaches=(2, 3, 2), runs=1, n_samples=300)
     assert run_adaptation(settings, workers=2).records == run_adaptation(settings, workers=1).records
+
+
+def test_runaway_sizes_are_refused_before_any_work(tmp_path, capsys):
+    for argv, message in ((["--reaches", "99999999999"], "reaches (--reaches) must be <= 10,000"),
+                          (["--runs", "5000"], "runs (--runs) must be <= 1,000"),
+                          (["--workers", "2147483648"], "workers (--workers) must be <= 256")):
+        assert main(["adapt", "--quick", *argv, "--out", str(tmp_path / "out")]) == 2
+        assert message in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

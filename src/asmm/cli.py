@@ -288,11 +288,12 @@ def _cmd_adapt(args) -> int:
         if value is not None:
             values[key] = value
     settings = AdaptSettings(**values)
+    workers = _check_workers(args)
     progress = _Progress("adapt", "tasks")
     command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm adapt"
     started = time.perf_counter()
     try:
-        paths = adapt(settings, args.out, workers=args.workers, progress=progress, command=command)
+        paths = adapt(settings, args.out, workers=workers, progress=progress, command=command)
     finally:
         progress.close()
     print(f"wrote {len(paths)} files to {args.out} in {time.perf_counter() - started:.0f} s:")

@@ -69,6 +69,12 @@ RECORD_KEYS = ("controller", "change", "run", "phase", "reach", "reached", "time
                "initial_direction_error_deg", "path_ratio")
 
 
+#: Most reaches in one phase of :class:`AdaptSettings` (the human experiments use a few hundred).
+MAX_REACHES = 10_000
+#: Most runs of :class:`AdaptSettings`.
+MAX_RUNS = 1_000
+
+
 @dataclass(frozen=True)
 class AdaptSettings:
     """Every parameter of the adaptation experiment; written into ``adapt.json``.
@@ -132,9 +138,10 @@ class AdaptSettings:
         if len(reaches) != 3:
             raise InvalidInputError(f"reaches must be 3 numbers (before, after, washout), got {list(reaches)}")
         for n in reaches:
-            check_int(n, "reaches", minimum=1)
+            check_int(n, "reaches", minimum=1, maximum=MAX_REACHES,
+                      reason="reaches per phase; each is a simulated movement of every controller")
         object.__setattr__(self, "reaches", reaches)
-        check_int(self.runs, "runs", minimum=1)
+        check_int(self.runs, "runs", minimum=1, maximum=MAX_RUNS, reason="each run repeats every controller and change")
         check_int(self.seed, "seed", minimum=0)
         if self.learner not in LEARNERS:
             raise InvalidInputError(f"learner must be one of {LEARNERS}, got {self.learner!r}")
