@@ -5,6 +5,7 @@ import warnings
 import numpy as np
 import pytest
 
+# an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
 bvhio = pytest.importorskip("bvhio")
 glm = pytest.importorskip("glm")
 

@@ -151,6 +151,7 @@ def test_animate_reports_a_bad_gesture_file(tmp_path, capsys):
 
 
 def test_learn_a_urdf_robot(tmp_path, capsys):
+    # an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
     pybullet_data = pytest.importorskip("pybullet_data")
     pytest.importorskip("yourdfpy")
     from asmm.control import ASMMMap
@@ -183,6 +184,7 @@ def test_reach_with_a_relative_tolerance(capsys):
 
 
 def test_reach_a_urdf_robot_with_its_map(tmp_path, capsys):
+    # an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
     pybullet_data = pytest.importorskip("pybullet_data")
     pytest.importorskip("yourdfpy")
     urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")
@@ -198,6 +200,7 @@ def test_reach_a_urdf_robot_with_its_map(tmp_path, capsys):
 
 
 def test_a_robot_map_finds_its_urdf_where_it_was_or_beside_it(tmp_path, capsys):
+    # an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
     pybullet_data = pytest.importorskip("pybullet_data")
     pytest.importorskip("yourdfpy")
     import shutil
@@ -221,6 +224,7 @@ def test_a_robot_map_finds_its_urdf_where_it_was_or_beside_it(tmp_path, capsys):
 
 
 def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
+    # an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
     pybullet_data = pytest.importorskip("pybullet_data")
     pytest.importorskip("yourdfpy")
     urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")

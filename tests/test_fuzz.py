@@ -192,6 +192,6 @@ def test_crafted_metadata_with_a_valid_checksum(field, value, map_bytes, tmp_pat
 
 def test_the_command_line_fuzz_also_ran_commands_through():
     """Run after the fuzz tests above (file order): some of the generated commands were legal and ran."""
-    if not STATUSES:
+    if not STATUSES:  # run alone (-k), the fuzz tests that fill STATUSES did not run: nothing to check
         pytest.skip("the command-line fuzz tests did not run in this session")
     assert 0 in STATUSES or 1 in STATUSES

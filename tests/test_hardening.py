@@ -156,7 +156,7 @@ def test_an_output_folder_is_swapped_in_whole(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
 
 
-@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")  # the test kills a forked parent (POSIX only)
 def test_protocol_workers_end_with_a_killed_parent(tmp_path):
     code = ("import os, time, concurrent.futures as cf\n"
             "from asmm.processes import watch_parent\n"

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+# an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
 pytest.importorskip("viser")
 
 from asmm.kinematics.body import Character  # noqa: E402
@@ -42,9 +43,9 @@ def screenshot(driver) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def browser():
-    if CHROMIUM is None or DRIVER is None:
+    if CHROMIUM is None or DRIVER is None:  # the issue allows this one skip: .ci/run installs Chromium where it can
         pytest.skip("no Chromium here (apt-get install chromium chromium-driver)")
-    webdriver = pytest.importorskip("selenium.webdriver")
+    webdriver = pytest.importorskip("selenium.webdriver")  # selenium is in the test extra; skipped only without it
     from selenium.webdriver.chrome.service import Service
 
     options = webdriver.ChromeOptions()

@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+# an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
 pytest.importorskip("viser")
 
 from asmm.errors import InvalidInputError  # noqa: E402

@@ -27,6 +27,7 @@ def test_error_rate_falls_with_more_samples():
 
 
 def _iiwa():
+    # an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
     pybullet_data = pytest.importorskip("pybullet_data")
     pytest.importorskip("yourdfpy")
     return os.path.join(pybullet_data.getDataPath(), "kuka_iiwa/model.urdf")

@@ -10,6 +10,7 @@ import pytest
 
 from asmm import InvalidInputError, KinematicChain, human_arm, load_urdf, write_urdf
 
+# an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
 pybullet = pytest.importorskip("pybullet")
 pybullet_data = pytest.importorskip("pybullet_data")
 pytest.importorskip("yourdfpy")

@@ -253,13 +253,22 @@ def _cmd_reproduce(args) -> int:
     changes = {"learning": _learning(settings.learning, args), "loop": _loop(settings.loop, args)}
     settings = replace(settings, **changes)
     _check_big(max(settings.sizes), "--sizes", args.yes)
-    progress = _Progress("reproduce", "tasks")
-    command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm reproduce"
+    return _experiment("reproduce", reproduce, settings, args.out, workers)
+
+
+def _experiment(name: str, run, settings, out, workers: int, timed: bool = False) -> int:
+    """Run ``run(settings, out, ...)`` (reproduce, adapt) with progress and list the files it wrote."""
+    import time
+
+    progress = _Progress(name, "tasks")
+    command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else f"asmm {name}"
+    started = time.perf_counter()
     try:
-        paths = reproduce(settings, args.out, workers=workers, progress=progress, command=command)
+        paths = run(settings, out, workers=workers, progress=progress, command=command)
     finally:
         progress.close()
-    print(f"wrote {len(paths)} files to {args.out}:")
+    took = f" in {time.perf_counter() - started:.0f} s" if timed else ""
+    print(f"wrote {len(paths)} files to {out}{took}:")
     for p in paths:
         print(f"  {p}")
     return 0
@@ -274,8 +283,6 @@ def _reaches(text: str) -> tuple:
 
 
 def _cmd_adapt(args) -> int:
-    import time
-
     from .experiments import ADAPT_QUICK, AdaptSettings, adapt
 
     values = dict(ADAPT_QUICK) if args.quick else {}
@@ -288,18 +295,7 @@ def _cmd_adapt(args) -> int:
         if value is not None:
             values[key] = value
     settings = AdaptSettings(**values)
-    workers = _check_workers(args)
-    progress = _Progress("adapt", "tasks")
-    command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else "asmm adapt"
-    started = time.perf_counter()
-    try:
-        paths = adapt(settings, args.out, workers=workers, progress=progress, command=command)
-    finally:
-        progress.close()
-    print(f"wrote {len(paths)} files to {args.out} in {time.perf_counter() - started:.0f} s:")
-    for p in paths:
-        print(f"  {p}")
-    return 0
+    return _experiment("adapt", adapt, settings, args.out, _check_workers(args), timed=True)
 
 
 def _wrist_maps(character, cache_dir) -> dict:

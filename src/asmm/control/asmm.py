@@ -65,15 +65,4 @@ class ASMM(SensoryMotorLoop):
             self.direction_model.break_series()
             parts.append(super()._run(targets[i : i + 1], q0[i : i + 1], record))
         self.direction_model.break_series()
-        first = parts[0]
-        return BatchReachResult(
-            reached=np.concatenate([p.reached for p in parts]),
-            steps=np.concatenate([p.steps for p in parts]),
-            residual=np.concatenate([p.residual for p in parts]),
-            status=np.concatenate([p.status for p in parts]),
-            q_final=np.concatenate([p.q_final for p in parts]),
-            distance=np.concatenate([p.distance for p in parts]),
-            q=np.concatenate([p.q for p in parts]) if record else None,
-            dt=first.dt,
-            direction=first.direction,
-        )
+        return BatchReachResult.concatenate(parts)

@@ -184,6 +184,23 @@ class BatchReachResult:
     dt: float
     direction: str = ""
 
+    @classmethod
+    def concatenate(cls, parts) -> "BatchReachResult":
+        """One result of the trials of ``parts`` (results of the same loop), in order."""
+        parts = list(parts)
+        first = parts[0]
+        return cls(
+            reached=np.concatenate([p.reached for p in parts]),
+            steps=np.concatenate([p.steps for p in parts]),
+            residual=np.concatenate([p.residual for p in parts]),
+            status=np.concatenate([p.status for p in parts]),
+            q_final=np.concatenate([p.q_final for p in parts]),
+            distance=np.concatenate([p.distance for p in parts]),
+            q=None if first.q is None else np.concatenate([p.q for p in parts]),
+            dt=first.dt,
+            direction=first.direction,
+        )
+
     def __len__(self) -> int:
         return self.reached.shape[0]
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..errors import InvalidInputError
-from ..fileio import atomic_write
+from ..fileio import atomic_write, check_output_folder, fresh_folder
 from .adapt_report import render_adapt_report, write_curves
 from .adaptation import run_adaptation
 
@@ -32,16 +31,19 @@ def adapt(settings, out_dir, workers: int = 1, progress=None, command: str = "as
     -------
     list of Path
     """
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InvalidInputError(f"out must be a directory, got the file {str(out_dir)!r}")
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = check_output_folder(out_dir, "out")
     result = run_adaptation(settings, workers=workers, progress=progress).to_json()
-    json_path = out_dir / "adapt.json"
-    with atomic_write(json_path) as handle:
-        handle.write(json.dumps(result, indent=1, allow_nan=False) + "\n")
-    curves = write_curves(result, out_dir / "adapt_curves.png")
-    report = out_dir / "adapt.md"
-    with atomic_write(report) as handle:
-        handle.write(render_adapt_report(result, command))
-    return [json_path, curves, report]
+    with fresh_folder(out_dir, ADAPT_FILES.__contains__, "out") as work:  # swapped in whole, as reproduce does
+        json_path = work / "adapt.json"
+        with atomic_write(json_path) as handle:
+            handle.write(json.dumps(result, indent=1, allow_nan=False) + "\n")
+        curves = write_curves(result, work / "adapt_curves.png")
+        report = work / "adapt.md"
+        with atomic_write(report) as handle:
+            handle.write(render_adapt_report(result, command))
+        written = [json_path, curves, report]
+    return [out_dir / p.name for p in written]
+
+
+#: The files :func:`adapt` writes.
+ADAPT_FILES = frozenset({"adapt.json", "adapt_curves.png", "adapt.md"})

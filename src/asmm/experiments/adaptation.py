@@ -39,16 +39,13 @@ each run with one BLAS thread: results are identical in one process or in
 from __future__ import annotations
 
 import concurrent.futures as cf
-import os
-import platform
 import time
 from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .. import __version__
-from ..control import ASMM, LearningSettings, LoopParameters, OnlineLearning, SensoryMotorLoop, learn_asmm_map
+from ..control import ASMM, BatchReachResult, LearningSettings, LoopParameters, OnlineLearning, SensoryMotorLoop, learn_asmm_map
 from ..control.direction import InternalModelGradient
 from ..control.online import OnlineDirection
 from ..control.parametric import LEARNERS, OnlineMLP, fit_mlp
@@ -56,7 +53,7 @@ from ..errors import InvalidInputError
 from ..kinematics import human_arm
 from ..kinematics.changes import BODY_CHANGES, changed_arm
 from ..validation import check_int, check_positive
-from .protocol import _SerialExecutor
+from .protocol import _SerialExecutor, _versions
 
 __all__ = ["AdaptSettings", "ADAPT_QUICK", "CONTROLLERS", "PHASES", "RECORD_KEYS", "run_adaptation", "reach_metrics"]
 
@@ -304,23 +301,7 @@ def _sequential(loop: SensoryMotorLoop, targets: np.ndarray, q0: np.ndarray):
         model.break_series()
         parts.append(SensoryMotorLoop._run(loop, targets[i : i + 1], q0[i : i + 1], True))
     model.break_series()
-    return _stack(parts)
-
-
-def _stack(parts):
-    from ..control.loop import BatchReachResult
-
-    return BatchReachResult(
-        reached=np.concatenate([r.reached for r in parts]),
-        steps=np.concatenate([r.steps for r in parts]),
-        residual=np.concatenate([r.residual for r in parts]),
-        status=np.concatenate([r.status for r in parts]),
-        q_final=np.concatenate([r.q_final for r in parts]),
-        distance=np.concatenate([r.distance for r in parts]),
-        q=np.concatenate([r.q for r in parts]),
-        dt=parts[0].dt,
-        direction=parts[0].direction,
-    )
+    return BatchReachResult.concatenate(parts)
 
 
 @dataclass(frozen=True)
@@ -384,15 +365,3 @@ def run_adaptation(settings: AdaptSettings, workers: int = 1, progress=None) -> 
     return AdaptResult(settings=meta, records=records)
 
 
-def _versions() -> dict:
-    import scipy
-    import sklearn
-
-    return {
-        "asmm": __version__,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "scikit-learn": sklearn.__version__,
-        "machine": f"{platform.machine()}, {os.cpu_count()} cpus",
-    }
