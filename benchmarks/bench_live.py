@@ -30,6 +30,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from asmm.control.cache import wrist_maps
+from asmm.control.controllers import ArmController, step_controllers
+import asmm.gestures.scheduler as scheduler_module
 from asmm.gestures.gesture_file import load_gesture_file
 from asmm.gestures.program import HandTarget
 from asmm.gestures.scheduler import Scheduler
@@ -62,15 +64,16 @@ def step_times(character, maps):
     t = np.array(times[200:]) * 1e3
     print(f"control step, whole character, target moving: median {np.median(t):.2f} ms, "
           f"p99 {np.percentile(t, 99):.2f} ms, max {t.max():.2f} ms ({len(t)} steps)")
-    parts = {"arms": [], "fingers": []}  # where the step's time goes: each controller's step timed
-    for name, controller in clock.scheduler.states.items():
-        part = parts["arms" if name.endswith("_arm") else "fingers"]
+    parts = {"arms": [], "fingers": []}  # where the step's time goes: the arms' and the fingers' steps timed
 
-        def timed(step=controller.step, part=part):
+    def timed(controllers):
+        controllers = list(controllers)
+        for part, chosen in (("arms", [c for c in controllers if isinstance(c, ArmController)]),
+                             ("fingers", [c for c in controllers if not isinstance(c, ArmController)])):
             start = time.perf_counter()
-            step()
-            part.append(time.perf_counter() - start)
-        controller.step = timed
+            step_controllers(chosen)
+            parts[part].append(time.perf_counter() - start)
+    scheduler_module.step_controllers = timed
     times = []
     with threadpool_limits(1):
         for k in range(1200, 1700):
@@ -78,10 +81,11 @@ def step_times(character, maps):
             start = time.perf_counter()
             clock.step_now()
             times.append(time.perf_counter() - start)
-    arms = np.array(parts["arms"]).reshape(-1, 2).sum(axis=1) * 1e3
-    fingers = np.array(parts["fingers"]).reshape(-1, 10).sum(axis=1) * 1e3
+    scheduler_module.step_controllers = step_controllers
+    arms = np.array(parts["arms"]) * 1e3
+    fingers = np.array(parts["fingers"]) * 1e3
     rest = np.array(times) * 1e3 - arms - fingers
-    print(f"  of which, medians: the two arms {np.median(arms):.2f} ms, the ten fingers {np.median(fingers):.2f} ms, "
+    print(f"  of which, medians: the two arms {np.median(arms):.2f} ms, the ten fingers (stepped together) {np.median(fingers):.2f} ms, "
           f"the rest (requests, recording, snapshot) {np.median(rest):.2f} ms")
     program, _ = load_gesture_file(EXAMPLES / "pointing.yaml", character)
     clock = WallClock(Scheduler(character, maps))

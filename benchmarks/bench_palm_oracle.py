@@ -217,7 +217,7 @@ def play(character, rows):
     print(f"all: within {THRESHOLD:g} deg of the oracle {near.sum()}/{len(rows)} ({near.mean() * 100:.1f} %), "
           f"palm within 10 deg {np.mean(errors < 10.0) * 100:.1f} %, median {np.median(errors):.1f} deg")
     print()
-    print(f"| place | palm | character [deg] | oracle [deg] | swivel oracle from the character's posture [deg] | why |")
+    print("| place | palm | character [deg] | oracle [deg] | swivel oracle from the character's posture [deg] | why |")
     print("| --- | --- | ---: | ---: | ---: | --- |")
     arm = character.arm("right")
     posture = SwivelPosture(arm, body_ellipsoids(character.height, OBSTACLE_PARTS), character.height)

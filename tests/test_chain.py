@@ -174,3 +174,21 @@ def test_a_forward_of_one_configuration_is_named_and_can_be_looped():
     chain = BlackBoxChain(one, [-1, -1], [1, 1], batched=False)
     np.testing.assert_allclose(chain.forward(np.zeros((4, 2))), [[2.0, 0.0, 0.0]] * 4)
     assert BlackBoxChain(fails, [-1, -1], [1, 1], batched=False).forward([0.0, 0.0])[0] == pytest.approx(2.0)
+
+
+def test_a_few_configurations_give_the_frames_of_a_batch():
+    # up to a few rows, the frames come from one product of local transforms a joint; beyond, joint by joint
+    arm = human_arm()
+    turned = KinematicChain(axes=[[0, 0, 1], [1, 0, 0], [0, 1, 0]], offsets=[[0, 0, 0.1], [0.2, 0, 0], [0, 0.3, 0]],
+                            lower=[-1, -1, 0], upper=[1, 1, 0.5], joint_types=("revolute", "prismatic", "revolute"),
+                            origin_rotations=[np.eye(3), [[0, -1, 0], [1, 0, 0], [0, 0, 1]], np.eye(3)])
+    rng = np.random.default_rng(3)
+    for chain in (arm, turned):
+        q = rng.uniform(chain.lower, chain.upper, size=(40, chain.n_dof))
+        batch = chain.frames(q)
+        for n in (1, 2, 8):
+            np.testing.assert_allclose(chain.frames(q[:n]), batch[:n], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(chain.frames(q[5]), batch[5], rtol=0, atol=1e-15)
+    # the arm's joints have no turned origins: both ways are the same arithmetic, to the bit
+    q = rng.uniform(arm.lower, arm.upper, size=(40, 7))
+    assert np.array_equal(arm.frames(q[:3]), arm.frames(q)[:3])

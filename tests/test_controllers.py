@@ -58,3 +58,34 @@ def test_a_blocked_reach_settles_by_the_stall_rule():
         steps += 1
     assert controller.position_settled() and not controller.position_reached()
     assert steps < 300
+
+
+def test_fingers_stepped_together_move_as_stepped_one_by_one():
+    from asmm.control.controllers import FINGER_PARAMETERS, step_controllers
+
+    fingers = Character().fingers("right")
+    rng = np.random.default_rng(0)
+    apart = [AngleController(f, q0=rng.uniform(f.lower, f.upper)) for f in fingers]
+    for i, (c, f) in enumerate(zip(apart, fingers)):
+        if i != 2:  # one finger has no target: it comes to rest
+            c.set_target(rng.uniform(f.lower, f.upper), FINGER_PARAMETERS.time_scaled(0.5 + 0.3 * i))
+    together = [c.copy() for c in apart]
+    for _ in range(60):
+        for c in apart:
+            c.step()
+        step_controllers(together)
+    for a, b in zip(apart, together):
+        assert np.array_equal(a.q, b.q)
+        assert a.settled() == b.settled() and a._loop.best == b._loop.best
+    assert len({tuple(np.round(c.q, 6)) for c in apart}) == len(apart)  # each finger went its own way
+
+
+def test_rows_stepped_together_must_share_all_but_their_time_scale():
+    from asmm.control.controllers import FINGER_PARAMETERS
+    from asmm.control.loop import RowParameters
+
+    rows = RowParameters.stack([FINGER_PARAMETERS, FINGER_PARAMETERS.time_scaled(2.0)])
+    assert rows.max_speed.tolist() == [FINGER_PARAMETERS.max_speed, 2 * FINGER_PARAMETERS.max_speed]
+    assert rows.alpha.shape == (2, 1)
+    with pytest.raises(InvalidInputError, match="limit_margin"):
+        RowParameters.stack([FINGER_PARAMETERS, FINGER_PARAMETERS.replace(limit_margin=0.1)])

@@ -8,7 +8,7 @@ import pytest
 from asmm.errors import InvalidInputError
 from asmm.gestures.gesture_file import load_gesture_file, parse_gesture_text
 from asmm.gestures.gesture_writer import gesture_file_text
-from asmm.gestures.program import Gesture, HandTarget, MotorProgram
+from asmm.gestures.program import HandTarget
 from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import hand_shape, place_position
 from asmm.gestures.wall_clock import HISTORY_SECONDS, WallClock

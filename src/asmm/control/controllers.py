@@ -37,11 +37,11 @@ from ..kinematics.volumes import REFERENCE_HEIGHT
 from .direction import AngleGradient, DirectionModel, LearnedDirection, PalmNormalGradient, gradient_model
 from .posture import BodyAvoidance, SwivelPosture
 from .learned_map import ASMMMap
-from .loop import LoopState, SensoryMotorLoop
+from .loop import LoopState, RowParameters, SensoryMotorLoop, advance_rows
 from .online import OnlineDirection, OnlineLearning
 from .settings import LoopParameters
 
-__all__ = ["AngleController", "ArmController", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "TRANSPORT_DISTANCE", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
+__all__ = ["AngleController", "ArmController", "step_controllers", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "TRANSPORT_DISTANCE", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
 
 #: Joint speed [rad/s] below which a loop that had a target has come to rest (it has converged, or is stuck).
 SETTLED_SPEED = 0.02
@@ -135,11 +135,67 @@ class _SubLoop:
         else:
             q = self.state.q if q_in is None else q_in[None]
             direction, distance = model.direction(q, np.asarray(target, dtype=np.float64).reshape(1, -1))
-            self.distance = float(distance[0])
-            if self.distance < self.best[0] - self.params.stall_distance:
-                self.best = (self.distance, int(self.state.steps[0]))
+            self.saw(float(distance[0]))
             self.loop.advance(self.state, direction, distance)
-        self.slow_steps = self.slow_steps + 1 if float(np.linalg.norm(self.state.v)) < SETTLED_SPEED else 0
+        self.moved()
+
+    def saw(self, distance: float) -> None:
+        """Before a step towards a target: keep the distance seen [error units] and the best one (the stall rule)."""
+        self.distance = distance
+        if distance < self.best[0] - self.params.stall_distance:
+            self.best = (distance, int(self.state.steps[0]))
+
+    def moved(self) -> None:
+        """After a step: count the steps slower than :data:`SETTLED_SPEED`."""
+        v = self.state.v[0]
+        self.slow_steps = self.slow_steps + 1 if float(np.sqrt(v @ v)) < SETTLED_SPEED else 0
+
+
+def step_controllers(controllers) -> None:
+    """One control step of every controller: the arms one by one, the angle-driven loops together.
+
+    The :class:`AngleController` of chains with as many joints and loop parameters that differ only in
+    their time scale (:class:`~asmm.control.loop.RowParameters`) are stepped as the rows of one loop:
+    the same arithmetic row by row as :meth:`AngleController.step`, in a few array operations instead of
+    a few per chain (the ten fingers of a character).
+
+    Parameters
+    ----------
+    controllers : iterable of AngleController or ArmController
+    """
+    groups: dict = {}
+    for c in controllers:
+        if isinstance(c, AngleController):
+            groups.setdefault((c.chain.n_dof, RowParameters.key(c.params)), []).append(c)
+        else:
+            c.step()
+    for group in groups.values():
+        if len(group) == 1:
+            group[0].step()
+        else:
+            _step_angle_rows(group)
+
+
+def _step_angle_rows(group: list) -> None:
+    """:meth:`AngleController.step` of several controllers at once (see :func:`step_controllers`)."""
+    loops = [c._loop for c in group]
+    state = LoopState(*(np.concatenate([getattr(sub.state, name) for sub in loops])
+                        for name in ("q", "w", "v", "steps", "progress", "seen")))
+    has_target = np.array([c.target is not None for c in group])
+    goal = np.stack([sub.state.q[0] if c.target is None else c.target for c, sub in zip(group, loops)])
+    # the angle gradient is q_c - q whatever the chain: one model serves every row
+    direction, distance = loops[0].loop.direction_model.direction(state.q, goal)
+    direction[~has_target] = 0.0
+    distance[~has_target] = 0.0
+    for sub, seen, has in zip(loops, distance.tolist(), has_target):
+        if has:
+            sub.saw(seen)
+    limits = [np.stack([sub.loop.lower for sub in loops]), np.stack([sub.loop.upper for sub in loops])]
+    advance_rows(state, direction, distance, RowParameters.stack([sub.params for sub in loops]), *limits)
+    for i, sub in enumerate(loops):
+        row = slice(i, i + 1)
+        sub.state = LoopState(state.q[row], state.w[row], state.v[row], state.steps[row], state.progress[row], state.seen[row])
+        sub.moved()
 
 
 class AngleController:

@@ -76,7 +76,8 @@ from ..errors import InvalidInputError
 from .direction import DirectionModel
 from .settings import LoopParameters
 
-__all__ = ["LoopState", "ReachResult", "BatchReachResult", "SensoryMotorLoop", "advance", "gain", "go_signal", "limit_and_normalise"]
+__all__ = ["LoopState", "ReachResult", "BatchReachResult", "SensoryMotorLoop", "RowParameters", "advance", "advance_rows", "gain",
+           "go_signal", "limit_and_normalise"]
 
 REACHED, STALLED, MAX_STEPS = "reached", "stalled", "max_steps"
 
@@ -355,16 +356,7 @@ class SensoryMotorLoop:
         distance : ndarray of shape (n,)
             Size of each row's error, for the gain.
         """
-        p = self.params
-        speed = gain(distance, state.steps * p.dt, p)
-        if p.sensitivity > 0:
-            speed = speed * _speed_factor(state, distance, p.sensitivity)
-        q_before = state.q
-        state.q, state.w, state.v = advance(state.q, state.w, state.v, direction, speed, self.lower, self.upper, p)
-        state.steps = state.steps + 1
-        if p.sensitivity > 0:
-            moved = state.q - q_before
-            state.seen = np.c_[distance, np.sqrt(np.einsum("ni,ni->n", moved, moved))]
+        advance_rows(state, direction, distance, self.params, self.lower, self.upper)
 
     def step(self, state: LoopState, target) -> np.ndarray:
         """Observe, then move: one control step towards ``target`` (in place).
@@ -485,6 +477,92 @@ class SensoryMotorLoop:
         )
 
 
+def advance_rows(state: LoopState, direction, distance, params, lower, upper) -> None:
+    """One control step of ``state`` along ``direction`` with the gain of ``distance`` (in place).
+
+    :meth:`SensoryMotorLoop.advance` for rows that may have limits and time scales of their own
+    (the fingers of a character, stepped together).
+
+    Parameters
+    ----------
+    state : LoopState
+        ``n`` rows.
+    direction : ndarray of shape (n, n_dof)
+    distance : ndarray of shape (n,)
+    params : LoopParameters or RowParameters
+        The parameters of every row, or of each row.
+    lower, upper : ndarray of shape (n_dof,) or (n, n_dof)
+        Joint limits [rad].
+    """
+    speed = gain(distance, state.steps * params.dt, params)
+    if params.sensitivity > 0:
+        speed = speed * _speed_factor(state, distance, params.sensitivity)
+    q_before = state.q
+    state.q, state.w, state.v = advance(state.q, state.w, state.v, direction, speed, lower, upper, params)
+    state.steps = state.steps + 1
+    if params.sensitivity > 0:
+        moved = state.q - q_before
+        state.seen = np.c_[distance, np.sqrt(np.einsum("ni,ni->n", moved, moved))]
+
+
+@dataclass(frozen=True)
+class RowParameters:
+    """The loop parameters of ``n`` rows stepped together, which differ only in their time scale.
+
+    What an :class:`~asmm.gestures.program.Expressivity` and the synchronisation change
+    (:meth:`LoopParameters.time_scaled`) is held per row; the rest is shared.  :func:`advance_rows`
+    and :func:`gain` take it where they take a :class:`LoopParameters`.
+
+    Attributes
+    ----------
+    dt, go_exponent, limit_margin, limit_avoidance, sensitivity : float
+        Shared by every row (see :class:`LoopParameters`).
+    max_speed, stiffness, onset : ndarray of shape (n,)
+        Per row [rad/s], [rad/s per unit of error], [s].
+    alpha : ndarray of shape (n, 1)
+        Per row, the filter's smoothing factor ``1 - exp(-dt / tau)``.
+    """
+
+    dt: float
+    go_exponent: float
+    limit_margin: float
+    limit_avoidance: float
+    sensitivity: float
+    max_speed: np.ndarray
+    stiffness: np.ndarray
+    onset: np.ndarray
+    alpha: np.ndarray
+
+    #: The fields every row must share.
+    SHARED = ("dt", "go_exponent", "limit_margin", "limit_avoidance", "sensitivity")
+
+    @classmethod
+    def stack(cls, params) -> "RowParameters":
+        """The parameters of each row, from a sequence of :class:`LoopParameters`.
+
+        Raises
+        ------
+        InvalidInputError
+            If the rows do not share the fields of :attr:`SHARED`.
+        """
+        params = list(params)
+        first = params[0]
+        for name in cls.SHARED:
+            values = {getattr(p, name) for p in params}
+            if len(values) > 1:
+                raise InvalidInputError(f"rows stepped together must share {name}, got {sorted(values)}")
+        return cls(**{name: getattr(first, name) for name in cls.SHARED},
+                   max_speed=np.array([p.max_speed for p in params]),
+                   stiffness=np.array([p.stiffness for p in params]),
+                   onset=np.array([p.onset for p in params]),
+                   alpha=np.array([[p.alpha] for p in params]))
+
+    @classmethod
+    def key(cls, params: LoopParameters) -> tuple:
+        """What rows must have in common to be stepped together."""
+        return tuple(getattr(params, name) for name in cls.SHARED)
+
+
 def advance(q, w, v, direction, speed, lower, upper, params: LoopParameters):
     """One control step (items 1, 3 and 4 of the module docstring), for checked rows.
 
@@ -496,9 +574,9 @@ def advance(q, w, v, direction, speed, lower, upper, params: LoopParameters):
         Raw direction (need not be normalised).
     speed : ndarray of shape (n,)
         Gain, the commanded joint speed [rad/s].
-    lower, upper : ndarray of shape (n_dof,)
+    lower, upper : ndarray of shape (n_dof,) or (n, n_dof)
         Joint limits [rad].
-    params : LoopParameters
+    params : LoopParameters or RowParameters
 
     Returns
     -------

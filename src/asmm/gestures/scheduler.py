@@ -40,7 +40,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from ..validation import as_float_array, check_positive
-from ..control.controllers import ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAMETERS, AngleController, ArmController
+from ..control.controllers import (ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAMETERS, AngleController, ArmController,
+                                   step_controllers)
 from ..errors import InvalidInputError
 from ..kinematics.body import SIDES, Character
 from ..kinematics.presets import chain_name
@@ -285,8 +286,7 @@ class Scheduler:
                 m["reached_at"] = self._t
 
     def _step(self, ctrl) -> None:
-        for c in ctrl.values():
-            c.step()
+        step_controllers(ctrl.values())
         self._steps += 1
         self._t = self._steps * self.dt
         self._record(ctrl)
@@ -464,8 +464,7 @@ def _dry_run(ctrl, handed: list, units: list, horizon: float, dt: float) -> dict
     arrival = {(u.chain, u.part): None for u in units}
     steps = int(np.ceil(horizon / dt))
     for k in range(1, steps + 1):
-        for c in copies.values():
-            c.step()
+        step_controllers(copies.values())
         for u in units:
             if arrival[(u.chain, u.part)] is None and _unit_arrived(copies[u.chain], u, posture=False):
                 arrival[(u.chain, u.part)] = k * dt

@@ -61,6 +61,28 @@ def rotation_matrices(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
     return r
 
 
+#: Up to this many configurations, frames are computed by :meth:`KinematicChain._compute_few_frames` (fewer,
+#: larger array operations: the cost of one is mostly numpy's per-call overhead); more go joint by joint.
+_FEW = 8
+
+
+def _local_parts(axes, offsets, origin_rotations, prismatic) -> tuple:
+    """What the local transforms of a chain's joints are made of, for :meth:`KinematicChain._compute_few_frames`.
+
+    Returns ``fixed`` (n_dof, 4, 4), ``Trans(offset_i) @ Rot(origin_rotation_i)``, and ``slide`` (n_dof, 3),
+    each prismatic axis (zero for a revolute joint).
+    """
+    n = axes.shape[0]
+    fixed = np.zeros((n, 4, 4))
+    fixed[:, :3, :3] = origin_rotations
+    fixed[:, :3, 3] = offsets
+    fixed[:, 3, 3] = 1.0
+    slide = np.where(prismatic[:, None], axes, 0.0)
+    for part in (fixed, slide):
+        part.flags.writeable = False
+    return fixed, slide
+
+
 @dataclass(frozen=True, eq=False)
 class KinematicChain(ChainBase):
     """A serial chain of revolute (or prismatic) joints with joint limits.
@@ -167,6 +189,7 @@ class KinematicChain(ChainBase):
         # per joint, whether its origin rotation is not the identity (skipped in _frames when it is)
         object.__setattr__(self, "_turned", tuple(bool(np.abs(r - np.eye(3)).max() > 0.0) for r in self.origin_rotations))
         object.__setattr__(self, "_prismatic", np.array([t == "prismatic" for t in types]))
+        object.__setattr__(self, "_local_parts", _local_parts(self.axes, self.offsets, self.origin_rotations, self._prismatic))
 
     def __repr__(self) -> str:
         kinds = "" if set(self.joint_types) == {"revolute"} else f", joint_types={self.joint_types!r}"
@@ -202,6 +225,8 @@ class KinematicChain(ChainBase):
 
     def _compute_frames(self, q: np.ndarray) -> np.ndarray:
         n = q.shape[0]
+        if n <= _FEW:
+            return self._compute_few_frames(q)
         rot = rotation_matrices(self.axes[None, :, :], q)  # (n, n_dof, 3, 3)
         frames = np.empty((n, self.n_dof, 4, 4))
         R = np.broadcast_to(self.base[:3, :3], (n, 3, 3))
@@ -218,6 +243,22 @@ class KinematicChain(ChainBase):
             frames[:, i, :3, 3] = p
         frames[:, :, 3, :3] = 0.0
         frames[:, :, 3, 3] = 1.0
+        return frames
+
+    def _compute_few_frames(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`_compute_frames` for a few rows: every joint's local transform at once, then one 4x4 product a joint."""
+        fixed, slide = self._local_parts
+        n = q.shape[0]
+        motion = np.zeros((n, self.n_dof, 4, 4))
+        turn = np.where(self._prismatic, 0.0, q) if self._prismatic.any() else q
+        motion[..., :3, :3] = rotation_matrices(self.axes, turn)  # the identity for a slide
+        motion[..., :3, 3] = slide * q[..., None]
+        motion[..., 3, 3] = 1.0
+        local = fixed @ motion  # (n, n_dof, 4, 4)
+        frames = np.empty((n, self.n_dof, 4, 4))
+        T = np.broadcast_to(self.base, (n, 4, 4))
+        for i in range(self.n_dof):
+            T = frames[:, i] = T @ local[:, i]
         return frames
 
     def frames(self, q) -> np.ndarray:

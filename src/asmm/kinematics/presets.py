@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..validation import as_float_array, check_between, check_positive
+from ..validation import as_float_array, check_between
 from ..errors import InvalidInputError
 from .chain import KinematicChain, rotation_matrices
 
