@@ -34,7 +34,7 @@ import abc
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..kinematics.chain import rotation_matrices
+from ..kinematics.chain import cross, rotation_matrices
 from ..kinematics.presets import DISTAL_JOINTS, WRIST_FRAME, check_arm, swivel_shoulders
 from ..memory import GRNNRegressor
 from ..validation import as_float_array, as_points, as_rows, check_chain, check_positive
@@ -454,7 +454,7 @@ class PalmNormalGradient(DirectionModel):
         axes = np.einsum("njik,jk->nji", distal, self.arm.axes[DISTAL_JOINTS])  # (n, 3, 3)
         swivel = frames[:, WRIST_FRAME, :3, 3] - self.arm.base[:3, 3]
         swivel = swivel / np.maximum(np.linalg.norm(swivel, axis=1, keepdims=True), 1e-9)
-        dn = np.cross(np.concatenate([swivel[:, None], axes], axis=1), normal[:, None, :])  # (n, 4, 3)
+        dn = cross(np.concatenate([swivel[:, None], axes], axis=1), normal[:, None, :])  # (n, 4, 3)
         return normal, dn.transpose(0, 2, 1)
 
     def look_ahead(self, q, frames, target) -> tuple[np.ndarray, float]:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..kinematics.chain import rotation_matrices
+from ..kinematics.chain import cross, rotation_matrices
 from ..kinematics.presets import DISTAL_JOINTS, MIRROR, WRIST_FRAME, check_arm, check_side, swivel_shoulders
 from ..kinematics.volumes import REFERENCE_HEIGHT, ellipsoid_gap, limb_capsules, segment_gap
 from ..validation import check_int, check_nonnegative, check_positive
@@ -177,7 +177,7 @@ class SwivelPosture(DirectionModel):
             if len(self._best) >= _CACHE_SIZE:
                 self._best.pop(next(iter(self._best)))
             self._best[key] = best_radial
-        return float(np.arctan2(np.cross(radial, best_radial) @ axis, radial @ best_radial))
+        return float(np.arctan2(cross(radial, best_radial) @ axis, radial @ best_radial))
 
     def _best_turn(self, q: np.ndarray, elbow_direction: np.ndarray, frames) -> float | None:
         """The best turn of the swivel for ``q`` (7,), refined between candidates; None when none is feasible."""
@@ -319,7 +319,7 @@ class BodyAvoidance(DirectionModel):
         axes = np.einsum("njik,jk->nji", frames[:, :, :3, :3], self.chain.axes)  # (n, 4, 3)
         lever = point[:, :, None, :] - frames[:, None, :, :3, 3]  # (n, 2, 4, 3)
         # d gap / d q_j = outward . (axis_j x lever_j) = (lever_j x outward) . axis_j
-        grad = np.einsum("nljk,njk->nlj", np.cross(lever, outward[:, :, None, :]), axes)
+        grad = np.einsum("nljk,njk->nlj", cross(lever, outward[:, :, None, :]), axes)
         grad[:, 0, 3] = 0.0  # the elbow does not move the upper arm
         return best, grad
 

@@ -25,10 +25,19 @@ from ..validation import as_float_array
 from ..errors import InvalidInputError
 from .base import ChainBase
 
-__all__ = ["KinematicChain", "rotation_matrices", "JOINT_TYPES"]
+__all__ = ["KinematicChain", "rotation_matrices", "cross", "JOINT_TYPES"]
 
 #: The kinds of joint a chain may have.
 JOINT_TYPES = ("revolute", "prismatic")
+
+
+#: Up to this many angles, :func:`rotation_matrices` works on whole matrices (fewer numpy calls), beyond entry by entry.
+_FEW_ANGLES = 64
+#: Entry ``3 i + j`` of a flattened 3x3 matrix -> the entry holding ``t x_min(i,j) x_max(i,j)`` of the outer product.
+_SYMMETRIC = np.array([0, 1, 2, 1, 4, 5, 2, 5, 8])
+_EYE9 = np.eye(3).ravel()
+#: ``axes @ _SKEW9`` is the flattened cross-product matrix ``[u]_x`` of each axis ``u``.
+_SKEW9 = np.array([[0, 0, 0, 0, 0, -1, 0, 1, 0], [0, 0, 1, 0, 0, 0, -1, 0, 0], [0, -1, 0, 1, 0, 0, 0, 0, 0]], dtype=np.float64)
 
 
 def rotation_matrices(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
@@ -45,6 +54,13 @@ def rotation_matrices(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
     -------
     ndarray of shape (..., 3, 3)
     """
+    angles = np.asarray(angles, dtype=np.float64)
+    if angles.size <= _FEW_ANGLES:  # a few matrices: whole-matrix operations, the same arithmetic entry by entry
+        c, s = np.cos(angles)[..., None], np.sin(angles)[..., None]
+        tx = (1.0 - c) * axes
+        outer = (tx[..., :, None] * axes[..., None, :]).reshape(tx.shape[:-1] + (9,))[..., _SYMMETRIC]
+        r = outer + c * _EYE9 + s * (axes @ _SKEW9)
+        return r.reshape(r.shape[:-1] + (3, 3))
     x, y, z = axes[..., 0], axes[..., 1], axes[..., 2]
     c, s = np.cos(angles), np.sin(angles)
     t = 1.0 - c
@@ -81,6 +97,25 @@ def _local_parts(axes, offsets, origin_rotations, prismatic) -> tuple:
     for part in (fixed, slide):
         part.flags.writeable = False
     return fixed, slide
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of 3-vectors along the last axis (broadcast), in a few array operations.
+
+    The same arithmetic as ``np.cross`` (so the same bits), without its
+    axis handling, which costs more than the product for a few vectors.
+
+    Parameters
+    ----------
+    a, b : ndarray of shape (..., 3)
+
+    Returns
+    -------
+    ndarray of shape (..., 3)
+    """
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -349,7 +384,7 @@ class KinematicChain(ChainBase):
         end = self._end_points(frames)
         axes_world = np.einsum("nijk,ik->nij", frames[:, :, :3, :3], self.axes)  # (n, n_dof, 3)
         lever = end[:, None, :] - frames[:, :, :3, 3]
-        jac = np.cross(axes_world, lever)
+        jac = cross(axes_world, lever)
         if self._prismatic.any():  # a slide moves the end point along its axis
             jac[:, self._prismatic] = axes_world[:, self._prismatic]
         jac = jac.transpose(0, 2, 1)

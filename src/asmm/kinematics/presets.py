@@ -358,6 +358,10 @@ def swivel_shoulder(arm: KinematicChain, q_position, angle: float) -> np.ndarray
     return None if np.isnan(best[0]) else best
 
 
+#: The diagonal of the shoulder's three axes, ``arm.axes[_DIAGONAL]``.
+_DIAGONAL = (np.arange(3), np.arange(3))
+
+
 def swivel_shoulders(arm: KinematicChain, q_position, angles) -> np.ndarray:
     """:func:`swivel_shoulder` for many turns at once.
 
@@ -375,7 +379,7 @@ def swivel_shoulders(arm: KinematicChain, q_position, angles) -> np.ndarray:
     check_arm(arm)
     q_position = as_float_array(q_position, "q_position", shape=(4,))
     angles = as_float_array(angles, "angles", ndim=1)
-    frames = arm.frames(np.r_[q_position, np.zeros(3)])
+    frames = arm._frames(np.concatenate([q_position, np.zeros(3)])[None])[0]  # checked above
     axis = frames[WRIST_FRAME, :3, 3] - arm.base[:3, 3]
     norm = float(np.linalg.norm(axis))
     current = q_position[:3]
@@ -383,11 +387,12 @@ def swivel_shoulders(arm: KinematicChain, q_position, angles) -> np.ndarray:
         return np.broadcast_to(current, (angles.size, 3)).copy()
     r = arm.base[:3, :3].T @ rotation_matrices(axis / norm, angles) @ frames[2, :3, :3]  # (k, 3, 3)
     # r = Rx(a) Ry(b) Rz(c): the intrinsic x, y, z angles in closed form, and the other solution
-    a = np.arctan2(-r[:, 1, 2], r[:, 2, 2])
-    b = np.arcsin(np.clip(r[:, 0, 2], -1.0, 1.0))
-    c = np.arctan2(-r[:, 0, 1], r[:, 0, 0])
-    signs = np.sign(np.diag(arm.axes[:3]))  # the shoulder turns about +-x, then +-y, then +-z
-    candidates = np.stack([np.stack([a, b, c], axis=1), np.stack([a + np.pi, np.pi - b, c + np.pi], axis=1)], axis=1)
+    candidates = np.empty((angles.size, 2, 3))
+    a = candidates[:, 0, 0] = np.arctan2(-r[:, 1, 2], r[:, 2, 2])
+    b = candidates[:, 0, 1] = np.arcsin(np.minimum(np.maximum(r[:, 0, 2], -1.0), 1.0))
+    c = candidates[:, 0, 2] = np.arctan2(-r[:, 0, 1], r[:, 0, 0])
+    candidates[:, 1, 0], candidates[:, 1, 1], candidates[:, 1, 2] = a + np.pi, np.pi - b, c + np.pi
+    signs = np.sign(arm.axes[_DIAGONAL])  # the shoulder turns about +-x, then +-y, then +-z
     candidates = candidates * signs  # (k, 2, 3)
     candidates = (candidates - current + np.pi) % (2 * np.pi) - np.pi + current  # nearest turn
     pick = np.argmin(np.abs(candidates - current).sum(axis=2), axis=1)
