@@ -15,7 +15,7 @@ def same_target(a, b):
         assert (x is None) == (y is None), name
         if x is not None:
             assert np.allclose(x, y, atol=1e-6), name
-    assert (a.side, a.at, a.sync, a.rest) == (b.side, b.at, b.sync, b.rest)
+    assert (a.side, a.at, a.sync, a.rest, a.expressivity) == (b.side, b.at, b.sync, b.rest, b.expressivity)
     if a.shape is not None:
         assert all(np.allclose(a.shape[f], b.shape[f], atol=1e-6) for f in a.shape)
 
@@ -43,3 +43,17 @@ def test_paths_rests_and_a_comment(tmp_path):
     for a, b in zip(program.gestures[0].targets, again.gestures[0].targets, strict=True):
         same_target(a, b)
     assert again.gestures[0].expressivity == EXPRESSIVITY_PRESETS["calm"]
+
+
+def test_a_target_keeps_its_own_expressivity():
+    energetic = EXPRESSIVITY_PRESETS["energetic"]
+    program = MotorProgram([Gesture("g", [
+        HandTarget("right", position=[0.2, 0.3, 1.3]),
+        HandTarget("right", 1.0, position=[0.25, 0.35, 1.4], expressivity=energetic),
+    ], expressivity=EXPRESSIVITY_PRESETS["calm"])])
+    text = gesture_file_text(program)
+    assert text.count("expressivity") == 2
+    again, _ = parse_gesture_text(text)
+    first, second = again.gestures[0].targets
+    assert first.expressivity is None and second.expressivity == energetic
+    assert second.mirrored().expressivity == energetic

@@ -103,6 +103,16 @@ def test_expressivity_changes_timing_not_destination():
     assert durations["energetic"] < 0.6 * durations["calm"]
 
 
+def test_a_target_with_its_own_expressivity_is_reached_with_it():
+    goal = place("chin right far")
+    times = {}
+    for own in (None, EXPRESSIVITY_PRESETS["energetic"]):
+        g = Gesture("g", [HandTarget("right", position=goal, expressivity=own)],
+                    expressivity=EXPRESSIVITY_PRESETS["calm"], hold=0.0)
+        times[own is None] = Scheduler(CHARACTER).run(MotorProgram([g])).targets[0].reached_at
+    assert times[False] < 0.6 * times[True]  # the target's energetic, not the gesture's calm
+
+
 def test_palm_orientation_is_reached_with_a_learned_map():
     maps = {"right": learn_asmm_map(arm_wrist_chain(CHARACTER.arm("right")), LearningSettings(n_samples=20000), rng=0)}
     target = HandTarget("right", position=place("chest right far"), palm=palm_direction("inward"))

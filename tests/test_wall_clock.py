@@ -8,7 +8,7 @@ import pytest
 from asmm.errors import InvalidInputError
 from asmm.gestures.gesture_file import load_gesture_file, parse_gesture_text
 from asmm.gestures.gesture_writer import gesture_file_text
-from asmm.gestures.program import HandTarget
+from asmm.gestures.program import EXPRESSIVITY_PRESETS, HandTarget
 from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import hand_shape, place_position
 from asmm.gestures.wall_clock import HISTORY_SECONDS, WallClock
@@ -111,6 +111,21 @@ def test_a_recording_replays_as_a_gesture_file():
     assert np.linalg.norm(wrist(motion.q["right_arm"][-1]) - (start + [0.0, 0.0, 0.1])) < 0.02
     assert np.allclose(wrist(recording.motion.q["right_arm"][-1]), wrist(motion.q["right_arm"][-1]), atol=0.02)
     assert np.linalg.norm(motion.q["left_index"][-1] - hand_shape("fist")["index"]) < np.radians(5)
+
+
+def test_a_recording_keeps_the_expressivity_of_each_target():
+    clock = WallClock(Scheduler(CHARACTER))
+    calm, energetic = EXPRESSIVITY_PRESETS["calm"], EXPRESSIVITY_PRESETS["energetic"]
+    clock.start_recording()
+    clock.give(HandTarget("right", position=place_position(CHARACTER, "chest right near")), calm)
+    for _ in range(30):
+        clock.step_now()
+    clock.give(HandTarget("left", shape=hand_shape("fist")), energetic)
+    for _ in range(30):
+        clock.step_now()
+    (gesture,) = clock.stop_recording().program().gestures
+    assert gesture.expressivity == calm
+    assert [t.expressivity for t in gesture.targets] == [None, energetic]
 
 
 def test_a_program_needs_something_handed_over():

@@ -592,7 +592,7 @@ def advance(q, w, v, direction, speed, lower, upper, params: LoopParameters):
     clipped = (q_new < lower) | (q_new > upper)
     w[clipped] = 0.0
     v[clipped] = 0.0
-    return np.clip(q_new, lower, upper), w, v
+    return np.minimum(np.maximum(q_new, lower), upper), w, v  # np.clip, without its per-call overhead
 
 
 def _towards_the_middle(direction: np.ndarray, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
@@ -617,7 +617,7 @@ def limit_and_normalise(direction: np.ndarray, q: np.ndarray, lower: np.ndarray,
     """
     room = np.where(direction > 0, upper - q, q - lower)
     if margin > 0:
-        x = np.clip(room / margin, 0.0, 1.0)
+        x = np.minimum(np.maximum(room / margin, 0.0), 1.0)
         factor = x * x * (3.0 - 2.0 * x)
     else:
         factor = (room > 0).astype(np.float64)

@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..kinematics.chain import cross, rotation_matrices
 from ..kinematics.presets import DISTAL_JOINTS, MIRROR, WRIST_FRAME, check_arm, check_side, swivel_shoulders
-from ..kinematics.volumes import REFERENCE_HEIGHT, ellipsoid_gap, limb_capsules, segment_gap
+from ..kinematics.volumes import REFERENCE_HEIGHT, ellipsoid_gap, limb_capsules, segment_gap, stack_ellipsoids
 from ..validation import check_int, check_nonnegative, check_positive
 from .direction import DirectionModel
 
@@ -101,7 +101,7 @@ class SwivelPosture(DirectionModel):
         #: The preferred elbow direction of this arm (the target to give this model), shape (3,).
         self.goal = self.elbow_direction(self.side)
         upper_arm, forearm, _ = limb_capsules(self.side)
-        self._limbs = tuple((*limb.radii(self.height), limb.obstacles(self.body)) for limb in (upper_arm, forearm))
+        self._limbs = tuple((*limb.radii(self.height), _stacked(limb.obstacles(self.body))) for limb in (upper_arm, forearm))
         self._angles = np.linspace(-np.pi, np.pi, self.n_candidates, endpoint=False)
         self._best = {}  # (wrist cell, elbow direction) -> best radial elbow offset [m], see swivel_error
 
@@ -167,7 +167,7 @@ class SwivelPosture(DirectionModel):
         radial = offset - (offset @ axis) * axis
         if np.linalg.norm(radial) < 0.01:  # the elbow on the line: no swivel to choose
             return 0.0
-        key = (tuple(np.round(wrist / _WRIST_CELL).astype(int)), tuple(np.round(elbow_direction, 6)))
+        key = (tuple(np.round(wrist / _WRIST_CELL).astype(int).tolist()), np.asarray(elbow_direction, dtype=np.float64).tobytes())
         best_radial = self._best.get(key)
         if best_radial is None:
             angle = self._best_turn(q, elbow_direction, frames)
@@ -199,6 +199,11 @@ class SwivelPosture(DirectionModel):
         direction = np.zeros((q.shape[0], self.n_dof))
         direction[:, 0] = error
         return direction, np.abs(error)
+
+
+def _stacked(ellipsoids):
+    """The ellipsoids as one :class:`~asmm.kinematics.volumes.EllipsoidStack` (none: an empty list)."""
+    return stack_ellipsoids(ellipsoids) if ellipsoids else []
 
 
 class BodyAvoidance(DirectionModel):
@@ -248,6 +253,7 @@ class BodyAvoidance(DirectionModel):
         self.model = model
         self.chain = model.chain
         self.body = tuple(body)
+        self._body_stack = stack_ellipsoids(self.body) if self.body else None
         if not self.body:
             raise InvalidInputError("body must list at least one Ellipsoid, got none")
         self.radius = check_nonnegative(radius, "radius")
@@ -304,7 +310,7 @@ class BodyAvoidance(DirectionModel):
         k = t.size
         points = np.concatenate([shoulder[:, None] + t[:, None] * (elbow - shoulder)[:, None],
                                  elbow[:, None] + t[:, None] * (wrist - elbow)[:, None]], axis=1)  # (n, 2k, 3)
-        gap, normal = ellipsoid_gap(points, self.body)  # (n, 2k, m), (n, 2k, m, 3)
+        gap, normal = ellipsoid_gap(points, self._body_stack)  # (n, 2k, m), (n, 2k, m, 3)
         clearance = np.where(allowed, gap - radii[:, None], np.inf)
         n, m = q.shape[0], len(self.body)
         flat = clearance.reshape(n, 2, k * m)
@@ -329,7 +335,7 @@ class BodyAvoidance(DirectionModel):
         The volumes are taken one after the other, nearest first, each on the error the others
         left, so that overlapping volumes (chest and abdomen) remove the inward part once.
         """
-        gap, normal = ellipsoid_gap(wrist, self.body)  # (n, m), (n, m, 3)
+        gap, normal = ellipsoid_gap(wrist, self._body_stack)  # (n, m), (n, m, 3)
         clearance = gap - self.radius
         weight = np.clip(1.0 - clearance / self.margin, 0.0, 1.0)  # 0 far away, 1 at contact
         weight = weight * weight * (3.0 - 2.0 * weight)

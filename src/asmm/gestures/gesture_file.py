@@ -58,7 +58,7 @@ MAX_DEGREES = 360.0
 
 _PROGRAM_KEYS = ("name", "gestures")
 _GESTURE_KEYS = ("name", "expressivity", "hold", "timeout", "targets")
-_TARGET_KEYS = ("hand", "at", "place", "position", "path", "palm", "shape", "sync", "rest")
+_TARGET_KEYS = ("hand", "at", "place", "position", "path", "palm", "shape", "sync", "rest", "expressivity")
 _POINT_KEYS = ("t", "place", "position")
 _EXPRESSIVITY_KEYS = ("speed", "tension", "fluidity")
 _HANDS = (*SIDES, "both")
@@ -361,9 +361,11 @@ class _GestureReader(NodeReader):
         sync = self.label(items["sync"][1], f"{where}.sync") if "sync" in items else None
         if hand == "both" and sync is None:
             sync = f"both-{i}-{j}"
+        expressivity = self.expressivity(items["expressivity"][1], f"{where}.expressivity") \
+            if "expressivity" in items else None
 
-        target = self.build(lambda: HandTarget(side, at, position, path, palm, shape, ", ".join(parts), sync, rest),
-                            node, where, "a valid target", fields)
+        target = self.build(lambda: HandTarget(side, at, position, path, palm, shape, ", ".join(parts), sync, rest,
+                                               expressivity), node, where, "a valid target", fields)
         out = [target] if hand != "both" else [target, target.mirrored()]
         for k, one in enumerate(out):
             if points:

@@ -41,7 +41,13 @@ def _target(target) -> dict:
         out["shape"] = {finger: _numbers(np.degrees(angles), 4) for finger, angles in target.shape.items()}
     if target.sync is not None:
         out["sync"] = target.sync
+    if target.expressivity is not None:
+        out["expressivity"] = _expressivity(target.expressivity)
     return out
+
+
+def _expressivity(expressivity) -> dict:
+    return {"speed": expressivity.speed, "tension": expressivity.tension, "fluidity": expressivity.fluidity}
 
 
 def gesture_file_text(program: MotorProgram, comment: str = "") -> str:
@@ -76,8 +82,7 @@ def gesture_file_text(program: MotorProgram, comment: str = "") -> str:
         raise InvalidInputError(f"program must be a MotorProgram, got {program!r}")
     document = {"name": program.name, "gestures": [
         {"name": g.name,
-         "expressivity": {"speed": g.expressivity.speed, "tension": g.expressivity.tension,
-                          "fluidity": g.expressivity.fluidity},
+         "expressivity": _expressivity(g.expressivity),
          "hold": round(float(g.hold), 6), "timeout": round(float(g.timeout), 6),
          "targets": [_target(t) for t in g.targets]}
         for g in program.gestures]}

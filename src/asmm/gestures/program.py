@@ -173,6 +173,8 @@ class HandTarget:
         Back to the rest posture: the arm hanging as at the start, joint by
         joint, and the fingers relaxed unless ``shape`` says otherwise; no
         position, path or palm with it.
+    expressivity : Expressivity or None
+        How this target is reached, in place of its gesture's expressivity (None: the gesture's).
     """
 
     side: str
@@ -184,6 +186,7 @@ class HandTarget:
     label: str = ""
     sync: str | None = None
     rest: bool = False
+    expressivity: Expressivity | None = None
 
     def __post_init__(self):
         check_side(self.side)
@@ -214,6 +217,8 @@ class HandTarget:
                 f: as_float_array(self.shape[f], f"shape[{f!r}]", shape=(4,)) for f in FINGER_NAMES})
         if self.sync is not None and not isinstance(self.sync, str):
             raise InvalidInputError(f"sync must be a string label or None, got {self.sync!r}")
+        if self.expressivity is not None and not isinstance(self.expressivity, Expressivity):
+            raise InvalidInputError(f"expressivity must be an Expressivity or None, got {self.expressivity!r}")
         if all(v is None for v in (self.position, self.path, self.palm, self.shape)):
             raise InvalidInputError("a target needs at least one of position, path, palm, shape")
 
@@ -244,7 +249,7 @@ class HandTarget:
         The side is swapped (:func:`~asmm.kinematics.presets.other_side`); the
         position, the points of the path and the palm normal are reflected
         with :func:`~asmm.kinematics.presets.mirror_vectors`; the time, the
-        hand shape and the sync label are kept; the label is adapted with
+        hand shape, the sync label and the expressivity are kept; the label is adapted with
         :func:`~asmm.gestures.targets.mirror_label` (``chest right far``
         becomes ``chest left far``).
 
@@ -273,6 +278,7 @@ class HandTarget:
             label=mirror_label(self.label),
             sync=self.sync,
             rest=self.rest,
+            expressivity=self.expressivity,
         )
 
 

@@ -299,14 +299,15 @@ class Scheduler:
         due : list of HandTarget
             Their ``at`` is not read: they are handed over at once.
         expressivity : Expressivity, optional
-            Neutral by default.
+            The gesture's, for the targets that have none of their own (neutral by default).
         horizon : float
             How far ahead [s] the synchronisation's dry run looks (the gesture's ``timeout``).
         """
         ctrl = self._ctrl
-        expressivity = Expressivity() if expressivity is None else expressivity
+        gesture_expressivity = Expressivity() if expressivity is None else expressivity
         units = []
         for target in due:
+            expressivity = gesture_expressivity if target.expressivity is None else target.expressivity
             group = target.sync if target.sync is not None else f"target-{id(target)}"
             arm_name = chain_name(target.side, "arm")
             arm = ctrl[arm_name]
@@ -331,7 +332,7 @@ class Scheduler:
         units = kept
         self._synchronise(units, ctrl, horizon)
         if self.listener is not None:
-            self.listener(self._t, list(due), expressivity, None)
+            self.listener(self._t, list(due), gesture_expressivity, None)
         for unit in units:  # each target handed over once, with its synchronised parameters
             if unit.part in ("position", "rest"):
                 self._open_mark(unit.chain, unit.source, ctrl[unit.chain])

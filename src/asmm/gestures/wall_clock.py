@@ -120,7 +120,9 @@ class Recording:
 
         A tracked (dragged) target becomes a moving target along the points
         it went through.  The gesture's expressivity is that of the first
-        target; its ``hold`` lasts until the end of the recording.  When the
+        target; a later target handed over with another keeps its own
+        (:attr:`HandTarget.expressivity <asmm.gestures.program.HandTarget.expressivity>`);
+        the gesture's ``hold`` lasts until the end of the recording.  When the
         recording started away from the rest pose, a first gesture brings each
         hand there (its wrist, palm and fingers as they were), so the replay
         starts from about the same pose.
@@ -131,26 +133,29 @@ class Recording:
             If nothing was handed over while recording.
         """
         targets = []
+        first = self.events[0].expressivity if self.events else None
         for event in self.events:
             for target in event.targets:
+                own = target.expressivity if target.expressivity is not None else event.expressivity
+                own = None if own == first else own
                 if event.tracker is not None:
                     points = [(t, p) for t, p in event.path]
                     if len(points) > 1:
                         path = np.array([[t, *p] for t, p in points])
-                        target = HandTarget(target.side, event.at, path=path, label="dragged")
+                        target = HandTarget(target.side, event.at, path=path, label="dragged", expressivity=own)
                     else:
                         target = HandTarget(target.side, event.at, position=points[0][1] if points else target.position,
-                                            label="dragged")
+                                            label="dragged", expressivity=own)
                 else:
                     target = HandTarget(target.side, event.at, position=target.position, path=target.path,
                                         palm=None if target.rest else target.palm, shape=target.shape,
-                                        label=target.label, sync=target.sync, rest=target.rest)
+                                        label=target.label, sync=target.sync, rest=target.rest, expressivity=own)
                 targets.append(target)
         if not targets:
             raise InvalidInputError("nothing was handed over while recording: there is no gesture to write")
         last = max(t.at + t.path_end for t in targets)
         hold = float(np.clip(self.motion.duration - last, 0.0, 600.0))
-        gesture = Gesture(name, tuple(targets), self.events[0].expressivity, hold=min(hold, 5.0),
+        gesture = Gesture(name, tuple(targets), first, hold=min(hold, 5.0),
                           timeout=max(6.0, min(600.0, self.motion.duration)))
         start = self._start_targets()
         return MotorProgram(((Gesture("to the start of the recording", start),) if start else ()) + (gesture,),

@@ -17,6 +17,7 @@ frame, how deep each limb's axis goes into a core of the body.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -32,6 +33,8 @@ __all__ = [
     "LIMB_CAPSULES",
     "limb_capsules",
     "ellipsoid_gap",
+    "EllipsoidStack",
+    "stack_ellipsoids",
     "segment_gap",
     "limb_intrusions",
     "CORE_MARGIN",
@@ -160,6 +163,30 @@ LIMB_CAPSULES = tuple(c for side in SIDES for c in limb_capsules(side))
 CORE_MARGIN = 0.015
 
 
+class EllipsoidStack(NamedTuple):
+    """Ellipsoids as arrays, for :func:`ellipsoid_gap` called again and again on the same ones.
+
+    Attributes
+    ----------
+    centres, radii : ndarray of shape (m, 3) [m]
+    inner : ndarray of shape (m,) [m]
+        The smallest semi-axis of each (the gap at its centre is ``-inner``).
+    """
+
+    centres: np.ndarray
+    radii: np.ndarray
+    inner: np.ndarray
+
+
+def stack_ellipsoids(ellipsoids) -> EllipsoidStack:
+    """The :class:`EllipsoidStack` of a sequence of :class:`Ellipsoid` (returned as is when it is one)."""
+    if isinstance(ellipsoids, EllipsoidStack):
+        return ellipsoids
+    centres = np.array([e.centre for e in ellipsoids], dtype=np.float64)
+    radii = np.array([e.radii for e in ellipsoids], dtype=np.float64)
+    return EllipsoidStack(centres, radii, radii.min(axis=1))
+
+
 def ellipsoid_gap(points, ellipsoids) -> tuple[np.ndarray, np.ndarray]:
     """Signed distance of points to ellipsoids (first order), and the outward direction.
 
@@ -170,7 +197,7 @@ def ellipsoid_gap(points, ellipsoids) -> tuple[np.ndarray, np.ndarray]:
     Parameters
     ----------
     points : array_like of shape (..., 3) [m]
-    ellipsoids : sequence of Ellipsoid
+    ellipsoids : sequence of Ellipsoid or EllipsoidStack
 
     Returns
     -------
@@ -179,14 +206,13 @@ def ellipsoid_gap(points, ellipsoids) -> tuple[np.ndarray, np.ndarray]:
         Unit gradient of ``|y|``: the direction that leaves each ellipsoid fastest.
     """
     p = np.asarray(points, dtype=np.float64)
-    centres = np.array([e.centre for e in ellipsoids])  # (m, 3)
-    radii = np.array([e.radii for e in ellipsoids])
+    centres, radii, inner = stack_ellipsoids(ellipsoids)  # (m, 3), (m, 3), (m,)
     y = (p[..., None, :] - centres) / radii  # (..., m, 3)
     norm = np.sqrt(np.einsum("...i,...i->...", y, y))
     grad = y / radii / np.maximum(norm, 1e-12)[..., None]  # grad |y|, 1/m
     length = np.sqrt(np.einsum("...i,...i->...", grad, grad))
     safe = np.maximum(length, 1e-12)
-    gap = np.where(length > 1e-12, (norm - 1.0) / safe, -radii.min(axis=1))
+    gap = np.where(length > 1e-12, (norm - 1.0) / safe, -inner)
     normal = np.where(length[..., None] > 1e-12, grad / safe[..., None], [0.0, 0.0, 1.0])
     return gap, normal
 
