@@ -5,6 +5,7 @@ import pytest
 
 from asmm.cli import main
 from asmm.errors import InvalidInputError
+from asmm.fileio import MANIFEST
 from asmm.experiments import AdaptSettings, run_adaptation
 from asmm.experiments.adaptation import CONTROLLERS, PHASES, RECORD_KEYS
 from asmm.experiments.adapt_report import fit_time_constant, summarise
@@ -13,7 +14,7 @@ from asmm.experiments.adapt_report import fit_time_constant, summarise
 def test_adapt_quick_writes_the_three_files_with_the_exact_keys(tmp_path, capsys):
     out = tmp_path / "adapt"
     assert main(["adapt", "--quick", "--workers", "1", "--out", str(out)]) == 0
-    assert {p.name for p in out.iterdir()} == {"adapt.json", "adapt_curves.png", "adapt.md"}
+    assert {p.name for p in out.iterdir()} == {"adapt.json", "adapt_curves.png", "adapt.md", MANIFEST}
     result = json.loads((out / "adapt.json").read_text())
     assert set(result) == {"settings", "records"}
     assert all(set(r) == set(RECORD_KEYS) for r in result["records"])

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from asmm.cli import main
+from asmm.fileio import MANIFEST
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -95,7 +96,7 @@ REPRODUCE_OUTPUTS = {"results.json", "fig6_error_rate.png", "fig7_time_to_target
 def test_reproduce_quick_writes_every_file(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["reproduce", "--quick", "--workers", "1", "--out", str(out)]) == 0
-    assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS
+    assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS | {MANIFEST}
     result = json.loads((out / "results.json").read_text())
     keys = {"controller", "n_samples", "run", "n_targets", "error_rate", "mean_time_to_target", "mean_residual_distance"}
     assert all(set(r) == keys for r in result["records"])
@@ -232,7 +233,7 @@ def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
     out = tmp_path / "iiwa"
     tiny = ["--quick", "--runs", "1", "--targets", "6", "--sizes", "100,150", "--workers", "1"]
     assert main(["reproduce", *tiny, *robot, "--out", str(out)]) == 0
-    assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS
+    assert {p.name for p in out.iterdir()} == REPRODUCE_OUTPUTS | {MANIFEST}
     result = json.loads((out / "results.json").read_text())
     assert result["settings"]["urdf"] == urdf and result["settings"]["learning"]["joint_scale"] == "sensitivity"
     assert result["settings"]["learning"]["novelty"] == "sensory" and result["settings"]["loop"]["limit_avoidance"] == 0.5

@@ -14,11 +14,11 @@ import zipfile
 import numpy as np
 import pytest
 
-from asmm import ModelFileError, human_arm
+from asmm import InvalidInputError, ModelFileError, human_arm
 from asmm.cli import main
 from asmm.control import ASMMMap, LearningSettings, learn_asmm_map
 from asmm.control.learned_map import _digest
-from asmm.fileio import TMP_MARK, atomic_write, fresh_folder
+from asmm.fileio import MANIFEST, TMP_MARK, atomic_write, exchange, fresh_folder
 
 
 def run(argv, capsys):
@@ -135,25 +135,112 @@ def test_a_killed_save_leaves_nothing_after_the_next_run(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
 
 
+def _names(folder):
+    """The files of an output folder, its manifest aside."""
+    return sorted(p.name for p in folder.iterdir() if p.name != MANIFEST)
+
+
+def _owned(name):
+    return name.endswith(".txt")
+
+
 def test_an_output_folder_is_swapped_in_whole(tmp_path):
     out = tmp_path / "out"
-    owned = lambda name: name.endswith(".txt")  # noqa: E731
-    with fresh_folder(out, owned) as work:
+    with fresh_folder(out, _owned) as work:
         (work / "a.txt").write_text("1")
         (work / "b.txt").write_text("1")
     with pytest.raises(RuntimeError):
-        with fresh_folder(out, owned) as work:
+        with fresh_folder(out, _owned) as work:
             (work / "a.txt").write_text("2")
             raise RuntimeError("killed midway")
-    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "b.txt"] and (out / "a.txt").read_text() == "1"
-    with fresh_folder(out, owned) as work:
+    assert _names(out) == ["a.txt", "b.txt"] and (out / "a.txt").read_text() == "1"
+    with fresh_folder(out, _owned) as work:
         (work / "a.txt").write_text("3")
-    assert [p.name for p in out.iterdir()] == ["a.txt"]  # b.txt was the earlier run's
+    assert _names(out) == ["a.txt"]  # b.txt was the earlier run's
     (out / "notes.md").write_text("the user's")
-    with fresh_folder(out, owned) as work:
+    with fresh_folder(out, _owned) as work:
         (work / "c.txt").write_text("4")
-    assert sorted(p.name for p in out.iterdir()) == ["c.txt", "notes.md"]
+    assert _names(out) == ["c.txt", "notes.md"]
+    listed = json.loads((out / MANIFEST).read_text())["files"]
+    assert list(listed) == ["c.txt"] and listed["c.txt"][0]["bytes"] == 1
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_the_swap_exchanges_the_folders_at_once(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    (a / "x").write_text("a")
+    if not exchange(a, b):
+        pytest.skip("this system has no renameat2(RENAME_EXCHANGE): the swap falls back to two renames")
+    assert (b / "x").read_text() == "a" and not list(a.iterdir())
+    out = tmp_path / "out"
+    watcher = subprocess.Popen([sys.executable, "-c", (
+        "import os, sys, time\n"
+        f"out, stop = {str(out)!r}, {str(tmp_path / 'stop')!r}\n"
+        "print('ready', flush=True)\n"
+        "looks = missing = 0\n"
+        "while not os.path.exists(stop):\n"
+        "    looks += 1\n"
+        "    missing += not os.path.isdir(out)\n"
+        "print(looks, missing, flush=True)\n")], stdout=subprocess.PIPE, text=True)
+    with fresh_folder(out, _owned) as work:
+        (work / "a.txt").write_text("0")
+    assert watcher.stdout.readline().strip() == "ready"
+    for i in range(300):
+        with fresh_folder(out, _owned) as work:
+            (work / "a.txt").write_text(str(i))
+    (tmp_path / "stop").touch()
+    looks, missing = (int(v) for v in watcher.stdout.readline().split())
+    watcher.wait()
+    assert looks > 1000 and missing == 0
+    assert (out / "a.txt").read_text() == "299"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "b", "out", "stop"]  # every earlier folder removed
+
+
+def test_the_swap_falls_back_to_two_renames(tmp_path, monkeypatch):
+    from asmm import fileio
+
+    monkeypatch.setattr(fileio, "_renameat2", lambda: None)
+    out = tmp_path / "out"
+    for i in range(3):
+        with fresh_folder(out, _owned) as work:
+            (work / f"{i}.txt").write_text(str(i))
+    assert _names(out) == ["2.txt"] and [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_a_file_of_the_user_under_an_output_name_is_refused_before_any_work(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.md").write_text("the user's")
+    (out / "a.txt").write_text("the user's too")  # never written by asmm: no manifest lists it
+    with pytest.raises(InvalidInputError, match="holds 'a.txt', which asmm writes but did not write there"), \
+            fresh_folder(out, _owned):
+        raise AssertionError("the work must not start")
+    (out / "a.txt").unlink()
+    with fresh_folder(out, _owned) as work:
+        (work / "a.txt").write_text("asmm's")
+    (out / "a.txt").write_text("edited by the user")
+    with pytest.raises(InvalidInputError, match="'a.txt'.*it was changed since asmm wrote it"), \
+            fresh_folder(out, _owned):
+        raise AssertionError("the work must not start")
+    (out / "a.txt").unlink()
+    (out / "summary.md").write_text("the user's summary")
+    started = time.perf_counter()
+    status, err = run(["demo", "--gsmm", "--out", str(out)], capsys)
+    assert status == 2 and "--out" in err and "holds 'summary.md'" in err and "move it away" in err, err
+    assert time.perf_counter() - started < 10
+    assert (out / "summary.md").read_text() == "the user's summary" and _names(out) == ["notes.md", "summary.md"]
+
+
+def test_a_folder_of_an_earlier_version_without_manifest_is_replaced_whole(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in ("a.txt", "b.txt"):  # an earlier version's outputs, listed nowhere
+        (out / name).write_text("old")
+    with fresh_folder(out, _owned) as work:
+        (work / "a.txt").write_text("new")
+    assert _names(out) == ["a.txt"] and (out / "a.txt").read_text() == "new"
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")  # the test kills a forked parent (POSIX only)
@@ -385,3 +472,54 @@ def test_a_large_legal_gesture_file_reads_in_seconds(tmp_path):
     program, _ = load_gesture_file(path)
     assert len(program.gestures) == 20000
     assert time.process_time() - started < 30  # about 15 s of CPU before libyaml; 3 to 6 s on a loaded machine
+
+
+# ---------------------------------------------------------------------- long renders
+def test_a_long_render_is_refused_before_any_work_without_yes(tmp_path, capsys):
+    lines = ["name: long", "gestures:"]
+    lines += [f"  - {{name: g{i}, hold: 5, targets: [{{hand: right, place: chin}}]}}" for i in range(100)]
+    path = tmp_path / "long.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "out"
+    started = time.perf_counter()
+    status, err = run(["animate", str(path), "--gsmm", "--fps", "120", "--size", "4096x4096", "--out", str(out)], capsys)
+    assert status == 2 and "would take at least" in err and "more than the 10 min" in err, err
+    assert "--fps 120, --size 4096x4096" in err and "pass --yes to render it anyway" in err
+    assert "frames of 4096x4096 px" in err and " GB of files" in err
+    assert time.perf_counter() - started < 10  # refused from the gestures' holds, before the motion is played
+    assert not out.exists() and [p.name for p in tmp_path.iterdir()] == ["long.yaml"]
+
+
+def test_a_long_render_is_refused_once_the_motion_is_known(tmp_path, capsys, monkeypatch):
+    from asmm import animation, cli
+
+    out = tmp_path / "out"
+    tiny = ["demo", "--gsmm", "--size", "64x96", "--fps", "5", "--no-gif", "--out", str(out)]
+    monkeypatch.setattr(cli, "RENDER_CONFIRM", 1.0)  # the demo's 20 s of motion take longer than that
+    monkeypatch.setattr(animation, "duration_bounds", lambda program: (0.0, 60.0))  # let it past the first check
+    status, err = run(tiny, capsys)
+    assert status == 2 and "would take about" in err and "pass --yes" in err and "20.1 s of motion" in err, err
+    assert not out.exists() and not list(tmp_path.iterdir())  # nothing rendered, nothing left
+    monkeypatch.setattr(cli, "RENDER_NOTICE", 1e-3)
+    status, err = run([*tiny, "--yes"], capsys)
+    assert status == 0 and "asmm demo: rendering about" in err and "101 frames of 64x96 px" in err, err
+    assert (out / "motion.mp4").is_file()
+
+
+def test_the_render_estimate_and_the_bounds_of_a_program():
+    from asmm.animation import demo_program, duration_bounds, render_estimate
+    from asmm.gestures.scheduler import Scheduler
+    from asmm.kinematics.body import Character
+
+    character = Character()
+    program = demo_program(character)
+    low, high = duration_bounds(program)
+    motion = Scheduler(character).run(program)
+    assert low <= motion.duration <= high
+    estimate = render_estimate(motion.duration, 25, (540, 720), gif=True, stills=9)
+    assert estimate.frames == 502 and 5 < estimate.seconds < 30  # measured: 12 s on 2 shared cores
+    assert 1e6 < estimate.bytes < 20e6 and estimate.memory == 251 * 270 * 360
+    big = render_estimate(600, 120, (4096, 4096))
+    assert big.seconds > 3600 * 10 and "h " in big.describe()
+    with pytest.raises(InvalidInputError, match="duration must be a finite number"):
+        render_estimate(float("nan"))

@@ -32,7 +32,17 @@ from .render.checks import check_fps, check_size
 from .render.video import DEFAULT_SIZE
 from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_pngs, write_videos
 
-__all__ = ["AnimationResult", "demo_program", "animate"]
+__all__ = ["AnimationResult", "RenderEstimate", "demo_program", "animate", "render_estimate", "duration_bounds"]
+
+#: Rendering time of one frame of the MP4 (and its share of the GIF) [s]: ``c0 + c1 * MP + c2 * MP**2`` for
+#: a frame of MP megapixels, fitted to the frames/s measured on 2 shared cores with the frame workers
+#: (``python benchmarks/bench_render_estimate.py``: 78, 43, 15, 2.7 and 0.6 frames/s at 270x360, 540x720,
+#: 1080x1440, 2160x2880 and 4096x4096 px; see docs/reliability.md).
+RENDER_SECONDS = (0.01, 0.033, 0.0044)
+#: Bytes per frame of one megapixel of the MP4, the GIF (per frame of the MP4) and a PNG still; a frame
+#: of MP megapixels takes ``MP ** FILE_BYTES_EXPONENT`` times as many (measured as above).
+FILE_BYTES = {"mp4": 2_000, "gif": 9_500, "png": 240_000}
+FILE_BYTES_EXPONENT = 0.65
 
 
 @dataclass(frozen=True)
@@ -51,6 +61,123 @@ class AnimationResult:
     motion: Motion
     files: dict = field(default_factory=dict)
     summary: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RenderEstimate:
+    """About how long the video and stills of a motion take to render, and how large they are.
+
+    Attributes
+    ----------
+    duration : float
+        Seconds of motion.
+    fps : float
+    size : (int, int)
+        Frame size (width, height) [px].
+    frames : int
+        Frames of the MP4.
+    seconds : float
+        Rendering time on a machine like the one of the calibration (see :data:`RENDER_SECONDS`);
+        a faster machine takes less.
+    bytes : int
+        Size of the files written (MP4, GIF, stills).
+    memory : int
+        Bytes the GIF's frames take in memory until it is written (0 without a GIF).
+    """
+
+    duration: float
+    fps: float
+    size: tuple
+    frames: int
+    seconds: float
+    bytes: int
+    memory: int
+
+    def describe(self, bound: str = "about") -> str:
+        """The estimate in words: ``"about 2 h 10 min of rendering and 3.1 GB of files (...)"``.
+
+        ``bound`` is the first word: ``"at least"`` for the estimate of the shortest motion, say.
+        """
+        memory = f", {_bytes(self.memory)} of memory for the GIF" if self.memory > 100e6 else ""
+        return (f"{bound} {_duration(self.seconds)} of rendering and {_bytes(self.bytes)} of files{memory} "
+                f"({self.frames:,} frames of {self.size[0]}x{self.size[1]} px: {self.duration:,.1f} s of motion "
+                f"at {self.fps:g} frames/s)")
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 90:
+        return f"{max(1, round(seconds))} s"
+    minutes = round(seconds / 60)
+    return f"{minutes} min" if minutes < 60 else f"{minutes // 60} h {minutes % 60} min"
+
+
+def _bytes(n: float) -> str:
+    for unit, scale in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= scale:
+            return f"{n / scale:,.1f} {unit}"
+    return f"{int(n)} bytes"
+
+
+def render_estimate(duration: float, fps: float = 25, size=DEFAULT_SIZE, *, gif: bool = True,
+                    stills: int = 0) -> RenderEstimate:
+    """About how long :func:`animate` takes to render ``duration`` seconds of motion, and how large the files are.
+
+    Parameters
+    ----------
+    duration : float
+        Seconds of motion (``Motion.duration``, or a bound of :func:`duration_bounds`).
+    fps : float
+        Video frame rate.
+    size : (int, int)
+        Frame size (width, height) [px].
+    gif : bool
+        Whether a GIF (half size, half rate) is written too.
+    stills : int
+        PNG stills written (one per gesture).
+
+    Returns
+    -------
+    RenderEstimate
+
+    Notes
+    -----
+    A frame of MP megapixels takes ``c0 + c1 * MP + c2 * MP**2`` seconds (:data:`RENDER_SECONDS`), a
+    still twice as long; the files take :data:`FILE_BYTES` times ``MP ** FILE_BYTES_EXPONENT`` bytes
+    per frame.  These are averages measured on the demo with ``benchmarks/bench_render_estimate.py``,
+    good to a factor of about 2 on another motion or machine.
+    """
+    fps, size = check_fps(fps), check_size(size)
+    duration = float(duration)
+    if not np.isfinite(duration) or duration < 0:
+        raise InvalidInputError(f"duration must be a finite number of seconds >= 0, got {duration!r}")
+    frames = int(np.floor(duration * fps + 1e-9)) + 1
+    megapixels = size[0] * size[1] / 1e6
+    per_frame = sum(c * megapixels ** i for i, c in enumerate(RENDER_SECONDS))
+    seconds = (frames + 2 * stills) * per_frame
+    scale = megapixels ** FILE_BYTES_EXPONENT
+    n_bytes = scale * (frames * (FILE_BYTES["mp4"] + (FILE_BYTES["gif"] if gif else 0)) + stills * FILE_BYTES["png"])
+    memory = (frames + 1) // 2 * (size[0] // 2) * (size[1] // 2) if gif else 0  # one byte a pixel, every other frame
+    return RenderEstimate(duration, fps, size, frames, seconds, int(n_bytes), memory)
+
+
+def duration_bounds(program: MotorProgram, dt: float = 0.02) -> tuple:
+    """The shortest and the longest motion [s] ``program`` can make, known before it is played.
+
+    A gesture lasts at least until its last target is handed over, plus its ``hold``; at most
+    until its ``timeout`` after that, plus its ``hold`` (and a control step ``dt`` for each).
+
+    Returns
+    -------
+    (float, float)
+    """
+    if not isinstance(program, MotorProgram):
+        raise InvalidInputError(f"program must be a MotorProgram, got {program!r}")
+    low = high = 0.0
+    for gesture in program.gestures:
+        last = max(t.at for t in gesture.targets)
+        low += last + gesture.hold
+        high += last + gesture.timeout + gesture.hold + 3 * dt
+    return low, high
 
 
 def demo_program(character: Character) -> MotorProgram:
@@ -125,7 +252,7 @@ def _target_report(motion: Motion) -> list:
 
 def animate(program: MotorProgram, out_dir, *, character: Character | None = None, maps: dict | None = None,
             gif: bool = True, fps: int = 25, size=DEFAULT_SIZE, view: str = "front", stills: bool = True,
-            progress=None) -> AnimationResult:
+            progress=None, render_check=None) -> AnimationResult:
     """Play ``program`` and write the video, the BVH, figures and a summary into ``out_dir``.
 
     Parameters
@@ -149,6 +276,10 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
         Also write a PNG at the end of every gesture.
     progress : callable, optional
         ``progress(stage, done, total)`` with stage ``"gestures"`` or ``"video"``.
+    render_check : callable, optional
+        ``render_check(estimate)``, called with the :class:`RenderEstimate` of the video and
+        stills once the motion is played and before any file is written; it may raise to stop
+        there (``asmm animate`` refuses a long render without ``--yes`` so).
 
     Returns
     -------
@@ -158,9 +289,11 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     fps, size, view = check_fps(fps), check_size(size), check_view(view)  # before the simulation
     if size[0] % 2 or size[1] % 2:
         raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
-    out = check_output_folder(out_dir, "out_dir")
+    if render_check is not None and not callable(render_check):
+        raise InvalidInputError(f"render_check must be a callable render_check(estimate) or None, got {render_check!r}")
+    out = check_output_folder(out_dir, "out_dir", is_animation_output)
     with fresh_folder(out, is_animation_output, "out_dir") as work:
-        result = _animate_into(work, program, character, maps, gif, fps, size, view, stills, progress)
+        result = _animate_into(work, program, character, maps, gif, fps, size, view, stills, progress, render_check)
     files = {name: out / path.name for name, path in result.files.items()}
     return AnimationResult(result.motion, files, result.summary)
 
@@ -175,13 +308,17 @@ def is_animation_output(name: str) -> bool:
     return name in ANIMATION_FILES or re.fullmatch(r"still_\d+\.png", name) is not None
 
 
-def _animate_into(out: Path, program, character, maps, gif, fps, size, view, stills, progress) -> AnimationResult:
+def _animate_into(out: Path, program, character, maps, gif, fps, size, view, stills, progress,
+                  render_check=None) -> AnimationResult:
     """The work of :func:`animate`, writing into the fresh folder ``out``."""
     report = (lambda stage: None) if progress is None else (lambda stage: (lambda d, t: progress(stage, d, t)))
     started = time.perf_counter()
     scheduler = Scheduler(character, maps)
     motion = scheduler.run(program, progress=report("gestures"))
     simulated = time.perf_counter() - started
+    if render_check is not None:
+        render_check(render_estimate(motion.duration, fps, size, gif=gif,
+                                     stills=len(motion.captions) if stills else 0))
     files = {}
     files["bvh"] = write_bvh(motion, out / "motion.bvh")
     files["speed_profiles"] = plot_speed_profiles(motion, out / "speed_profiles.png")

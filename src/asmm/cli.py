@@ -105,6 +105,44 @@ def _check_big(n_samples: int, option: str, yes: bool) -> None:
                     f"of learning or more and {megabytes:,.0f} MB per map; pass --yes to run it anyway")
 
 
+#: Renders estimated to take longer than this [s] run only with --yes; above RENDER_NOTICE the estimate is printed.
+RENDER_CONFIRM = 600.0
+RENDER_NOTICE = 60.0
+
+
+def _render_refusal(estimate, args, at_least: bool = False) -> str | None:
+    """Why a render of ``estimate`` needs --yes (None when it does not), saying what it would cost."""
+    if args.yes or estimate.seconds <= RENDER_CONFIRM:
+        return None
+    return (f"the video and stills would take {estimate.describe('at least' if at_least else 'about')}, more than the {RENDER_CONFIRM / 60:.0f} min "
+            f"a render may take without --yes (--fps {args.fps:g}, --size {args.size[0]}x{args.size[1]}); "
+            "lower --fps or --size, or pass --yes to render it anyway")
+
+
+def _check_render(program, args) -> None:
+    """Refuse before any work a render that takes too long without --yes even for the shortest motion ``program`` makes."""
+    from .animation import duration_bounds, render_estimate
+
+    shortest, _ = duration_bounds(program)
+    estimate = render_estimate(shortest, args.fps, args.size, gif=not args.no_gif, stills=len(program.gestures))
+    problem = _render_refusal(estimate, args, at_least=True)
+    if problem:
+        raise ASMMError(problem)
+
+
+def _render_check(args):
+    """The check of the render once the motion is played (see :func:`asmm.animation.animate`)."""
+
+    def check(estimate):
+        problem = _render_refusal(estimate, args)
+        if problem:
+            raise ASMMError(problem)
+        if estimate.seconds > RENDER_NOTICE:
+            print(f"asmm {args.command}: rendering {estimate.describe()}", file=sys.stderr, flush=True)
+
+    return check
+
+
 def _check_workers(args) -> int:
     """--workers checked before any work; a warning when it exceeds the cores of this machine."""
     from .experiments.protocol import check_workers
@@ -241,8 +279,10 @@ def _cmd_reproduce(args) -> int:
     from .experiments import QUICK, ReproduceSettings, reproduce
 
     _chain(args)  # the chain's options checked before any work, as learn and reach do
+    from .experiments.reproduce import is_reproduce_output
+
     workers = _check_workers(args)
-    check_output_folder(args.out, "--out")
+    check_output_folder(args.out, "--out", is_reproduce_output)
     protocol = dict(QUICK) if args.quick else {}
     for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
         if value is not None:
@@ -337,8 +377,11 @@ def _animate(program, character, args, warnings=()) -> int:
 
     from .render.checks import check_fps
 
+    from .animation import is_animation_output
+
     check_fps(args.fps)  # refused before any learning, not after it
-    check_output_folder(args.out, "--out")
+    check_output_folder(args.out, "--out", is_animation_output)
+    _check_render(program, args)
     for warning in warnings:
         print(f"asmm {args.command}: warning: {warning}", file=sys.stderr)
     maps = None if args.gsmm else _wrist_maps(character, args.cache_dir)
@@ -354,7 +397,7 @@ def _animate(program, character, args, warnings=()) -> int:
 
     try:
         result = animate(program, args.out, character=character, maps=maps, gif=not args.no_gif, fps=args.fps,
-                         size=args.size, view=args.view, progress=progress)
+                         size=args.size, view=args.view, progress=progress, render_check=_render_check(args))
     finally:
         for bar in stages.values():
             bar.close()
@@ -434,6 +477,9 @@ def _add_animation_options(p) -> None:
     p.add_argument("--size", type=_size, default=DEFAULT_SIZE, metavar="WxH",
                    help=f"video and still size in pixels, both even (default {DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}; "
                         "the GIF is half of it)")
+    p.add_argument("--yes", action="store_true",
+                   help=f"render even when the estimate is above {RENDER_CONFIRM / 60:.0f} min (long motions, "
+                        "high --fps and --size); the estimate is printed above 1 min")
 
 
 def _learning_options(p) -> None:

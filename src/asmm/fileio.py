@@ -11,26 +11,41 @@ The rules (see ``docs/reliability.md``):
 * an output file may only be a regular file or a new name: a folder, a device, a FIFO, a socket
   and a symbolic link are refused (a link is not followed: give the file it points to);
 * a folder of outputs is written whole into a fresh temporary folder beside it and swapped in at
-  the end (see :func:`fresh_folder`), so it never mixes the files of two runs.
+  the end (see :func:`fresh_folder`), so it never mixes the files of two runs; on Linux the swap is
+  one atomic exchange of the two folders (``renameat2(RENAME_EXCHANGE)``);
+* the folder keeps the list of the files asmm wrote in it (:data:`MANIFEST`, with their sizes and
+  SHA-256), so that a file of yours whose name is one asmm writes is refused before any work
+  instead of being replaced (see :func:`check_output_folder`).
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import errno
+import functools
+import hashlib
+import json
 import os
 import re
 import shutil
 import stat
+import sys
 import tempfile
 from pathlib import Path
 
 from .errors import InvalidInputError
 
 __all__ = ["atomic_write", "atomic_path", "publish", "check_output_file", "check_output_folder", "check_not_input",
-           "remove_stale", "fresh_folder", "TMP_MARK"]
+           "remove_stale", "fresh_folder", "exchange", "TMP_MARK", "MANIFEST"]
 
 #: What every temporary name of asmm contains, followed by the pid of the process that made it.
 TMP_MARK = ".asmm-tmp-"
+#: The file of an output folder that lists the files asmm wrote there (name, size and SHA-256).
+MANIFEST = ".asmm-outputs.json"
+_MANIFEST_FORMAT = "asmm-outputs"
+#: Longest manifest read [bytes]; a longer one is not asmm's.
+_MAX_MANIFEST = 1 << 20
 
 
 def publish(tmp, path) -> None:
@@ -131,16 +146,26 @@ def check_output_file(path, name: str = "output file") -> Path:
     return path
 
 
-def check_output_folder(path, name: str = "output folder") -> Path:
+def check_output_folder(path, name: str = "output folder", outputs=None) -> Path:
     """``path`` as a :class:`~pathlib.Path` if a folder of outputs may be written there.
 
     It must be a new name or an existing folder (a symbolic link to a folder is followed), whose
     parent folder can be created and written.
 
+    Parameters
+    ----------
+    path : path-like
+    name : str
+        How the folder is named in messages (``"--out"``).
+    outputs : callable, optional
+        ``outputs(file_name) -> bool``: whether the command writes a file of that name (as for
+        :func:`fresh_folder`).  When given, an existing folder must not hold a file of such a name
+        that an earlier asmm run did not write (see :func:`fresh_folder`): it would be replaced.
+
     Raises
     ------
     InvalidInputError
-        Otherwise.
+        Otherwise, naming the file in the way.
     """
     path = Path(path)
     if path.exists() and not path.is_dir():
@@ -153,7 +178,99 @@ def check_output_folder(path, name: str = "output folder") -> Path:
     if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
         raise InvalidInputError(f"{name} must be in a writable directory, got {str(path)!r} "
                                 f"(no permission to write in {str(probe)!r})")
+    if outputs is not None and path.is_dir():
+        _refuse_clashes(path, outputs, name)
     return path
+
+
+def _sha256(path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _manifest(folder: Path) -> dict | None:
+    """What the manifest of ``folder`` lists: file name to a list of ``(bytes, sha256)``; None without a readable one."""
+    try:
+        with open(folder / MANIFEST, "rb") as handle:
+            text = handle.read(_MAX_MANIFEST + 1)
+        data = json.loads(text) if len(text) <= _MAX_MANIFEST else None
+        files = data["files"] if isinstance(data, dict) and data.get("format") == _MANIFEST_FORMAT else None
+        return {n: [(int(v["bytes"]), str(v["sha256"])) for v in versions] for n, versions in files.items()}
+    except (OSError, ValueError, TypeError, KeyError, AttributeError, RecursionError):
+        return None
+
+
+def _write_manifest(path: Path, files: dict) -> None:
+    """Write the manifest ``path`` listing ``files`` (name to a list of ``(bytes, sha256)``)."""
+    data = {"format": _MANIFEST_FORMAT, "format_version": 1,
+            "files": {n: [{"bytes": b, "sha256": h} for b, h in versions] for n, versions in sorted(files.items())}}
+    with atomic_write(path) as handle:
+        handle.write(json.dumps(data, indent=1) + "\n")
+
+
+def _listing(folder: Path) -> dict:
+    """Every regular file of ``folder`` (the manifest aside) with its size and SHA-256, as the manifest lists them."""
+    return {e.name: [(e.stat().st_size, _sha256(e.path))] for e in os.scandir(folder)
+            if e.name != MANIFEST and e.is_file(follow_symlinks=False)}
+
+
+def _sort_out(folder: Path, outputs) -> tuple:
+    """The entries of ``folder``: those an earlier asmm run wrote (name to ``(bytes, sha256)``), and the others.
+
+    A file is asmm's when the manifest lists it with its present size and SHA-256 (the manifest
+    itself is in neither part).  A folder
+    without a readable manifest (written by an earlier version of asmm) is asmm's whole if every
+    entry is a regular file of a name ``outputs`` accepts, and holds nothing of asmm's otherwise.
+
+    Returns
+    -------
+    mine : dict of str to (int, str)
+    others : dict of str to str
+        Each other entry with why it is not asmm's.
+    """
+    entries = list(os.scandir(folder))
+    listed = _manifest(folder)
+    mine, others = {}, {}
+    if listed is None:
+        legacy = all(outputs(e.name) and e.is_file(follow_symlinks=False) for e in entries)
+        for e in entries:
+            if legacy:
+                mine[e.name] = (e.stat(follow_symlinks=False).st_size, _sha256(e.path))
+            else:
+                others[e.name] = (f"the folder also holds files that are not asmm's and no list of asmm's outputs "
+                                  f"({MANIFEST}) that names it")
+        return mine, others
+    for e in entries:
+        if e.name == MANIFEST:
+            continue
+        if not e.is_file(follow_symlinks=False):
+            others[e.name] = "it is not a regular file"
+            continue
+        size = e.stat(follow_symlinks=False).st_size
+        versions = listed.get(e.name)
+        if not versions:
+            others[e.name] = f"it is not in the folder's list of asmm's outputs ({MANIFEST})"
+            continue
+        digest = _sha256(e.path) if any(b == size for b, _ in versions) else None
+        if digest is None or (size, digest) not in versions:
+            others[e.name] = "it was changed since asmm wrote it"
+            continue
+        mine[e.name] = (size, digest)
+    return mine, others
+
+
+def _refuse_clashes(folder: Path, outputs, name: str, written=()) -> tuple:
+    """Refuse a folder holding a file that is not asmm's under a name asmm writes; what :func:`_sort_out` found."""
+    mine, others = _sort_out(folder, outputs)
+    for entry, why in sorted(others.items()):
+        if outputs(entry) or entry in written:
+            raise InvalidInputError(
+                f"{name} {str(folder)!r} holds {entry!r}, which asmm writes but did not write there ({why}): it would "
+                f"be replaced; move it away or give another {name}")
+    return mine, others
 
 
 def check_not_input(path, inputs: dict, name: str = "--out") -> None:
@@ -245,44 +362,105 @@ def fresh_folder(path, outputs, name: str = "output folder"):
     outputs : callable
         ``outputs(file_name) -> bool``: whether a file name is one the command writes (of this run
         or an earlier one).
+    name : str
+        How the folder is named in messages.
 
     Notes
     -----
-    When ``path`` does not exist, or holds only files ``outputs`` accepts (an earlier run's), the
-    new folder replaces it whole: the earlier files go, and a run stopped midway leaves ``path`` as
-    it was.  When ``path`` also holds other files (the user's), those are kept: each new file is
-    renamed into ``path`` (each rename is atomic) and the earlier run's files that this run did not
-    write are removed.  If the block raises, the temporary folder is removed and ``path`` is left as
-    it was.
+    The new folder gets a manifest, :data:`MANIFEST`, listing its files with their sizes and
+    SHA-256: a later run tells the files asmm wrote from the others by it.  A folder without a
+    manifest (of an earlier version) counts as asmm's when every file in it has a name ``outputs``
+    accepts.
+
+    When ``path`` does not exist, or holds only files asmm wrote, the new folder replaces it whole:
+    on Linux by one exchange of the two folders (``renameat2`` with ``RENAME_EXCHANGE``), so that
+    ``path`` is never missing; elsewhere by two renames, between which it is missing for a moment.
+    The earlier files go, and a run stopped midway leaves ``path`` as it was.  When ``path`` also
+    holds other files (yours), those are kept: each new file is renamed into ``path`` (each rename
+    is atomic) and the earlier run's files that this run did not write are removed.  A file that is
+    not asmm's under a name ``outputs`` accepts is refused before the work (and again before the
+    swap): it would be replaced.  If the block raises, the temporary folder is removed and ``path``
+    is left as it was.
 
     Raises
     ------
     InvalidInputError
         As :func:`check_output_folder`.
     """
-    path = check_output_folder(path, name)
+    path = check_output_folder(path, name, outputs)
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale(path.parent, path.name)
     work = Path(tempfile.mkdtemp(prefix=f".{path.name}{TMP_MARK}{os.getpid()}-", dir=path.parent))
     try:
         yield work
-        _swap_in(work, path, outputs)
+        _swap_in(work, path, outputs, name)
     finally:
-        shutil.rmtree(work, ignore_errors=True)
+        shutil.rmtree(work, ignore_errors=True)  # after an exchange, the earlier folder
 
 
-def _swap_in(work: Path, path: Path, outputs) -> None:
+#: ``renameat2``'s flag that swaps two names, and the "current folder" file descriptor.
+_RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+@functools.lru_cache(maxsize=1)
+def _renameat2():
+    """The C library's ``renameat2`` (Linux, glibc 2.28 and later), or None."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        function = ctypes.CDLL(None, use_errno=True).renameat2
+    except (OSError, AttributeError):
+        return None
+    function.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    function.restype = ctypes.c_int
+    return function
+
+
+def exchange(a, b) -> bool:
+    """Swap the names of the two existing paths ``a`` and ``b`` in one atomic step.
+
+    Returns
+    -------
+    bool
+        True when swapped; False where the system cannot (not Linux, an old C library or kernel,
+        a file system without the exchange), having changed nothing.
+
+    Raises
+    ------
+    OSError
+        If the exchange failed otherwise (a path missing, say).
+    """
+    function = _renameat2()
+    if function is None:
+        return False
+    if function(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.EOPNOTSUPP, errno.ENOTSUP):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def _swap_in(work: Path, path: Path, outputs, name: str) -> None:
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(work, 0o777 & ~umask)  # mkdtemp's folder is 0700
+    new = _listing(work)
+    _write_manifest(work / MANIFEST, new)
     if not path.exists():
         try:
             os.rename(work, path)
             return
         except OSError:
             pass  # another run made it meanwhile: replaced as below
-    old = list(os.scandir(path))
-    if all(outputs(e.name) and e.is_file(follow_symlinks=False) for e in old) and not path.is_symlink():
+    mine, others = _refuse_clashes(path, outputs, name, new)  # again: a file of yours may have come meanwhile
+    if not others and not path.is_symlink():
+        try:
+            if exchange(work, path):
+                return  # the earlier folder is now ``work``, removed by fresh_folder
+        except OSError:
+            pass  # gone meanwhile (another run's swap): as below
         aside = Path(tempfile.mkdtemp(prefix=f".{path.name}{TMP_MARK}{os.getpid()}-", dir=path.parent))
         try:
             os.rename(path, aside / "old")
@@ -292,12 +470,15 @@ def _swap_in(work: Path, path: Path, outputs) -> None:
             if not path.exists() and (aside / "old").is_dir():
                 os.rename(aside / "old", path)  # another run swapped first: this run's files go in one by one
             path.mkdir(exist_ok=True)
-            old = list(os.scandir(path))
+            mine, others = _refuse_clashes(path, outputs, name, new)
         finally:
             shutil.rmtree(aside, ignore_errors=True)
-    new = {p.name for p in work.iterdir()}
-    for name in sorted(new):
-        os.replace(work / name, path / name)
-    for entry in old:
-        if entry.name not in new and outputs(entry.name) and entry.is_file(follow_symlinks=False):
-            Path(entry.path).unlink(missing_ok=True)
+    # one by one, the manifest first listing both runs' files, so that a run stopped midway leaves them known
+    both = {n: [*new.get(n, []), *([mine[n]] if n in mine else [])] for n in {*new, *mine}}
+    _write_manifest(path / MANIFEST, both)
+    for file in sorted(new):
+        os.replace(work / file, path / file)
+    for file in mine:
+        if file not in new:
+            Path(path / file).unlink(missing_ok=True)
+    os.replace(work / MANIFEST, path / MANIFEST)

@@ -31,7 +31,7 @@ def adapt(settings, out_dir, workers: int = 1, progress=None, command: str = "as
     -------
     list of Path
     """
-    out_dir = check_output_folder(out_dir, "out")
+    out_dir = check_output_folder(out_dir, "out", ADAPT_FILES.__contains__)
     result = run_adaptation(settings, workers=workers, progress=progress).to_json()
     with fresh_folder(out_dir, ADAPT_FILES.__contains__, "out") as work:  # swapped in whole, as reproduce does
         json_path = work / "adapt.json"

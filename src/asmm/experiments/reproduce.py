@@ -34,7 +34,7 @@ def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=N
     list of Path
         ``results.json``, the four figures and ``report.md``.
     """
-    out_dir = check_output_folder(out_dir, "out")
+    out_dir = check_output_folder(out_dir, "out", is_reproduce_output)
     result = run_protocol(settings, workers=workers, progress=progress).to_json()
     with fresh_folder(out_dir, is_reproduce_output, "out") as work:
         results_path = work / "results.json"
