@@ -6,10 +6,12 @@ import json
 import os
 import signal
 import stat
+import struct
 import subprocess
 import sys
 import time
 import zipfile
+import zlib
 
 import numpy as np
 import pytest
@@ -429,6 +431,74 @@ def test_a_zip_bomb_is_refused_at_once(map_file):
     with pytest.raises(ModelFileError, match="zip bomb"):
         ASMMMap.load(map_file)
     assert time.perf_counter() - started < 2
+
+
+def _write_zip(path, entries):
+    """Write a zip archive of ``entries``: ``(name, method, crc32, uncompressed size, chunks of the stored data)``."""
+    central = []
+    with open(path, "wb") as out:
+        for name, method, crc, usize, chunks in entries:
+            offset, raw, size = out.tell(), name.encode(), sum(len(c) for c in chunks)
+            fields = (method, 0, 0x21, crc, size, usize, len(raw))  # method, time, date (1980-01-01), sizes
+            out.write(struct.pack("<4s2B4HL2L2H", b"PK\x03\x04", 20, 0, 0, *fields, 0) + raw)
+            for chunk in chunks:
+                out.write(chunk)
+            central.append(struct.pack("<4s4B4HL2L5H2L", b"PK\x01\x02", 20, 3, 20, 0, 0, *fields, 0, 0, 0, 0,
+                                       0o644 << 16, offset) + raw)
+        start = out.tell()
+        out.write(b"".join(central))
+        out.write(struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, len(central), len(central), out.tell() - start, start, 0))
+
+
+def _zip_bomb(path, source, mebibytes=3070):
+    """Write ``path``: the map file ``source`` with ``inputs.npy`` made of ``mebibytes`` MiB of zeros, deflated.
+
+    The deflate stream is one compressed MiB of zeros written again and again (each ends with a
+    full flush, so they are the same bytes): about 1 kB a MiB, the zeros never held in memory.
+    ``mebibytes`` must be a multiple of 5, for whole rows of 10 float64.  Returns the uncompressed
+    size of ``inputs.npy``.
+    """
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False,
+                                                  "shape": ((mebibytes << 20) // 80, 10)})
+    header = header.getvalue()
+    mib = bytes(1 << 20)
+    packer = zlib.compressobj(9, zlib.DEFLATED, -15)
+    head = packer.compress(header) + packer.flush(zlib.Z_FULL_FLUSH)
+    block = packer.compress(mib) + packer.flush(zlib.Z_FULL_FLUSH)
+    assert packer.compress(mib) + packer.flush(zlib.Z_FULL_FLUSH) == block
+    crc = zlib.crc32(header)
+    for _ in range(mebibytes):
+        crc = zlib.crc32(mib, crc)
+    size = len(header) + (mebibytes << 20)
+    members = _members(source)
+    entries = [(name, zipfile.ZIP_STORED, zlib.crc32(data), len(data), [data])
+               for name, data in members.items() if name != "inputs.npy"]
+    entries.append(("inputs.npy", zipfile.ZIP_DEFLATED, crc, size, [head, *[block] * mebibytes, packer.flush()]))
+    _write_zip(path, entries)
+    return sum(e[3] for e in entries)
+
+
+def test_a_3_mb_zip_bomb_through_the_command_is_refused_in_bounded_time_and_memory(map_file, tmp_path):
+    bomb = tmp_path / "bomb.npz"
+    declared = _zip_bomb(bomb, map_file)
+    assert 2.5e6 < bomb.stat().st_size < 3.5e6 and declared > 3.2e9  # 3 MB that decompress to 3.2 GB
+    with zipfile.ZipFile(bomb) as archive, archive.open("inputs.npy") as handle:  # a well-formed archive
+        assert np.lib.format.read_magic(handle) == (1, 0)
+        assert np.lib.format.read_array_header_1_0(handle)[0] == (40239104, 10) and not any(handle.read(1 << 20))
+    err = tmp_path / "err.txt"
+    started = time.perf_counter()
+    with open(err, "w") as handle:
+        child = subprocess.Popen([sys.executable, "-m", "asmm.cli", "reach", "--model", str(bomb),
+                                  "--target", "0.3", "0.2", "0.1"], stderr=handle, stdout=subprocess.DEVNULL)
+        _, status, usage = os.wait4(child.pid, 0)  # the resources of this child alone
+    took = time.perf_counter() - started
+    child.returncode = os.waitstatus_to_exitcode(status)
+    message = err.read_text()
+    assert child.returncode == 2, message
+    assert f"asmm reach: error: model (--model) file {str(bomb)!r} declares {declared:,} bytes uncompressed" in message
+    assert "a damaged file or a zip bomb" in message and "Traceback" not in message
+    assert took < 10 and usage.ru_maxrss < 500 * 1024, (took, usage.ru_maxrss)  # ru_maxrss is in kB on Linux
 
 
 # ---------------------------------------------------------------------- the cache and the chain of a map
