@@ -441,8 +441,7 @@ def _write_zip(path, entries):
             offset, raw, size = out.tell(), name.encode(), sum(len(c) for c in chunks)
             fields = (method, 0, 0x21, crc, size, usize, len(raw))  # method, time, date (1980-01-01), sizes
             out.write(struct.pack("<4s2B4HL2L2H", b"PK\x03\x04", 20, 0, 0, *fields, 0) + raw)
-            for chunk in chunks:
-                out.write(chunk)
+            out.writelines(chunks)
             central.append(struct.pack("<4s4B4HL2L5H2L", b"PK\x01\x02", 20, 3, 20, 0, 0, *fields, 0, 0, 0, 0,
                                        0o644 << 16, offset) + raw)
         start = out.tell()
