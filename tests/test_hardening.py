@@ -592,3 +592,44 @@ def test_the_render_estimate_and_the_bounds_of_a_program():
     assert big.seconds > 3600 * 10 and "h " in big.describe()
     with pytest.raises(InvalidInputError, match="duration must be a finite number"):
         render_estimate(float("nan"))
+
+
+# ---------------------------------------------------------------------- a demo killed midway
+def _descendants(pid):
+    found, todo = [], [pid]
+    while todo:
+        kids = _children(todo.pop())
+        found += kids
+        todo += kids
+    return found
+
+
+def test_a_demo_killed_midway_leaves_the_previous_run_as_it_was(tmp_path):
+    out = tmp_path / "demo"
+    env = {**os.environ, "ASMM_CACHE_DIR": str(tmp_path / "cache")}  # the maps learned by the first run, then reused
+    command = [sys.executable, "-m", "asmm.cli", "demo", "--size", "64x96", "--fps", "10", "--out", str(out)]
+    first = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120)
+    assert first.returncode == 0, first.stderr
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert {"motion.mp4", "motion.gif", "summary.md", MANIFEST} <= set(before)
+    child = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    working = []
+    while time.monotonic() < deadline and not working:  # until its fresh folder holds a file: the work is under way
+        working = [p for p in tmp_path.iterdir() if TMP_MARK in p.name and p.is_dir() and any(p.iterdir())]
+        time.sleep(0.05)
+    assert working and child.poll() is None
+    helpers = _descendants(child.pid)  # the frame workers and ffmpeg, if they have started
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(_running(p) for p in helpers):
+        time.sleep(0.1)
+    assert not any(_running(p) for p in helpers)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # the previous run's files, byte for byte
+    assert [p.name for p in tmp_path.iterdir() if TMP_MARK in p.name]  # what the kill left behind
+    again = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0, again.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cache", "demo"]  # the stale folder removed
+    assert sorted(p.name for p in out.iterdir()) == sorted(before)
+    assert not [p for p in out.iterdir() if TMP_MARK in p.name]
