@@ -608,7 +608,7 @@ def test_a_demo_killed_midway_leaves_the_previous_run_as_it_was(tmp_path):
     out = tmp_path / "demo"
     env = {**os.environ, "ASMM_CACHE_DIR": str(tmp_path / "cache")}  # the maps learned by the first run, then reused
     command = [sys.executable, "-m", "asmm.cli", "demo", "--size", "64x96", "--fps", "10", "--out", str(out)]
-    first = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120)
+    first = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120, check=False)
     assert first.returncode == 0, first.stderr
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     assert {"motion.mp4", "motion.gif", "summary.md", MANIFEST} <= set(before)
@@ -628,7 +628,7 @@ def test_a_demo_killed_midway_leaves_the_previous_run_as_it_was(tmp_path):
     assert not any(_running(p) for p in helpers)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # the previous run's files, byte for byte
     assert [p.name for p in tmp_path.iterdir() if TMP_MARK in p.name]  # what the kill left behind
-    again = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120)
+    again = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120, check=False)
     assert again.returncode == 0, again.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cache", "demo"]  # the stale folder removed
     assert sorted(p.name for p in out.iterdir()) == sorted(before)
