@@ -94,6 +94,11 @@ def test_recording_writes_a_bvh_a_video_and_a_gesture_file(viewer):
     assert all(p.stat().st_size > 0 for p in files.values())
     assert "MOTION" in files["bvh"].read_text()
     assert viewer._record.label == "Record"
+    viewer.start_recording()
+    viewer.move_target("left", place_position(CHARACTER, "chest left near"))
+    time.sleep(0.6)
+    again = viewer.stop_recording()  # a folder of its own, even within the same second
+    assert again["bvh"].parent != files["bvh"].parent and files["bvh"].exists()
 
 
 def test_malformed_client_messages_are_logged_and_ignored(viewer, caplog):

@@ -449,7 +449,9 @@ class LiveViewer:
         recording = self._need_clock().stop_recording()
         self._record.label = "Record"
         self._saved.content = "Writing the files..."
-        folder = self.out_dir / time.strftime("recording-%Y%m%d-%H%M%S")
+        stamp = time.strftime("recording-%Y%m%d-%H%M%S")
+        folder = next(self.out_dir / name for name in (stamp, *(f"{stamp}-{n}" for n in range(2, 10_000)))
+                      if not (self.out_dir / name).exists())  # a second recording within a second has its own
         files = save_recording(recording, folder)
         self._saved.content = f"Saved to `{folder}`: " + ", ".join(f"`{p.name}`" for p in files.values())
         log.info("recording saved to %s", folder)
