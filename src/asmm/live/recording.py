@@ -19,7 +19,7 @@ from ..fileio import check_output_folder, fresh_folder
 from ..gestures.gesture_writer import write_gesture_file
 from ..render import write_video
 
-__all__ = ["save_recording", "RECORDING_FILES"]
+__all__ = ["RECORDING_FILES", "save_recording"]
 
 #: The files :func:`save_recording` writes.
 RECORDING_FILES = frozenset({"motion.bvh", "motion.mp4", "gesture.yaml"})
