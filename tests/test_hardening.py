@@ -390,6 +390,48 @@ def test_crafted_arrays_are_refused(map_file, change, message):
         ASMMMap.load(map_file)
 
 
+def _as_version_2(path, change=None):
+    """Rewrite a map file as format 2 (a checksum of the arrays only), its metadata first changed by ``change``."""
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays.pop("metadata")[()]))
+    meta["format_version"] = 2
+    if change:
+        change(meta)
+    meta["sha256"] = _digest(arrays)
+    _write_members(path, {**{f"{k}.npy": _npy(v) for k, v in arrays.items()}, "metadata.npy": _npy(np.array(json.dumps(meta)))})
+
+
+def test_an_old_format_is_refused_unless_asked_for(map_file, capsys, tmp_path):
+    _as_version_2(map_file, lambda m: m["settings"].update(bandwidth=3.0))  # an edit the old checksum cannot see
+    with pytest.raises(ModelFileError, match="format version 2, whose checksum covers the arrays only") as info:
+        ASMMMap.load(map_file)
+    assert str(map_file) in str(info.value) and "asmm upgrade-map" in str(info.value)
+    assert ASMMMap.load(map_file, allow_old=True).settings.bandwidth == 3.0  # read when asked
+    reach = ["reach", "--model", str(map_file), "--target", "0.3", "0.3", "0.8"]
+    status, err = run(reach, capsys)
+    assert status == 2 and "format version 2" in err and "--allow-old-format" in err, err
+    status, err = run([*reach, "--allow-old-format"], capsys)
+    assert status in (0, 1) and "error" not in err, err
+    new = tmp_path / "new.npz"
+    assert main(["upgrade-map", str(map_file), "--out", str(new)]) == 0
+    out = capsys.readouterr().out
+    assert "(format version 2) holds:" in out and "'bandwidth': 3.0" not in out and "bandwidth=3.0" in out
+    assert "chain 'right_arm'" in out and "100 samples" in out and f"wrote {new} (format version 3" in out
+    upgraded = ASMMMap.load(new)  # format 3: its checksum covers the settings now
+    np.testing.assert_array_equal(upgraded.inputs, ASMMMap.load(map_file, allow_old=True).inputs)
+    status, err = run(["upgrade-map", str(map_file), "--out", str(map_file)], capsys)
+    assert status == 2 and "which is the map file given" in err
+
+
+def test_a_version_3_file_edited_into_version_2_is_refused(map_file):
+    _craft(map_file, change_meta=lambda m: m.update(format_version=2))  # the checksum of a version 3 writer
+    with pytest.raises(ModelFileError, match="format version 2"):
+        ASMMMap.load(map_file)
+    with pytest.raises(ModelFileError, match="was altered: its checksum does not match its arrays"):
+        ASMMMap.load(map_file, allow_old=True)
+
+
 def test_a_flipped_byte_is_a_model_file_error(map_file):
     data = bytearray(map_file.read_bytes())
     with zipfile.ZipFile(map_file) as archive:

@@ -100,7 +100,7 @@ def test_every_setting_round_trips_into_the_rebuilt_regressor(tmp_path):
     assert loaded.regressor(50, n_neighbors=5).n_neighbors == 5  # overrides
 
 
-def test_a_format_1_file_still_loads(tmp_path, small_map):
+def test_a_format_1_file_loads_when_asked(tmp_path, small_map):
     path = small_map.save(tmp_path / "arm.npz")
 
     def as_version_1(meta):
@@ -108,7 +108,9 @@ def test_a_format_1_file_still_loads(tmp_path, small_map):
         meta["settings"]["n_candidates"] = meta.pop("n_candidates")
 
     _rewrite_metadata(path, as_version_1)
-    loaded = ASMMMap.load(path)
+    with pytest.raises(ModelFileError, match="format version 1, whose checksum covers the arrays only"):
+        ASMMMap.load(path)
+    loaded = ASMMMap.load(path, allow_old=True)
     assert loaded.settings == small_map.settings and loaded.n_candidates == small_map.n_candidates
 
 

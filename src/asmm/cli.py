@@ -226,7 +226,7 @@ def _cmd_reach(args) -> int:
 
     if args.out:  # checked before the reach
         check_not_input(check_output_file(args.out, "--out"), {"--model": args.model, "--urdf": args.urdf})
-    learned = None if args.gsmm else ASMMMap.load(args.model)
+    learned = None if args.gsmm else ASMMMap.load(args.model, allow_old=args.allow_old_format)
     # the chain: --urdf, else the URDF robot the map was learned on, else the arm preset
     arm = learned.chain(args.model) if learned is not None and args.urdf is None and args.height is None else None
     arm = _chain(args) if arm is None else arm
@@ -249,6 +249,20 @@ def _cmd_reach(args) -> int:
         _write_trajectory(Path(args.out), arm, result)
         print(f"wrote {args.out}")
     return 0 if result.reached else 1
+
+
+def _cmd_upgrade_map(args) -> int:
+    from .control.learned_map import FORMAT_VERSION, upgrade_map
+
+    out = check_output_file(args.out, "--out")
+    check_not_input(out, {"the map file given": args.model})
+    learned, version = upgrade_map(args.model, out)
+    print(f"{args.model} (format version {version}) holds:")
+    print("  " + learned.describe().replace("\n", "\n  "))
+    if version < FORMAT_VERSION:
+        print(f"its checksum covered the arrays only: check the settings and the chain above before using {out}")
+    print(f"wrote {out} (format version {FORMAT_VERSION}, its checksum covering all of it)")
+    return 0
 
 
 def _learning(defaults, args, **fixed):
@@ -547,7 +561,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"longest reach [steps] (default {loop.max_steps})")
     _chain_options(p)
     p.add_argument("--out", help="write the trajectory to this CSV file")
+    p.add_argument("--allow-old-format", action="store_true",
+                   help="read a map of format version 1 or 2, whose checksum does not cover its settings "
+                        "(see 'asmm upgrade-map')")
     p.set_defaults(func=_cmd_reach)
+
+    p = sub.add_parser("upgrade-map", help="show what a map file of an older format holds and save it in the "
+                                           "current format")
+    p.add_argument("model", help="a map file written by 'asmm learn' (of any format version)")
+    p.add_argument("--out", required=True, help="the file to write (.npz); not the map file itself")
+    p.set_defaults(func=_cmd_upgrade_map)
 
     p = sub.add_parser("reproduce", help="the experiments of paper section 6.3 (on the arm or a URDF robot): "
                                          "results, figures and report")

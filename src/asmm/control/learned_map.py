@@ -25,8 +25,12 @@ array          shape / dtype       content
                                    rest of the metadata
 =============  ==================  =========================================
 
-Files of format versions 1 (``n_candidates`` inside ``settings``) and 2 (whose checksum covers
-the arrays only) still load; every field of every version is checked on load.
+Files of format versions 1 (``n_candidates`` inside ``settings``) and 2 have a checksum of the
+arrays only: an edit of their metadata (the settings, the chain, the version itself) cannot be
+noticed, so that setting ``format_version`` to 2 in a format 3 file would skip the check of the
+metadata.  They are refused unless asked for (``ASMMMap.load(path, allow_old=True)``,
+``asmm reach --allow-old-format``); :func:`upgrade_map` (``asmm upgrade-map``) shows what such a
+file holds and saves it again in format 3.  Every field of every version is checked on load.
 
 Loading is bounded in time and memory: the zip entries' declared sizes, the ``.npy`` headers'
 dtypes and shapes are checked before any array is decompressed, so a file that declares more
@@ -45,6 +49,7 @@ import hashlib
 import json
 import math
 import os
+import shlex
 import stat
 import zipfile
 import zlib
@@ -59,12 +64,13 @@ from ..memory import GRNNRegressor
 from ..validation import as_float_array, check_int
 from .settings import LearningSettings
 
-__all__ = ["ASMMMap", "FORMAT_VERSION", "MAX_MAP_BYTES", "MAX_COMPRESSION"]
+__all__ = ["ASMMMap", "FORMAT_VERSION", "OLD_VERSIONS", "MAX_MAP_BYTES", "MAX_COMPRESSION", "upgrade_map"]
 
 FORMAT_NAME = "asmm-map"
 FORMAT_VERSION = 3
-#: Older versions that still load.
-_READABLE_VERSIONS = (1, 2, FORMAT_VERSION)
+#: Older versions, whose checksum does not cover the metadata: read only with ``allow_old=True``.
+OLD_VERSIONS = (1, 2)
+_READABLE_VERSIONS = (*OLD_VERSIONS, FORMAT_VERSION)
 _ARRAYS = ("inputs", "outputs", "lower", "upper")
 #: Most bytes the arrays of a map file may declare uncompressed (2,000,000 samples of a 30-joint chain fit).
 MAX_MAP_BYTES = 1 << 30
@@ -232,15 +238,28 @@ class ASMMMap:
         return path
 
     @classmethod
-    def load(cls, path) -> "ASMMMap":
+    def load(cls, path, *, allow_old: bool = False) -> "ASMMMap":
         """Read a map written by :meth:`save`, checking every field (see the module docstring).
+
+        Parameters
+        ----------
+        path : path-like
+        allow_old : bool
+            Also read a file of an old format version (:data:`OLD_VERSIONS`), whose checksum does
+            not cover its metadata: an edit of its settings or chain would go unnoticed.
 
         Raises
         ------
         ModelFileError
             If the file is missing, not a regular file, not an asmm map, truncated, damaged, altered,
-            of an unknown version, or declares more than a map can hold.
+            of an unknown version (or an old one without ``allow_old``), or declares more than a
+            map can hold.
         """
+        return cls._load(path, allow_old)[0]
+
+    @classmethod
+    def _load(cls, path, allow_old: bool) -> tuple:
+        """The map of the file ``path`` and the file's format version (see :meth:`load`)."""
         path = Path(path)
         where = f"model file {str(path)!r}"
         try:
@@ -273,6 +292,12 @@ class ASMMMap:
                 f"{where} has format_version {version!r}, expected one of {list(_READABLE_VERSIONS)}: "
                 "learn the map again with this version of asmm"
             )
+        if version in OLD_VERSIONS and not allow_old:
+            raise ModelFileError(
+                f"{where} is of format version {version}, whose checksum covers the arrays only: an edit of its "
+                f"settings or chain would go unnoticed, so it is read only when asked; check what it holds and save "
+                f"it in format {FORMAT_VERSION} with 'asmm upgrade-map {shlex.quote(str(path))} --out NEW.npz' (upgrade_map), or "
+                "read it anyway with --allow-old-format (allow_old=True)")
         expected = _digest(arrays, meta if version >= 3 else None)
         if meta.get("sha256") != expected:
             what = "its contents" if version >= 3 else "its arrays"
@@ -286,7 +311,7 @@ class ASMMMap:
         try:
             if not isinstance(joint_names, (list, tuple)):
                 raise InvalidInputError(f"joint_names must be a list of names, got {joint_names!r}")
-            return cls(
+            found = cls(
                 inputs=arrays["inputs"],
                 outputs=arrays["outputs"],
                 lower=arrays["lower"],
@@ -299,6 +324,20 @@ class ASMMMap:
             )
         except (InvalidInputError, TypeError, ValueError, OverflowError) as exc:
             raise ModelFileError(f"{where} is inconsistent: {exc}") from None
+        return found, version
+
+    def describe(self) -> str:
+        """What the map holds, in a few lines: its chain, joints and limits, samples and settings."""
+        joints = ", ".join(f"{name} [{lo:.3g}, {hi:.3g}]" for name, lo, hi in zip(
+            self.joint_names or [f"joint {i + 1}" for i in range(self.n_dof)], self.lower, self.upper))
+        source = "" if self.chain_source is None else (
+            f" (URDF {self.chain_source['urdf']!r}, tip {self.chain_source['tip']!r}, base {self.chain_source['base']!r})")
+        settings = ", ".join(f"{k}={v!r}" for k, v in self.settings.as_dict().items())
+        return "\n".join([
+            f"chain {self.chain_name!r}{source}, {self.n_dof} joints [rad]: {joints}",
+            f"{self.n_samples:,} samples, from {self.n_candidates:,} candidates",
+            f"settings: {settings}",
+        ])
 
     def mismatch(self, chain) -> str | None:
         """Why this map does not belong to ``chain`` (another name, joints or limits), or None if it does."""
@@ -316,6 +355,31 @@ class ASMMMap:
                 np.allclose(self.lower, np.asarray(lower, dtype=float)) and np.allclose(self.upper, np.asarray(upper, dtype=float))):
             return f"it was learned within other joint limits than those of {name or 'the chain'!r}"
         return None
+
+
+def upgrade_map(path, out) -> tuple:
+    """Read the map file ``path`` of any readable version, old ones included, and save it in format 3 as ``out``.
+
+    The arrays and every field are checked as by :meth:`ASMMMap.load`; an old file's metadata
+    cannot be told from an edited one, so look at what it holds (:meth:`ASMMMap.describe`)
+    before using the new file.
+
+    Returns
+    -------
+    map : ASMMMap
+    version : int
+        The format version ``path`` was of.
+
+    Raises
+    ------
+    ModelFileError
+        As :meth:`ASMMMap.load`.
+    InvalidInputError
+        If ``out`` cannot be written (see :func:`asmm.fileio.check_output_file`).
+    """
+    found, version = ASMMMap._load(path, allow_old=True)
+    found.save(out)
+    return found, version
 
 
 def _read_entries(path: Path) -> dict:
