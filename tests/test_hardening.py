@@ -259,7 +259,12 @@ def test_protocol_workers_end_with_a_killed_parent(tmp_path):
     assert len(pids) == 2
     parent.send_signal(signal.SIGKILL)
     parent.wait()
-    deadline = time.monotonic() + 5
+    _assert_end(pids)
+
+
+def _assert_end(pids, seconds=5):
+    """Wait up to ``seconds`` for the processes ``pids`` to end; assert they have."""
+    deadline = time.monotonic() + seconds
     while time.monotonic() < deadline and any(_running(p) for p in pids):
         time.sleep(0.1)
     assert not any(_running(p) for p in pids)
@@ -287,10 +292,7 @@ def test_sigterm_stops_reproduce_and_its_workers(tmp_path):
     child.send_signal(signal.SIGTERM)
     assert child.wait(timeout=10) == 143
     assert "terminated" in child.stderr.read()
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline and any(_running(p) for p in kids):
-        time.sleep(0.1)
-    assert not any(_running(p) for p in kids)
+    _assert_end(kids)
     assert not (tmp_path / "r").exists() and not list(tmp_path.iterdir())
 
 
@@ -664,10 +666,7 @@ def test_a_demo_killed_midway_leaves_the_previous_run_as_it_was(tmp_path):
     helpers = _descendants(child.pid)  # the frame workers and ffmpeg, if they have started
     child.send_signal(signal.SIGKILL)
     child.wait()
-    deadline = time.monotonic() + 10
-    while time.monotonic() < deadline and any(_running(p) for p in helpers):
-        time.sleep(0.1)
-    assert not any(_running(p) for p in helpers)
+    _assert_end(helpers, 10)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # the previous run's files, byte for byte
     assert [p.name for p in tmp_path.iterdir() if TMP_MARK in p.name]  # what the kill left behind
     again = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120, check=False)
