@@ -619,6 +619,16 @@ def test_a_long_render_is_refused_once_the_motion_is_known(tmp_path, capsys, mon
     assert (out / "motion.mp4").is_file()
 
 
+def test_a_gif_larger_than_half_the_memory_is_refused_even_with_yes(tmp_path, capsys, monkeypatch):
+    from asmm import cli
+
+    monkeypatch.setattr(cli, "_memory", lambda: 2_000_000)  # a machine of 2 MB
+    out = tmp_path / "out"
+    status, err = run(["demo", "--gsmm", "--size", "512x512", "--yes", "--out", str(out)], capsys)
+    assert status == 2 and "the GIF would keep" in err and "even with --yes; pass --no-gif" in err, err
+    assert not out.exists()
+
+
 def test_the_render_estimate_and_the_bounds_of_a_program():
     from asmm.animation import demo_program, duration_bounds, render_estimate
     from asmm.gestures.scheduler import Scheduler

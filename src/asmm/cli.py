@@ -110,13 +110,27 @@ RENDER_CONFIRM = 600.0
 RENDER_NOTICE = 60.0
 
 
-def _render_refusal(estimate, args, at_least: bool = False) -> str | None:
-    """Why a render of ``estimate`` needs --yes (None when it does not), saying what it would cost."""
-    if args.yes or estimate.seconds <= RENDER_CONFIRM:
+def _memory() -> int | None:
+    """This machine's memory [bytes], when the system says."""
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
         return None
-    return (f"the video and stills would take {estimate.describe('at least' if at_least else 'about')}, more than the {RENDER_CONFIRM / 60:.0f} min "
-            f"a render may take without --yes (--fps {args.fps:g}, --size {args.size[0]}x{args.size[1]}); "
-            "lower --fps or --size, or pass --yes to render it anyway")
+
+
+def _render_refusal(estimate, args, at_least: bool = False) -> str | None:
+    """Why a render of ``estimate`` needs --yes or --no-gif (None when it does not), saying what it would cost."""
+    if not args.yes and estimate.seconds > RENDER_CONFIRM:
+        return (f"the video and stills would take {estimate.describe('at least' if at_least else 'about')}, more "
+                f"than the {RENDER_CONFIRM / 60:.0f} min a render may take without --yes (--fps {args.fps:g}, --size "
+                f"{args.size[0]}x{args.size[1]}); lower --fps or --size, or pass --yes to render it anyway")
+    memory = _memory()
+    if memory is not None and estimate.memory > memory / 2:
+        return (f"the GIF would keep {'at least ' if at_least else ''}{estimate.memory / 1e9:,.1f} GB of frames in memory until it is written "
+                f"({estimate.frames:,} frames of {args.size[0]}x{args.size[1]} px at --fps {args.fps:g}), more than "
+                f"half of this machine's {memory / 1e9:,.1f} GB, even with --yes; pass --no-gif (the MP4 is written "
+                "frame by frame), or lower --fps or --size")
+    return None
 
 
 def _check_render(program, args) -> None:

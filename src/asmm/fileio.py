@@ -221,9 +221,9 @@ def _sort_out(folder: Path, outputs) -> tuple:
     """The entries of ``folder``: those an earlier asmm run wrote (name to ``(bytes, sha256)``), and the others.
 
     A file is asmm's when the manifest lists it with its present size and SHA-256 (the manifest
-    itself is in neither part).  A folder
-    without a readable manifest (written by an earlier version of asmm) is asmm's whole if every
-    entry is a regular file of a name ``outputs`` accepts, and holds nothing of asmm's otherwise.
+    itself is in neither part).  A folder without a readable manifest (written by an earlier
+    version of asmm) is asmm's whole if every entry is a regular file of a name ``outputs``
+    accepts, and holds nothing of asmm's otherwise.
 
     Returns
     -------
