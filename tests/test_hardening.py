@@ -530,18 +530,32 @@ def test_a_3_mb_zip_bomb_through_the_command_is_refused_in_bounded_time_and_memo
         assert np.lib.format.read_magic(handle) == (1, 0)
         assert np.lib.format.read_array_header_1_0(handle)[0] == (40239104, 10) and not any(handle.read(1 << 20))
     err = tmp_path / "err.txt"
-    started = time.perf_counter()
-    with open(err, "w") as handle:
-        child = subprocess.Popen([sys.executable, "-m", "asmm.cli", "reach", "--model", str(bomb),
-                                  "--target", "0.3", "0.2", "0.1"], stderr=handle, stdout=subprocess.DEVNULL)
-        _, status, usage = os.wait4(child.pid, 0)  # the resources of this child alone
-    took = time.perf_counter() - started
-    child.returncode = os.waitstatus_to_exitcode(status)
+    status, took, peak = _measured([sys.executable, "-m", "asmm.cli", "reach", "--model", str(bomb),
+                                    "--target", "0.3", "0.2", "0.1"], err)
     message = err.read_text()
-    assert child.returncode == 2, message
+    assert status == 2, message
     assert f"asmm reach: error: model (--model) file {str(bomb)!r} declares {declared:,} bytes uncompressed" in message
     assert "a damaged file or a zip bomb" in message and "Traceback" not in message
-    assert took < 10 and usage.ru_maxrss < 500 * 1024, (took, usage.ru_maxrss)  # ru_maxrss is in kB on Linux
+    assert took < 10 and peak < 500e6, (took, peak)
+
+
+def _measured(command, stderr_path):
+    """Run ``command`` (its stderr into ``stderr_path``); its exit status, wall time [s] and peak memory [bytes].
+
+    It is started by a small Python process that waits for it with ``os.wait4``: the peak resident
+    memory of a process started straight from this one would count this one's (an exec keeps the
+    high-water mark of the process it replaces).
+    """
+    code = ("import json, os, subprocess, sys, time\n"
+            "started = time.perf_counter()\n"
+            "with open(sys.argv[1], 'w') as err:\n"
+            "    child = subprocess.Popen(sys.argv[2:], stdout=subprocess.DEVNULL, stderr=err)\n"
+            "    _, status, usage = os.wait4(child.pid, 0)\n"
+            "print(json.dumps([os.waitstatus_to_exitcode(status), time.perf_counter() - started, usage.ru_maxrss]))\n")
+    done = subprocess.run([sys.executable, "-S", "-c", code, str(stderr_path), *command], capture_output=True,
+                          text=True, timeout=120, check=True)
+    status, took, peak_kb = json.loads(done.stdout)
+    return status, took, peak_kb * 1024  # ru_maxrss is in kB on Linux
 
 
 # ---------------------------------------------------------------------- the cache and the chain of a map
