@@ -4,6 +4,7 @@ time and memory, with nothing clobbered and nothing left behind (docs/reliabilit
 import io
 import json
 import os
+import re
 import signal
 import stat
 import struct
@@ -618,18 +619,22 @@ def test_a_long_render_is_refused_before_any_work_without_yes(tmp_path, capsys):
 
 
 def test_a_long_render_is_refused_once_the_motion_is_known(tmp_path, capsys, monkeypatch):
-    from asmm import animation, cli
+    from asmm import cli
 
+    path = tmp_path / "one.yaml"
+    path.write_text("name: one\ngestures:\n  - {name: reach, targets: [{hand: right, place: chest right near}]}\n")
     out = tmp_path / "out"
-    tiny = ["demo", "--gsmm", "--size", "64x96", "--fps", "5", "--no-gif", "--out", str(out)]
-    monkeypatch.setattr(cli, "RENDER_CONFIRM", 1.0)  # the demo's 20 s of motion take longer than that
-    monkeypatch.setattr(animation, "duration_bounds", lambda program: (0.0, 60.0))  # let it past the first check
+    tiny = ["animate", str(path), "--gsmm", "--size", "64x96", "--fps", "5", "--no-gif", "--out", str(out)]
+    monkeypatch.setattr(cli, "RENDER_CONFIRM", 1e-3)  # any render takes longer than that
+    monkeypatch.setattr(cli, "_check_render", lambda program, args: None)  # past the check before the work
     status, err = run(tiny, capsys)
-    assert status == 2 and "would take about" in err and "pass --yes" in err and "20.1 s of motion" in err, err
-    assert not out.exists() and not list(tmp_path.iterdir())  # nothing rendered, nothing left
+    assert status == 2 and "would take about" in err and "pass --yes" in err, err
+    frames = re.search(r"\(([0-9]+) frames of 64x96 px: ([0-9.]+) s of motion at 5 frames/s\)", err)
+    assert frames and int(frames.group(1)) == int(float(frames.group(2)) * 5 + 1e-9) + 1 > 2, err  # the motion's
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["one.yaml"]  # nothing left
     monkeypatch.setattr(cli, "RENDER_NOTICE", 1e-3)
     status, err = run([*tiny, "--yes"], capsys)
-    assert status == 0 and "asmm demo: rendering about" in err and "101 frames of 64x96 px" in err, err
+    assert status == 0 and "asmm animate: rendering about" in err and f"{frames.group(1)} frames of 64x96 px" in err, err
     assert (out / "motion.mp4").is_file()
 
 
