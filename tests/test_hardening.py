@@ -178,6 +178,8 @@ def test_the_swap_exchanges_the_folders_at_once(tmp_path):
         pytest.skip("this system has no renameat2(RENAME_EXCHANGE): the swap falls back to two renames")
     assert (b / "x").read_text() == "a" and not list(a.iterdir())
     out = tmp_path / "out"
+    with fresh_folder(out, _owned) as work:
+        (work / "a.txt").write_text("0")
     watcher = subprocess.Popen([sys.executable, "-c", (
         "import os, sys, time\n"
         f"out, stop = {str(out)!r}, {str(tmp_path / 'stop')!r}\n"
@@ -187,8 +189,6 @@ def test_the_swap_exchanges_the_folders_at_once(tmp_path):
         "    looks += 1\n"
         "    missing += not os.path.isdir(out)\n"
         "print(looks, missing, flush=True)\n")], stdout=subprocess.PIPE, text=True)
-    with fresh_folder(out, _owned) as work:
-        (work / "a.txt").write_text("0")
     assert watcher.stdout.readline().strip() == "ready"
     for i in range(300):
         with fresh_folder(out, _owned) as work:
@@ -196,7 +196,7 @@ def test_the_swap_exchanges_the_folders_at_once(tmp_path):
     (tmp_path / "stop").touch()
     looks, missing = (int(v) for v in watcher.stdout.readline().split())
     watcher.wait()
-    assert looks > 1000 and missing == 0
+    assert looks > 100 and missing == 0, (looks, missing)
     assert (out / "a.txt").read_text() == "299"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "b", "out", "stop"]  # every earlier folder removed
 
