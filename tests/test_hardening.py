@@ -4,21 +4,24 @@ time and memory, with nothing clobbered and nothing left behind (docs/reliabilit
 import io
 import json
 import os
+import re
 import signal
 import stat
+import struct
 import subprocess
 import sys
 import time
 import zipfile
+import zlib
 
 import numpy as np
 import pytest
 
-from asmm import ModelFileError, human_arm
+from asmm import InvalidInputError, ModelFileError, human_arm
 from asmm.cli import main
 from asmm.control import ASMMMap, LearningSettings, learn_asmm_map
 from asmm.control.learned_map import _digest
-from asmm.fileio import TMP_MARK, atomic_write, fresh_folder
+from asmm.fileio import MANIFEST, TMP_MARK, atomic_write, exchange, fresh_folder
 
 
 def run(argv, capsys):
@@ -135,25 +138,112 @@ def test_a_killed_save_leaves_nothing_after_the_next_run(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
 
 
+def _names(folder):
+    """The files of an output folder, its manifest aside."""
+    return sorted(p.name for p in folder.iterdir() if p.name != MANIFEST)
+
+
+def _owned(name):
+    return name.endswith(".txt")
+
+
 def test_an_output_folder_is_swapped_in_whole(tmp_path):
     out = tmp_path / "out"
-    owned = lambda name: name.endswith(".txt")  # noqa: E731
-    with fresh_folder(out, owned) as work:
+    with fresh_folder(out, _owned) as work:
         (work / "a.txt").write_text("1")
         (work / "b.txt").write_text("1")
     with pytest.raises(RuntimeError):
-        with fresh_folder(out, owned) as work:
+        with fresh_folder(out, _owned) as work:
             (work / "a.txt").write_text("2")
             raise RuntimeError("killed midway")
-    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "b.txt"] and (out / "a.txt").read_text() == "1"
-    with fresh_folder(out, owned) as work:
+    assert _names(out) == ["a.txt", "b.txt"] and (out / "a.txt").read_text() == "1"
+    with fresh_folder(out, _owned) as work:
         (work / "a.txt").write_text("3")
-    assert [p.name for p in out.iterdir()] == ["a.txt"]  # b.txt was the earlier run's
+    assert _names(out) == ["a.txt"]  # b.txt was the earlier run's
     (out / "notes.md").write_text("the user's")
-    with fresh_folder(out, owned) as work:
+    with fresh_folder(out, _owned) as work:
         (work / "c.txt").write_text("4")
-    assert sorted(p.name for p in out.iterdir()) == ["c.txt", "notes.md"]
+    assert _names(out) == ["c.txt", "notes.md"]
+    listed = json.loads((out / MANIFEST).read_text())["files"]
+    assert list(listed) == ["c.txt"] and listed["c.txt"][0]["bytes"] == 1
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_the_swap_exchanges_the_folders_at_once(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    (a / "x").write_text("a")
+    if not exchange(a, b):
+        pytest.skip("this system has no renameat2(RENAME_EXCHANGE): the swap falls back to two renames")
+    assert (b / "x").read_text() == "a" and not list(a.iterdir())
+    out = tmp_path / "out"
+    with fresh_folder(out, _owned) as work:
+        (work / "a.txt").write_text("0")
+    watcher = subprocess.Popen([sys.executable, "-c", (
+        "import os, sys, time\n"
+        f"out, stop = {str(out)!r}, {str(tmp_path / 'stop')!r}\n"
+        "print('ready', flush=True)\n"
+        "looks = missing = 0\n"
+        "while not os.path.exists(stop):\n"
+        "    looks += 1\n"
+        "    missing += not os.path.isdir(out)\n"
+        "print(looks, missing, flush=True)\n")], stdout=subprocess.PIPE, text=True)
+    assert watcher.stdout.readline().strip() == "ready"
+    for i in range(300):
+        with fresh_folder(out, _owned) as work:
+            (work / "a.txt").write_text(str(i))
+    (tmp_path / "stop").touch()
+    looks, missing = (int(v) for v in watcher.stdout.readline().split())
+    watcher.wait()
+    assert looks > 100 and missing == 0, (looks, missing)
+    assert (out / "a.txt").read_text() == "299"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "b", "out", "stop"]  # every earlier folder removed
+
+
+def test_the_swap_falls_back_to_two_renames(tmp_path, monkeypatch):
+    from asmm import fileio
+
+    monkeypatch.setattr(fileio, "_renameat2", lambda: None)
+    out = tmp_path / "out"
+    for i in range(3):
+        with fresh_folder(out, _owned) as work:
+            (work / f"{i}.txt").write_text(str(i))
+    assert _names(out) == ["2.txt"] and [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_a_file_of_the_user_under_an_output_name_is_refused_before_any_work(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.md").write_text("the user's")
+    (out / "a.txt").write_text("the user's too")  # never written by asmm: no manifest lists it
+    with pytest.raises(InvalidInputError, match="holds 'a.txt', which asmm writes but did not write there"), \
+            fresh_folder(out, _owned):
+        raise AssertionError("the work must not start")
+    (out / "a.txt").unlink()
+    with fresh_folder(out, _owned) as work:
+        (work / "a.txt").write_text("asmm's")
+    (out / "a.txt").write_text("edited by the user")
+    with pytest.raises(InvalidInputError, match="'a.txt'.*it was changed since asmm wrote it"), \
+            fresh_folder(out, _owned):
+        raise AssertionError("the work must not start")
+    (out / "a.txt").unlink()
+    (out / "summary.md").write_text("the user's summary")
+    started = time.perf_counter()
+    status, err = run(["demo", "--gsmm", "--out", str(out)], capsys)
+    assert status == 2 and "--out" in err and "holds 'summary.md'" in err and "move it away" in err, err
+    assert time.perf_counter() - started < 10
+    assert (out / "summary.md").read_text() == "the user's summary" and _names(out) == ["notes.md", "summary.md"]
+
+
+def test_a_folder_of_an_earlier_version_without_manifest_is_replaced_whole(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in ("a.txt", "b.txt"):  # an earlier version's outputs, listed nowhere
+        (out / name).write_text("old")
+    with fresh_folder(out, _owned) as work:
+        (work / "a.txt").write_text("new")
+    assert _names(out) == ["a.txt"] and (out / "a.txt").read_text() == "new"
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")  # the test kills a forked parent (POSIX only)
@@ -170,7 +260,12 @@ def test_protocol_workers_end_with_a_killed_parent(tmp_path):
     assert len(pids) == 2
     parent.send_signal(signal.SIGKILL)
     parent.wait()
-    deadline = time.monotonic() + 5
+    _assert_end(pids)
+
+
+def _assert_end(pids, seconds=5):
+    """Wait up to ``seconds`` for the processes ``pids`` to end; assert they have."""
+    deadline = time.monotonic() + seconds
     while time.monotonic() < deadline and any(_running(p) for p in pids):
         time.sleep(0.1)
     assert not any(_running(p) for p in pids)
@@ -198,10 +293,7 @@ def test_sigterm_stops_reproduce_and_its_workers(tmp_path):
     child.send_signal(signal.SIGTERM)
     assert child.wait(timeout=10) == 143
     assert "terminated" in child.stderr.read()
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline and any(_running(p) for p in kids):
-        time.sleep(0.1)
-    assert not any(_running(p) for p in kids)
+    _assert_end(kids)
     assert not (tmp_path / "r").exists() and not list(tmp_path.iterdir())
 
 
@@ -301,6 +393,48 @@ def test_crafted_arrays_are_refused(map_file, change, message):
         ASMMMap.load(map_file)
 
 
+def _as_version_2(path, change=None):
+    """Rewrite a map file as format 2 (a checksum of the arrays only), its metadata first changed by ``change``."""
+    with np.load(path, allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays.pop("metadata")[()]))
+    meta["format_version"] = 2
+    if change:
+        change(meta)
+    meta["sha256"] = _digest(arrays)
+    _write_members(path, {**{f"{k}.npy": _npy(v) for k, v in arrays.items()}, "metadata.npy": _npy(np.array(json.dumps(meta)))})
+
+
+def test_an_old_format_is_refused_unless_asked_for(map_file, capsys, tmp_path):
+    _as_version_2(map_file, lambda m: m["settings"].update(bandwidth=3.0))  # an edit the old checksum cannot see
+    with pytest.raises(ModelFileError, match="format version 2, whose checksum covers the arrays only") as info:
+        ASMMMap.load(map_file)
+    assert str(map_file) in str(info.value) and "asmm upgrade-map" in str(info.value)
+    assert ASMMMap.load(map_file, allow_old=True).settings.bandwidth == 3.0  # read when asked
+    reach = ["reach", "--model", str(map_file), "--target", "0.3", "0.3", "0.8"]
+    status, err = run(reach, capsys)
+    assert status == 2 and "format version 2" in err and "--allow-old-format" in err, err
+    status, err = run([*reach, "--allow-old-format"], capsys)
+    assert status in (0, 1) and "error" not in err, err
+    new = tmp_path / "new.npz"
+    assert main(["upgrade-map", str(map_file), "--out", str(new)]) == 0
+    out = capsys.readouterr().out
+    assert "(format version 2) holds:" in out and "'bandwidth': 3.0" not in out and "bandwidth=3.0" in out
+    assert "chain 'right_arm'" in out and "100 samples" in out and f"wrote {new} (format version 3" in out
+    upgraded = ASMMMap.load(new)  # format 3: its checksum covers the settings now
+    np.testing.assert_array_equal(upgraded.inputs, ASMMMap.load(map_file, allow_old=True).inputs)
+    status, err = run(["upgrade-map", str(map_file), "--out", str(map_file)], capsys)
+    assert status == 2 and "which is the map file given" in err
+
+
+def test_a_version_3_file_edited_into_version_2_is_refused(map_file):
+    _craft(map_file, change_meta=lambda m: m.update(format_version=2))  # the checksum of a version 3 writer
+    with pytest.raises(ModelFileError, match="format version 2"):
+        ASMMMap.load(map_file)
+    with pytest.raises(ModelFileError, match="was altered: its checksum does not match its arrays"):
+        ASMMMap.load(map_file, allow_old=True)
+
+
 def test_a_flipped_byte_is_a_model_file_error(map_file):
     data = bytearray(map_file.read_bytes())
     with zipfile.ZipFile(map_file) as archive:
@@ -344,6 +478,87 @@ def test_a_zip_bomb_is_refused_at_once(map_file):
     assert time.perf_counter() - started < 2
 
 
+def _write_zip(path, entries):
+    """Write a zip archive of ``entries``: ``(name, method, crc32, uncompressed size, chunks of the stored data)``."""
+    central = []
+    with open(path, "wb") as out:
+        for name, method, crc, usize, chunks in entries:
+            offset, raw, size = out.tell(), name.encode(), sum(len(c) for c in chunks)
+            fields = (method, 0, 0x21, crc, size, usize, len(raw))  # method, time, date (1980-01-01), sizes
+            out.write(struct.pack("<4s2B4HL2L2H", b"PK\x03\x04", 20, 0, 0, *fields, 0) + raw)
+            out.writelines(chunks)
+            central.append(struct.pack("<4s4B4HL2L5H2L", b"PK\x01\x02", 20, 3, 20, 0, 0, *fields, 0, 0, 0, 0,
+                                       0o644 << 16, offset) + raw)
+        start = out.tell()
+        out.write(b"".join(central))
+        out.write(struct.pack("<4s4H2LH", b"PK\x05\x06", 0, 0, len(central), len(central), out.tell() - start, start, 0))
+
+
+def _zip_bomb(path, source, mebibytes=3070):
+    """Write ``path``: the map file ``source`` with ``inputs.npy`` made of ``mebibytes`` MiB of zeros, deflated.
+
+    The deflate stream is one compressed MiB of zeros written again and again (each ends with a
+    full flush, so they are the same bytes): about 1 kB a MiB, the zeros never held in memory.
+    ``mebibytes`` must be a multiple of 5, for whole rows of 10 float64.  Returns the uncompressed
+    size of ``inputs.npy``.
+    """
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False,
+                                                  "shape": ((mebibytes << 20) // 80, 10)})
+    header = header.getvalue()
+    mib = bytes(1 << 20)
+    packer = zlib.compressobj(9, zlib.DEFLATED, -15)
+    head = packer.compress(header) + packer.flush(zlib.Z_FULL_FLUSH)
+    block = packer.compress(mib) + packer.flush(zlib.Z_FULL_FLUSH)
+    assert packer.compress(mib) + packer.flush(zlib.Z_FULL_FLUSH) == block
+    crc = zlib.crc32(header)
+    for _ in range(mebibytes):
+        crc = zlib.crc32(mib, crc)
+    size = len(header) + (mebibytes << 20)
+    members = _members(source)
+    entries = [(name, zipfile.ZIP_STORED, zlib.crc32(data), len(data), [data])
+               for name, data in members.items() if name != "inputs.npy"]
+    entries.append(("inputs.npy", zipfile.ZIP_DEFLATED, crc, size, [head, *[block] * mebibytes, packer.flush()]))
+    _write_zip(path, entries)
+    return sum(e[3] for e in entries)
+
+
+def test_a_3_mb_zip_bomb_through_the_command_is_refused_in_bounded_time_and_memory(map_file, tmp_path):
+    bomb = tmp_path / "bomb.npz"
+    declared = _zip_bomb(bomb, map_file)
+    assert 2.5e6 < bomb.stat().st_size < 3.5e6 and declared > 3.2e9  # 3 MB that decompress to 3.2 GB
+    with zipfile.ZipFile(bomb) as archive, archive.open("inputs.npy") as handle:  # a well-formed archive
+        assert np.lib.format.read_magic(handle) == (1, 0)
+        assert np.lib.format.read_array_header_1_0(handle)[0] == (40239104, 10) and not any(handle.read(1 << 20))
+    err = tmp_path / "err.txt"
+    status, took, peak = _measured([sys.executable, "-m", "asmm.cli", "reach", "--model", str(bomb),
+                                    "--target", "0.3", "0.2", "0.1"], err)
+    message = err.read_text()
+    assert status == 2, message
+    assert f"asmm reach: error: model (--model) file {str(bomb)!r} declares {declared:,} bytes uncompressed" in message
+    assert "a damaged file or a zip bomb" in message and "Traceback" not in message
+    assert took < 10 and peak < 500e6, (took, peak)
+
+
+def _measured(command, stderr_path):
+    """Run ``command`` (its stderr into ``stderr_path``); its exit status, wall time [s] and peak memory [bytes].
+
+    It is started by a small Python process that waits for it with ``os.wait4``: the peak resident
+    memory of a process started straight from this one would count this one's (an exec keeps the
+    high-water mark of the process it replaces).
+    """
+    code = ("import json, os, subprocess, sys, time\n"
+            "started = time.perf_counter()\n"
+            "with open(sys.argv[1], 'w') as err:\n"
+            "    child = subprocess.Popen(sys.argv[2:], stdout=subprocess.DEVNULL, stderr=err)\n"
+            "    _, status, usage = os.wait4(child.pid, 0)\n"
+            "print(json.dumps([os.waitstatus_to_exitcode(status), time.perf_counter() - started, usage.ru_maxrss]))\n")
+    done = subprocess.run([sys.executable, "-S", "-c", code, str(stderr_path), *command], capture_output=True,
+                          text=True, timeout=120, check=True)
+    status, took, peak_kb = json.loads(done.stdout)
+    return status, took, peak_kb * 1024  # ru_maxrss is in kB on Linux
+
+
 # ---------------------------------------------------------------------- the cache and the chain of a map
 def test_a_map_of_the_left_arm_is_refused_for_the_right_one(tmp_path, capsys):
     from asmm.control.cache import CacheRepairWarning, cached_map, map_cache_path
@@ -385,3 +600,106 @@ def test_a_large_legal_gesture_file_reads_in_seconds(tmp_path):
     program, _ = load_gesture_file(path)
     assert len(program.gestures) == 20000
     assert time.process_time() - started < 30  # about 15 s of CPU before libyaml; 3 to 6 s on a loaded machine
+
+
+# ---------------------------------------------------------------------- long renders
+def test_a_long_render_is_refused_before_any_work_without_yes(tmp_path, capsys):
+    lines = ["name: long", "gestures:"]
+    lines += [f"  - {{name: g{i}, hold: 5, targets: [{{hand: right, place: chin}}]}}" for i in range(100)]
+    path = tmp_path / "long.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "out"
+    started = time.perf_counter()
+    status, err = run(["animate", str(path), "--gsmm", "--fps", "120", "--size", "4096x4096", "--out", str(out)], capsys)
+    assert status == 2 and "would take at least" in err and "more than the 10 min" in err, err
+    assert "--fps 120, --size 4096x4096" in err and "pass --yes to render it anyway" in err
+    assert "frames of 4096x4096 px" in err and " GB of files" in err
+    assert time.perf_counter() - started < 10  # refused from the gestures' holds, before the motion is played
+    assert not out.exists() and [p.name for p in tmp_path.iterdir()] == ["long.yaml"]
+
+
+def test_a_long_render_is_refused_once_the_motion_is_known(tmp_path, capsys, monkeypatch):
+    from asmm import cli
+
+    path = tmp_path / "one.yaml"
+    path.write_text("name: one\ngestures:\n  - {name: reach, targets: [{hand: right, place: chest right near}]}\n")
+    out = tmp_path / "out"
+    tiny = ["animate", str(path), "--gsmm", "--size", "64x96", "--fps", "5", "--no-gif", "--out", str(out)]
+    monkeypatch.setattr(cli, "RENDER_CONFIRM", 1e-3)  # any render takes longer than that
+    monkeypatch.setattr(cli, "_check_render", lambda program, args: None)  # past the check before the work
+    status, err = run(tiny, capsys)
+    assert status == 2 and "would take about" in err and "pass --yes" in err, err
+    frames = re.search(r"\(([0-9]+) frames of 64x96 px: ([0-9.]+) s of motion at 5 frames/s\)", err)
+    assert frames and int(frames.group(1)) == int(float(frames.group(2)) * 5 + 1e-9) + 1 > 2, err  # the motion's
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["one.yaml"]  # nothing left
+    monkeypatch.setattr(cli, "RENDER_NOTICE", 1e-3)
+    status, err = run([*tiny, "--yes"], capsys)
+    assert status == 0 and "asmm animate: rendering about" in err and f"{frames.group(1)} frames of 64x96 px" in err, err
+    assert (out / "motion.mp4").is_file()
+
+
+def test_a_gif_larger_than_half_the_memory_is_refused_even_with_yes(tmp_path, capsys, monkeypatch):
+    from asmm import cli
+
+    monkeypatch.setattr(cli, "_memory", lambda: 2_000_000)  # a machine of 2 MB
+    out = tmp_path / "out"
+    status, err = run(["demo", "--gsmm", "--size", "512x512", "--yes", "--out", str(out)], capsys)
+    assert status == 2 and "the GIF would keep" in err and "even with --yes; pass --no-gif" in err, err
+    assert not out.exists()
+
+
+def test_the_render_estimate_and_the_bounds_of_a_program():
+    from asmm.animation import demo_program, duration_bounds, render_estimate
+    from asmm.gestures.scheduler import Scheduler
+    from asmm.kinematics.body import Character
+
+    character = Character()
+    program = demo_program(character)
+    low, high = duration_bounds(program)
+    motion = Scheduler(character).run(program)
+    assert low <= motion.duration <= high
+    estimate = render_estimate(motion.duration, 25, (540, 720), gif=True, stills=9)
+    assert estimate.frames == 502 and 5 < estimate.seconds < 30  # measured: 12 s on 2 shared cores
+    assert 1e6 < estimate.bytes < 20e6 and estimate.memory == 251 * 270 * 360
+    big = render_estimate(600, 120, (4096, 4096))
+    assert big.seconds > 3600 * 10 and "h " in big.describe()
+    with pytest.raises(InvalidInputError, match="duration must be a finite number"):
+        render_estimate(float("nan"))
+
+
+# ---------------------------------------------------------------------- a demo killed midway
+def _descendants(pid):
+    found, todo = [], [pid]
+    while todo:
+        kids = _children(todo.pop())
+        found += kids
+        todo += kids
+    return found
+
+
+def test_a_demo_killed_midway_leaves_the_previous_run_as_it_was(tmp_path):
+    out = tmp_path / "demo"
+    env = {**os.environ, "ASMM_CACHE_DIR": str(tmp_path / "cache")}  # the maps learned by the first run, then reused
+    command = [sys.executable, "-m", "asmm.cli", "demo", "--size", "64x96", "--fps", "10", "--out", str(out)]
+    first = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120, check=False)
+    assert first.returncode == 0, first.stderr
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert {"motion.mp4", "motion.gif", "summary.md", MANIFEST} <= set(before)
+    child = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    working = []
+    while time.monotonic() < deadline and not working:  # until its fresh folder holds a file: the work is under way
+        working = [p for p in tmp_path.iterdir() if TMP_MARK in p.name and p.is_dir() and any(p.iterdir())]
+        time.sleep(0.05)
+    assert working and child.poll() is None
+    helpers = _descendants(child.pid)  # the frame workers and ffmpeg, if they have started
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    _assert_end(helpers, 10)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # the previous run's files, byte for byte
+    assert [p.name for p in tmp_path.iterdir() if TMP_MARK in p.name]  # what the kill left behind
+    again = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120, check=False)
+    assert again.returncode == 0, again.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cache", "demo"]  # the stale folder removed
+    assert sorted(p.name for p in out.iterdir()) == sorted(before)
+    assert not [p for p in out.iterdir() if TMP_MARK in p.name]

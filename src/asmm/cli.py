@@ -105,6 +105,58 @@ def _check_big(n_samples: int, option: str, yes: bool) -> None:
                     f"of learning or more and {megabytes:,.0f} MB per map; pass --yes to run it anyway")
 
 
+#: Renders estimated to take longer than this [s] run only with --yes; above RENDER_NOTICE the estimate is printed.
+RENDER_CONFIRM = 600.0
+RENDER_NOTICE = 60.0
+
+
+def _memory() -> int | None:
+    """This machine's memory [bytes], when the system says."""
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _render_refusal(estimate, args, at_least: bool = False) -> str | None:
+    """Why a render of ``estimate`` needs --yes or --no-gif (None when it does not), saying what it would cost."""
+    if not args.yes and estimate.seconds > RENDER_CONFIRM:
+        return (f"the video and stills would take {estimate.describe('at least' if at_least else 'about')}, more "
+                f"than the {RENDER_CONFIRM / 60:.0f} min a render may take without --yes (--fps {args.fps:g}, --size "
+                f"{args.size[0]}x{args.size[1]}); lower --fps or --size, or pass --yes to render it anyway")
+    memory = _memory()
+    if memory is not None and estimate.memory > memory / 2:
+        return (f"the GIF would keep {'at least ' if at_least else ''}{estimate.memory / 1e9:,.1f} GB of frames in memory until it is written "
+                f"({estimate.frames:,} frames of {args.size[0]}x{args.size[1]} px at --fps {args.fps:g}), more than "
+                f"half of this machine's {memory / 1e9:,.1f} GB, even with --yes; pass --no-gif (the MP4 is written "
+                "frame by frame), or lower --fps or --size")
+    return None
+
+
+def _check_render(program, args) -> None:
+    """Refuse before any work a render that takes too long without --yes even for the shortest motion ``program`` makes."""
+    from .animation import duration_bounds, render_estimate
+
+    shortest, _ = duration_bounds(program)
+    estimate = render_estimate(shortest, args.fps, args.size, gif=not args.no_gif, stills=len(program.gestures))
+    problem = _render_refusal(estimate, args, at_least=True)
+    if problem:
+        raise ASMMError(problem)
+
+
+def _render_check(args):
+    """The check of the render once the motion is played (see :func:`asmm.animation.animate`)."""
+
+    def check(estimate):
+        problem = _render_refusal(estimate, args)
+        if problem:
+            raise ASMMError(problem)
+        if estimate.seconds > RENDER_NOTICE:
+            print(f"asmm {args.command}: rendering {estimate.describe()}", file=sys.stderr, flush=True)
+
+    return check
+
+
 def _check_workers(args) -> int:
     """--workers checked before any work; a warning when it exceeds the cores of this machine."""
     from .experiments.protocol import check_workers
@@ -188,7 +240,7 @@ def _cmd_reach(args) -> int:
 
     if args.out:  # checked before the reach
         check_not_input(check_output_file(args.out, "--out"), {"--model": args.model, "--urdf": args.urdf})
-    learned = None if args.gsmm else ASMMMap.load(args.model)
+    learned = None if args.gsmm else ASMMMap.load(args.model, allow_old=args.allow_old_format)
     # the chain: --urdf, else the URDF robot the map was learned on, else the arm preset
     arm = learned.chain(args.model) if learned is not None and args.urdf is None and args.height is None else None
     arm = _chain(args) if arm is None else arm
@@ -211,6 +263,20 @@ def _cmd_reach(args) -> int:
         _write_trajectory(Path(args.out), arm, result)
         print(f"wrote {args.out}")
     return 0 if result.reached else 1
+
+
+def _cmd_upgrade_map(args) -> int:
+    from .control.learned_map import FORMAT_VERSION, upgrade_map
+
+    out = check_output_file(args.out, "--out")
+    check_not_input(out, {"the map file given": args.model})
+    learned, version = upgrade_map(args.model, out)
+    print(f"{args.model} (format version {version}) holds:")
+    print("  " + learned.describe().replace("\n", "\n  "))
+    if version < FORMAT_VERSION:
+        print(f"its checksum covered the arrays only: check the settings and the chain above before using {out}")
+    print(f"wrote {out} (format version {FORMAT_VERSION}, its checksum covering all of it)")
+    return 0
 
 
 def _learning(defaults, args, **fixed):
@@ -241,8 +307,10 @@ def _cmd_reproduce(args) -> int:
     from .experiments import QUICK, ReproduceSettings, reproduce
 
     _chain(args)  # the chain's options checked before any work, as learn and reach do
+    from .experiments.reproduce import is_reproduce_output
+
     workers = _check_workers(args)
-    check_output_folder(args.out, "--out")
+    check_output_folder(args.out, "--out", is_reproduce_output)
     protocol = dict(QUICK) if args.quick else {}
     for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
         if value is not None:
@@ -337,8 +405,11 @@ def _animate(program, character, args, warnings=()) -> int:
 
     from .render.checks import check_fps
 
+    from .animation import is_animation_output
+
     check_fps(args.fps)  # refused before any learning, not after it
-    check_output_folder(args.out, "--out")
+    check_output_folder(args.out, "--out", is_animation_output)
+    _check_render(program, args)
     for warning in warnings:
         print(f"asmm {args.command}: warning: {warning}", file=sys.stderr)
     maps = None if args.gsmm else _wrist_maps(character, args.cache_dir)
@@ -354,7 +425,7 @@ def _animate(program, character, args, warnings=()) -> int:
 
     try:
         result = animate(program, args.out, character=character, maps=maps, gif=not args.no_gif, fps=args.fps,
-                         size=args.size, view=args.view, progress=progress)
+                         size=args.size, view=args.view, progress=progress, render_check=_render_check(args))
     finally:
         for bar in stages.values():
             bar.close()
@@ -434,6 +505,9 @@ def _add_animation_options(p) -> None:
     p.add_argument("--size", type=_size, default=DEFAULT_SIZE, metavar="WxH",
                    help=f"video and still size in pixels, both even (default {DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]}; "
                         "the GIF is half of it)")
+    p.add_argument("--yes", action="store_true",
+                   help=f"render even when the estimate is above {RENDER_CONFIRM / 60:.0f} min (long motions, "
+                        "high --fps and --size); the estimate is printed above 1 min")
 
 
 def _learning_options(p) -> None:
@@ -501,7 +575,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"longest reach [steps] (default {loop.max_steps})")
     _chain_options(p)
     p.add_argument("--out", help="write the trajectory to this CSV file")
+    p.add_argument("--allow-old-format", action="store_true",
+                   help="read a map of format version 1 or 2, whose checksum does not cover its settings "
+                        "(see 'asmm upgrade-map')")
     p.set_defaults(func=_cmd_reach)
+
+    p = sub.add_parser("upgrade-map", help="show what a map file of an older format holds and save it in the "
+                                           "current format")
+    p.add_argument("model", help="a map file written by 'asmm learn' (of any format version)")
+    p.add_argument("--out", required=True, help="the file to write (.npz); not the map file itself")
+    p.set_defaults(func=_cmd_upgrade_map)
 
     p = sub.add_parser("reproduce", help="the experiments of paper section 6.3 (on the arm or a URDF robot): "
                                          "results, figures and report")
