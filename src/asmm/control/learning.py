@@ -201,6 +201,44 @@ def _sensory_miss(chain, x: np.ndarray, estimate: np.ndarray, step: float) -> np
     return np.where((length[:, 0] > 1e-12) & (size[:, 0] > 1e-12), miss, 2.0)
 
 
+#: A batch whose first estimates store at least this share of its candidates has its dependent
+#: candidates decided all at once first (see ``_decide_at_once``).
+_ALL_STORED = 0.9
+
+
+def _decide_at_once(dependent, near, keep, sq, idx, y, pair, x, d, eps, bandwidth, miss_of) -> int:
+    """Decide the ``dependent`` candidates of a batch at once, as if each earlier decision stood as it is (in place).
+
+    Where no decision changes, they are those of one candidate at a time: a redundant arm stores
+    every candidate, and one pass decides the batch.  Otherwise the decisions up to the first that
+    changed are final (each was made on final ones) and kept.
+
+    Returns
+    -------
+    int
+        How many of ``dependent`` are decided: all, or up to and including the first that changed.
+    """
+    k = sq.shape[1]
+    seen = near[dependent] & keep  # (r, m): the stored earlier candidates among each one's k nearest
+    has = seen.any(axis=1)
+    if not has.any():
+        return dependent.size
+    rows, seen = dependent[has], seen[has]
+    all_sq = np.concatenate([sq[rows], np.where(seen, pair[rows], np.inf)], axis=1)  # (r, k + m)
+    order = np.argsort(all_sq, axis=1, kind="stable")[:, :k]  # the tree's neighbours first among equals
+    neighbour_y = np.where((order < k)[..., None], y[np.take_along_axis(idx[rows], np.minimum(order, k - 1), axis=1)],
+                           d[np.maximum(order - k, 0)])
+    est = nadaraya_watson(np.take_along_axis(all_sq, order, axis=1), neighbour_y, bandwidth)
+    decided = miss_of(x[rows], d[rows], est) > eps
+    changed = np.flatnonzero(decided != keep[rows])
+    if not changed.size:
+        keep[rows] = decided
+        return dependent.size
+    stop = changed[0]
+    keep[rows[: stop + 1]] = decided[: stop + 1]
+    return int(np.searchsorted(dependent, rows[stop], side="right"))
+
+
 def _novel(model: GRNNRegressor, x: np.ndarray, d: np.ndarray, sqrt_w: np.ndarray, eps: float, bandwidth: float, miss_of) -> np.ndarray:
     """Steps 3-4 for a batch, as if its candidates came one at a time: which are stored.
 
@@ -217,6 +255,9 @@ def _novel(model: GRNNRegressor, x: np.ndarray, d: np.ndarray, sqrt_w: np.ndarra
     near = np.tril(pair < sq[:, -1:], k=-1)
     dependent = np.flatnonzero(near.any(axis=1))
     k = sq.shape[1]
+    if keep.mean() >= _ALL_STORED:  # (a redundant arm) try deciding every dependent candidate at once
+        first = _decide_at_once(dependent, near, keep, sq, idx, y, pair, x, d, eps, bandwidth, miss_of)
+        dependent = dependent[first:]
     for j in dependent:  # in order, so every earlier decision is final
         earlier = np.flatnonzero(near[j] & keep)
         earlier = earlier[earlier < j]
