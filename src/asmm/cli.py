@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import shlex
 import sys
@@ -85,6 +86,8 @@ _OPTIONS = {
     "out": "--out",
     "model": "--model",
     "out_dir": "--out",
+    "param": "--param",
+    "scheduler": "--scheduler",
 }
 
 #: Maps with more samples than this are learned only with --yes: minutes of learning and a large file.
@@ -106,12 +109,18 @@ def _check_big(n_samples: int, option: str, yes: bool) -> None:
 
 
 def _check_workers(args) -> int:
-    """--workers checked before any work; a warning when it exceeds the cores of this machine."""
+    """--workers checked before any work (all cores by default); a warning when it exceeds the cores of this
+    machine, or when a scheduler's own workers run the tasks."""
     from .experiments.protocol import check_workers
 
-    workers = check_workers(args.workers)
     cores = os.cpu_count() or 1
-    if workers > cores:
+    workers = check_workers(cores if args.workers is None else args.workers)
+    scheduler = getattr(args, "scheduler", None)
+    if scheduler is not None and scheduler != "local":
+        if args.workers is not None:
+            print(f"asmm {args.command}: warning: --workers is not used with --scheduler {scheduler}: the cluster's "
+                  "workers run the tasks", file=sys.stderr)
+    elif workers > cores:
         print(f"asmm {args.command}: warning: --workers {workers} is more than the {cores} cores of this machine: "
               "the processes will share them, which is slower, not faster", file=sys.stderr)
     return workers
@@ -237,26 +246,73 @@ def _write_trajectory(path: Path, arm, result) -> None:
             )
 
 
-def _cmd_reproduce(args) -> int:
-    from .experiments import QUICK, ReproduceSettings, reproduce
+def _protocol(args, learner: str = "grnn"):
+    """The protocol's settings of reproduce and sweep: --quick, --runs, --targets, --sizes, --seed, the chain,
+    the learning and loop options, and their limits (--yes), all checked before any work."""
+    from .experiments import QUICK, ReproduceSettings
 
     _chain(args)  # the chain's options checked before any work, as learn and reach do
-    workers = _check_workers(args)
     check_output_folder(args.out, "--out")
+    if args.scheduler is not None:
+        from .cluster import check_scheduler
+
+        check_scheduler(args.scheduler)
     protocol = dict(QUICK) if args.quick else {}
     for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
         if value is not None:
             protocol[key] = value
     # the learning and the loop default to the chain's (the paper's for the arm); options change them
     settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base,
-                                 learner=args.learner)
+                                 learner=learner)
     changes = {"learning": _learning(settings.learning, args), "loop": _loop(settings.loop, args)}
     settings = replace(settings, **changes)
     _check_big(max(settings.sizes), "--sizes", args.yes)
-    return _experiment("reproduce", reproduce, settings, args.out, workers)
+    return settings
 
 
-def _experiment(name: str, run, settings, out, workers: int, timed: bool = False) -> int:
+def _cmd_reproduce(args) -> int:
+    from .experiments import reproduce
+
+    workers = _check_workers(args)
+    settings = _protocol(args, args.learner)
+    return _experiment("reproduce", reproduce, settings, args.out, workers, scheduler=args.scheduler)
+
+
+#: A sweep that learns more samples than this in all (its points times the largest N) runs only with --yes.
+BIG_SWEEP_SAMPLES = 10_000_000
+
+
+def _cmd_sweep(args) -> int:
+    from .experiments.sweep import SweepSettings, parse_grid, sweep
+
+    workers = _check_workers(args)
+    grid = parse_grid(args.param)
+    for name in grid:
+        option = _OPTIONS.get(name)
+        if getattr(args, name, None) is not None:
+            raise ASMMError(f"param {name} is swept with --param and fixed with {option}: expected one of them, got both")
+    settings = SweepSettings(grid, _protocol(args))
+    n_max = settings.protocol.sizes[-1]
+    samples = settings.n_points * n_max
+    if samples > BIG_SWEEP_SAMPLES and not args.yes:
+        hours = samples * _SECONDS_PER_SAMPLE / 3600.0
+        raise ASMMError(f"param: the grid asks for {settings.n_points:,} points (settings x {settings.protocol.runs} runs) "
+                        f"of maps of up to {n_max:,} samples, {samples:,} samples learned in all, more than "
+                        f"{BIG_SWEEP_SAMPLES:,}: about {hours:,.1f} h of learning on one core or more; pass --yes to run "
+                        "it anyway")
+    code = _experiment("sweep", sweep, settings, args.out, workers, timed=True, scheduler=args.scheduler)
+    summary = json.loads((Path(args.out) / "sweep.json").read_text(encoding="utf-8"))
+    print(f"{summary['points']} points: {summary['computed']} computed, {summary['reused']} already in "
+          f"{Path(args.out) / 'points'}")
+    for name in summary["damaged_points_recomputed"]:
+        print(f"asmm sweep: warning: points/{name} did not hold its point: computed again", file=sys.stderr)
+    if summary["figures_skipped"]:
+        print(f"asmm sweep: warning: {summary['figures_skipped']} heat maps not drawn (more combinations than the "
+              "figures drawn); the table has them all", file=sys.stderr)
+    return code
+
+
+def _experiment(name: str, run, settings, out, workers: int, timed: bool = False, **options) -> int:
     """Run ``run(settings, out, ...)`` (reproduce, adapt) with progress and list the files it wrote."""
     import time
 
@@ -264,7 +320,7 @@ def _experiment(name: str, run, settings, out, workers: int, timed: bool = False
     command = "asmm " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:] else f"asmm {name}"
     started = time.perf_counter()
     try:
-        paths = run(settings, out, workers=workers, progress=progress, command=command)
+        paths = run(settings, out, workers=workers, progress=progress, command=command, **options)
     finally:
         progress.close()
     took = f" in {time.perf_counter() - started:.0f} s" if timed else ""
@@ -459,6 +515,15 @@ def _loop_options(p) -> None:
                         "(default 0, the paper's loop, for the arm; 0.5 with --urdf)")
 
 
+def _worker_options(p) -> None:
+    """--workers and --scheduler (read by :func:`_check_workers` and the library)."""
+    p.add_argument("--workers", type=int,
+                   help="processes (default: all cores); with --scheduler local, the cluster's worker processes")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the tasks on a Dask cluster: its scheduler's address like tcp://host:8786, or 'local' "
+                        "for a local cluster of --workers processes (needs asmm[cluster]; docs/cluster.md)")
+
+
 def _chain_options(p) -> None:
     """--height for the arm preset, or --urdf, --tip and --base for a robot (read by :func:`_chain`)."""
     p.add_argument("--height", type=float, help="body height of the arm [m] (default 1.75; not with --urdf)")
@@ -509,7 +574,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=int, help="learning runs (default 5)")
     p.add_argument("--targets", type=int, help="targets per run (default 250)")
     p.add_argument("--sizes", type=_int_list, help="comma-separated N values (default 16 sizes, 1000 to 85000)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
+    _worker_options(p)
     p.add_argument("--seed", type=int, help="random seed (default 0)")
     _loop_options(p)
     p.add_argument("--direction-weight", type=float,
@@ -522,6 +587,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--yes", action="store_true", help=f"run with maps of more than {BIG_SAMPLES:,} samples (hours)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_reproduce)
+
+    p = sub.add_parser("sweep", help="a grid of learning and loop settings x runs, each point the protocol's ASMM "
+                                     "error rates: a table, heat maps; resumable")
+    p.add_argument("--param", action="append", metavar="NAME=V1,V2,...",
+                   help="a learning or loop setting and its values, like direction_weight=0.5,1,2,4 (repeatable: "
+                        "the grid is every combination)")
+    p.add_argument("--quick", action="store_true", help="the reduced protocol of reproduce --quick")
+    p.add_argument("--runs", type=int, help="learning runs per setting (default 5)")
+    p.add_argument("--targets", type=int, help="targets per run (default 250)")
+    p.add_argument("--sizes", type=_int_list, help="comma-separated N values (default 16 sizes, 1000 to 85000)")
+    p.add_argument("--seed", type=int, help="random seed (default 0)")
+    _worker_options(p)
+    _loop_options(p)
+    p.add_argument("--direction-weight", type=float,
+                   help=f"weight of da in W when not swept (default {learning.direction_weight:g})")
+    _learning_options(p)
+    _chain_options(p)
+    p.add_argument("--yes", action="store_true",
+                   help=f"run a grid that learns more than {BIG_SWEEP_SAMPLES:,} samples in all (hours)")
+    p.add_argument("--out", required=True, help="output folder; run again, it computes only the points missing")
+    p.set_defaults(func=_cmd_sweep)
 
     from .kinematics.changes import BODY_CHANGES
 
@@ -537,7 +623,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--learner", choices=("grnn", "mlp"),
                    help="grnn (default) or mlp: a perceptron trained on the GRNN's samples (and online on its stream)")
     p.add_argument("--seed", type=int, help="random seed (default 0)")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes (default: all cores)")
+    p.add_argument("--workers", type=int, help="processes (default: all cores)")
     p.add_argument("--quick", action="store_true", help="a reduced experiment for smoke tests (rotation, 1 run, few reaches)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_adapt)

@@ -33,12 +33,20 @@ __all__ = ["atomic_write", "atomic_path", "publish", "check_output_file", "check
 TMP_MARK = ".asmm-tmp-"
 
 
-def publish(tmp, path) -> None:
-    """Give the finished temporary file ``tmp`` normal permissions and rename it to ``path`` (atomic)."""
+def publish(tmp, path, exclusive: bool = False) -> None:
+    """Give the finished temporary file ``tmp`` normal permissions and rename it to ``path`` (atomic).
+
+    With ``exclusive``, ``path`` is made only if it does not exist yet (a hard link, then ``tmp``
+    goes), else :class:`FileExistsError`: of two runs that publish at once, one wins.
+    """
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)  # the permissions of a file opened normally, not mkstemp's 0600
-    os.replace(tmp, path)
+    if exclusive:
+        os.link(tmp, path)
+        os.unlink(tmp)
+    else:
+        os.replace(tmp, path)
 
 
 def _alive(pid: int) -> bool:
@@ -183,19 +191,22 @@ def check_not_input(path, inputs: dict, name: str = "--out") -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path, suffix: str = ".tmp"):
+def atomic_path(path, suffix: str = ".tmp", exclusive: bool = False):
     """Yield a temporary file name beside ``path``; on success the file is renamed to ``path``.
 
     For writers that want a file name rather than a handle (ffmpeg, say).
     If the block raises, the temporary file is removed and an existing
     ``path`` is left as it was, so nothing is ever half-written.  Temporary files of
-    ``path`` left by killed processes are removed first.
+    ``path`` left by killed processes are removed first.  With ``exclusive``, an existing
+    ``path`` is never replaced (see :func:`publish`).
 
     Raises
     ------
     InvalidInputError
         If ``path`` is a directory, a device, a FIFO, a socket or a symbolic link, or its folder
         does not exist or cannot be written (see :func:`check_output_file`).
+    FileExistsError
+        With ``exclusive``, if ``path`` exists when the file is complete.
     """
     path = check_output_file(path)
     remove_stale(path.parent, path.name)
@@ -203,13 +214,13 @@ def atomic_path(path, suffix: str = ".tmp"):
     os.close(fd)
     try:
         yield tmp
-        publish(tmp, path)
+        publish(tmp, path, exclusive)
     finally:
         Path(tmp).unlink(missing_ok=True)
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "w"):
+def atomic_write(path, mode: str = "w", exclusive: bool = False):
     """Open a temporary file beside ``path``; on success rename it to ``path``.
 
     If the block raises, the temporary file is removed and an existing
@@ -221,13 +232,15 @@ def atomic_write(path, mode: str = "w"):
         The file to write; its folder must exist.
     mode : {"w", "wb"}
         Text (UTF-8) or binary.
+    exclusive : bool
+        Write ``path`` only if it does not exist yet (see :func:`publish`).
 
     Raises
     ------
-    InvalidInputError
+    InvalidInputError, FileExistsError
         As :func:`atomic_path`.
     """
-    with atomic_path(path) as tmp:
+    with atomic_path(path, exclusive=exclusive) as tmp:
         with open(tmp, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as handle:
             yield handle
             handle.flush()

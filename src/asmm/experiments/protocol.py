@@ -19,6 +19,7 @@ in ``workers`` processes.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import functools
 import os
 import platform
@@ -39,7 +40,7 @@ from ..kinematics.urdf import load_urdf
 from ..processes import stop_pool, watch_parent
 
 __all__ = ["ReproduceSettings", "QUICK", "run_protocol", "draw_trials", "ProtocolResult", "useful_workers", "check_workers", "MAX_WORKERS",
-           "MAX_RUNS", "MAX_TARGETS"]
+           "MAX_RUNS", "MAX_TARGETS", "task_pool"]
 
 #: Most worker processes ``run_protocol`` starts (fewer when the protocol has fewer tasks).
 MAX_WORKERS = 256
@@ -362,7 +363,30 @@ class _SerialExecutor:
         return False
 
 
-def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -> ProtocolResult:
+@contextlib.contextmanager
+def task_pool(workers: int):
+    """The executor of ``workers`` processes that run the protocol's tasks (this process for 1).
+
+    Each worker ends with this process (:func:`~asmm.processes.watch_parent`); on an error,
+    Ctrl-C or SIGTERM in the block the workers are ended at once, not waited for.
+
+    Yields
+    ------
+    executor
+        With ``submit(fn, *args)`` returning a :class:`concurrent.futures.Future`.
+    """
+    if workers == 1:
+        yield _SerialExecutor()
+        return
+    with cf.ProcessPoolExecutor(max_workers=workers, initializer=watch_parent, initargs=(os.getpid(),)) as pool:
+        try:
+            yield pool
+        except BaseException:
+            stop_pool(pool)
+            raise
+
+
+def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None, executor=None) -> ProtocolResult:
     """Run the whole protocol.
 
     Parameters
@@ -372,6 +396,11 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -
         Processes to run tasks in (1: this process). The results do not depend on it.
     progress : callable, optional
         Called as ``progress(done, total, label)`` as tasks finish.
+    executor : object, optional
+        Runs the tasks instead of a pool of ``workers`` processes: anything with
+        ``submit(fn, *args)`` returning a :class:`concurrent.futures.Future`, such as a Dask
+        cluster's (:class:`asmm.cluster.DaskExecutor`). Its owner ends it; the results do not
+        depend on it.
 
     Returns
     -------
@@ -391,18 +420,11 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None) -
         if progress is not None:
             progress(done, total, label)
 
-    workers = min(workers, useful_workers(s))  # more would only wait (useful_workers(s) == total)
-    if workers == 1:
-        executor = _SerialExecutor()
+    if executor is not None:
+        _drive(executor, s, chunks, tick, records, sweep_rows, fig9_box)
     else:
-        executor = cf.ProcessPoolExecutor(max_workers=workers, initializer=watch_parent, initargs=(os.getpid(),))
-    with executor as pool:
-        try:
+        with task_pool(min(workers, useful_workers(s))) as pool:  # more would only wait (useful_workers(s) == total)
             _drive(pool, s, chunks, tick, records, sweep_rows, fig9_box)
-        except BaseException:  # an error, Ctrl-C or SIGTERM: the workers are ended, not waited for
-            if workers > 1:
-                stop_pool(pool)
-            raise
     fig9 = fig9_box[0]
     records.sort(key=lambda r: (r["controller"], r["n_samples"], r["run"]))
     sweep_rows.sort(key=lambda r: r["direction_weight"])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..cluster import open_scheduler
 from ..fileio import atomic_write, check_output_folder, fresh_folder
 from ..errors import InvalidInputError
 from .figures import write_figures
@@ -14,7 +15,8 @@ from .report import render_report
 __all__ = ["reproduce"]
 
 
-def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=None, command: str = "asmm reproduce") -> list[Path]:
+def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=None, command: str = "asmm reproduce",
+              scheduler: str | None = None) -> list[Path]:
     """Run the protocol of section 6.3 and write every output file.
 
     Parameters
@@ -23,11 +25,14 @@ def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=N
     out_dir : path
         Folder for the outputs; created if missing.
     workers : int
-        Processes to use; the results do not depend on it.
+        Processes to use (or the workers of ``scheduler="local"``); the results do not depend on it.
     progress : callable, optional
         ``progress(done, total, label)``.
     command : str
         The command line, quoted in the report.
+    scheduler : str, optional
+        Run the tasks on a Dask cluster: a scheduler's address such as ``tcp://host:8786``, or
+        ``"local"`` (see :func:`asmm.cluster.open_scheduler`); by default a process pool.
 
     Returns
     -------
@@ -35,7 +40,8 @@ def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=N
         ``results.json``, the four figures and ``report.md``.
     """
     out_dir = check_output_folder(out_dir, "out")
-    result = run_protocol(settings, workers=workers, progress=progress).to_json()
+    with open_scheduler(scheduler, workers) as executor:
+        result = run_protocol(settings, workers=workers, progress=progress, executor=executor).to_json()
     with fresh_folder(out_dir, is_reproduce_output, "out") as work:
         results_path = work / "results.json"
         with atomic_write(results_path) as handle:

@@ -1,0 +1,267 @@
+"""The protocol's tasks on a Dask cluster (``--scheduler``; needs ``pip install 'asmm[cluster]'``).
+
+:func:`open_scheduler` connects to a ``dask.distributed`` scheduler, or starts a
+:class:`~distributed.LocalCluster` on this machine, and yields a :class:`DaskExecutor`: the same
+``submit(fn, *args)`` returning a :class:`concurrent.futures.Future` as the process pool of
+:func:`asmm.experiments.protocol.task_pool`, so the protocol and the sweep run the very same task
+functions on it, with the same results as in one process (each task is a pure function of its
+arguments, run with one BLAS thread, its random streams drawn from the seed alone).
+
+The learned maps (up to tens of MB each) are not shipped through this process: the learning task
+is *resident* (:func:`resident_tasks`), so its result stays in the memory of the worker that
+learned it and this process gets only a handle, :class:`OnWorkers`.  The evaluations that take the
+map as an argument are given the handle, which Dask turns into a dependency on the worker's copy:
+they run on that worker, or the map is copied once, worker to worker, to the one that runs them.
+Nothing else is large: the settings are a few hundred bytes, the records a few numbers.
+
+Each worker needs asmm installed at the same version as this process (checked when connecting),
+and a URDF chain's file at the same path.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import logging
+import threading
+from functools import partial
+
+from . import __version__
+from .errors import InvalidInputError
+
+__all__ = ["CONNECT_TIMEOUT_S", "INSTALL_HINT", "DaskExecutor", "OnWorkers", "check_scheduler", "open_scheduler", "resident_tasks"]
+
+#: How long connecting to a scheduler may take, its first worker included [s].
+CONNECT_TIMEOUT_S = 20.0
+#: How long closing the client and a local cluster may take [s].
+CLOSE_TIMEOUT_S = 10.0
+#: What to install for ``--scheduler``.
+INSTALL_HINT = "pip install 'asmm[cluster]'"
+
+
+class OnWorkers:
+    """The result of a resident task, left on the worker that computed it.
+
+    Given as an argument to :meth:`DaskExecutor.submit`, it becomes a dependency on that result:
+    the task gets the object from the worker's memory, not through this process.
+
+    Attributes
+    ----------
+    future : distributed.Future
+    """
+
+    __slots__ = ("future",)
+
+    def __init__(self, future):
+        self.future = future
+
+    def __repr__(self):
+        return f"OnWorkers({self.future.key!r})"
+
+
+def _hand_over(cf_future: cf.Future, keep: bool, future) -> None:
+    """Pass the outcome of the Dask ``future`` on to ``cf_future`` (in Dask's callback thread)."""
+    status = future.status
+    if status == "cancelled":
+        cf_future.cancel()
+        cf_future.set_running_or_notify_cancel()  # wakes cf.wait and as_completed
+        return
+    try:
+        if status != "finished":
+            raise future.exception()
+        cf_future.set_result(OnWorkers(future) if keep else future.result())
+    except BaseException as exc:  # noqa: BLE001 -- the task's error, handed to the caller through the future
+        if not cf_future.done():
+            cf_future.set_exception(exc)
+
+
+class DaskExecutor:
+    """``submit(fn, *args)`` on a Dask cluster, returning :class:`concurrent.futures.Future`.
+
+    Parameters
+    ----------
+    client : distributed.Client
+    resident : iterable of callable
+        Tasks whose results stay on the workers: their futures give an :class:`OnWorkers`
+        handle instead of the object.
+    """
+
+    def __init__(self, client, resident=()):
+        self.client = client
+        self.resident = frozenset(resident)
+        self._futures = []
+
+    def submit(self, fn, *args) -> cf.Future:
+        """Run ``fn(*args)`` on a worker; :class:`OnWorkers` arguments are taken from the workers."""
+        args = tuple(a.future if isinstance(a, OnWorkers) else a for a in args)
+        future = self.client.submit(fn, *args, pure=False)  # every task its own key, even on equal arguments
+        self._futures = [f for f in self._futures if not f.done()]
+        self._futures.append(future)
+        cf_future = cf.Future()
+        future.add_done_callback(partial(_hand_over, cf_future, fn in self.resident))
+        return cf_future
+
+    @property
+    def slots(self) -> int:
+        """How many tasks the cluster runs at once (its workers' threads)."""
+        return max(1, sum(self.client.nthreads().values()))
+
+    def cancel(self) -> None:
+        """Cancel every task submitted and not finished."""
+        pending = [f for f in self._futures if not f.done()]
+        self._futures = []
+        if pending:
+            self.client.cancel(pending)
+
+
+def resident_tasks() -> frozenset:
+    """The tasks whose results (learned maps) stay on the workers: the protocol's learning."""
+    from .experiments.protocol import _task_learn
+
+    return frozenset({_task_learn})
+
+
+def _worker_version() -> str:
+    """On a worker: the asmm version it imports."""
+    from asmm import __version__ as version
+
+    return version
+
+
+def _import_distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise InvalidInputError(f"scheduler needs dask.distributed, which is not installed: {INSTALL_HINT}") from None
+    return distributed
+
+
+def _connect(distributed, address: str):
+    """A client of the scheduler at ``address`` with at least one worker, whose workers run this asmm."""
+    client = distributed.Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+    try:
+        try:
+            client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+        except Exception:  # noqa: BLE001 -- a timeout, or the scheduler gone: no workers either way
+            raise InvalidInputError(f"scheduler {address!r} has no workers: none joined within {CONNECT_TIMEOUT_S:g} s "
+                                    "(start some with 'dask worker ADDRESS --nthreads 1')") from None
+        try:
+            versions = client.run(_worker_version)
+        except Exception as exc:  # noqa: BLE001 -- whatever a worker without asmm raises
+            raise InvalidInputError(f"scheduler {address!r}: its workers must have asmm {__version__} installed, "
+                                    f"got a worker that cannot run it ({type(exc).__name__}: {exc})") from None
+        other = {w: v for w, v in versions.items() if v != __version__}
+        if other:
+            raise InvalidInputError(f"scheduler {address!r}: its workers must run asmm {__version__}, as this process, "
+                                    f"got {other}")
+    except BaseException:
+        client.close(timeout=CLOSE_TIMEOUT_S)
+        raise
+    return client
+
+
+def _connect_within(distributed, address: str, deadline: float):
+    """:func:`_connect` with an overall deadline [s]: a peer that accepts and then says nothing
+    (not a Dask scheduler) would otherwise hold the handshake for ever."""
+    box = {}
+
+    def connect():
+        try:
+            box["client"] = _connect(distributed, address)
+        except BaseException as exc:  # noqa: BLE001 -- reported by the caller's thread
+            box["error"] = exc
+
+    thread = threading.Thread(target=connect, daemon=True, name="asmm-dask-connect")
+    thread.start()
+    thread.join(deadline)
+    if thread.is_alive():
+        raise InvalidInputError(f"scheduler {address!r} could not be reached: no Dask scheduler answered within "
+                                f"{deadline:g} s")
+    error = box.get("error")
+    if isinstance(error, InvalidInputError):
+        raise error
+    if error is not None:  # refused, timed out, a name that does not resolve, or a peer that is not a scheduler
+        raise InvalidInputError(f"scheduler {address!r} could not be reached: {type(error).__name__}: {error}") from None
+    return box["client"]
+
+
+def _check_address(address) -> str:
+    if not isinstance(address, str) or not address.strip():
+        raise InvalidInputError(f"scheduler must be 'local' or a Dask scheduler address like tcp://host:8786, got {address!r}")
+    address = address.strip()
+    if address != "local" and ":" not in address:
+        raise InvalidInputError(f"scheduler must be 'local' or a Dask scheduler address with its port like "
+                                f"tcp://host:8786, got {address!r}")
+    return address
+
+
+def check_scheduler(address) -> str:
+    """``address`` checked for :func:`open_scheduler` before any work: its form, and that Dask is installed.
+
+    Raises
+    ------
+    InvalidInputError
+        Saying what to install, or what an address looks like.
+    """
+    address = _check_address(address)
+    _import_distributed()
+    return address
+
+
+@contextlib.contextmanager
+def open_scheduler(address, workers: int = 1):
+    """The executor of a Dask cluster for the protocol's tasks, or None without ``address``.
+
+    Parameters
+    ----------
+    address : str or None
+        A ``dask.distributed`` scheduler address (``tcp://host:8786``), or ``"local"`` to start a
+        :class:`~distributed.LocalCluster` of ``workers`` processes of one thread each, bound to
+        127.0.0.1, without a dashboard.  None: no cluster (the caller's process pool).
+    workers : int
+        Worker processes of the ``"local"`` cluster; unused for a scheduler's address.
+
+    Yields
+    ------
+    DaskExecutor or None
+        With the learning tasks resident (see the module's notes).  On leaving, the client (and the
+        local cluster) is closed; on an error, Ctrl-C or SIGTERM the tasks still running are
+        cancelled first.
+
+    Raises
+    ------
+    InvalidInputError
+        Without dask.distributed (saying what to install), or when the scheduler cannot be reached
+        within :data:`CONNECT_TIMEOUT_S` s, has no workers or runs another asmm version.
+    """
+    if address is None:
+        yield None
+        return
+    address = check_scheduler(address)
+    distributed = _import_distributed()
+    cluster = None
+    if address == "local":
+        try:
+            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                               dashboard_address=None, silence_logs=logging.ERROR)
+            client = distributed.Client(cluster, set_as_default=False)
+        except Exception as exc:  # noqa: BLE001 -- any failure to start is reported as such
+            if cluster is not None:
+                cluster.close(timeout=CLOSE_TIMEOUT_S)
+            raise InvalidInputError(f"scheduler 'local': the local cluster of {workers} workers could not start: "
+                                    f"{type(exc).__name__}: {exc}") from None
+    else:
+        client = _connect_within(distributed, address, 2 * CONNECT_TIMEOUT_S + 5.0)
+    executor = DaskExecutor(client, resident=resident_tasks())
+    try:
+        yield executor
+    except BaseException:
+        with contextlib.suppress(Exception):
+            executor.cancel()
+        raise
+    finally:
+        with contextlib.suppress(Exception):
+            client.close(timeout=CLOSE_TIMEOUT_S)
+        if cluster is not None:
+            with contextlib.suppress(Exception):
+                cluster.close(timeout=CLOSE_TIMEOUT_S)
