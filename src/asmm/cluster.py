@@ -24,6 +24,7 @@ import concurrent.futures as cf
 import contextlib
 import logging
 import threading
+import warnings
 from functools import partial
 
 from . import __version__
@@ -32,7 +33,7 @@ from .errors import InvalidInputError
 __all__ = ["CONNECT_TIMEOUT_S", "INSTALL_HINT", "DaskExecutor", "OnWorkers", "check_scheduler", "open_scheduler", "resident_tasks"]
 
 #: How long connecting to a scheduler may take, its first worker included [s].
-CONNECT_TIMEOUT_S = 20.0
+CONNECT_TIMEOUT_S = 10.0
 #: How long closing the client and a local cluster may take [s].
 CLOSE_TIMEOUT_S = 10.0
 #: What to install for ``--scheduler``.
@@ -136,8 +137,55 @@ def _import_distributed():
     return distributed
 
 
+def _probe(address: str, timeout: float) -> dict:
+    """The identity of the scheduler at ``address``, asked over Dask's protocol within ``timeout`` [s].
+
+    Before any client is made: a peer that is not a Dask scheduler (one that accepts and says
+    nothing, or answers something else) is refused here, in bounded time, instead of holding a
+    client's handshake.
+    """
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def ask():
+        comm = await asyncio.wait_for(connect(address, timeout=timeout), timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await asyncio.wait_for(comm.read(), timeout)
+        finally:
+            comm.abort()
+
+    box = {}
+
+    def run():
+        try:
+            box["reply"] = asyncio.run(ask())
+        except BaseException as exc:  # noqa: BLE001 -- reported below, in the caller's thread
+            box["error"] = exc
+
+    thread = threading.Thread(target=run, daemon=True, name="asmm-dask-probe")
+    thread.start()
+    thread.join(2 * timeout + 1.0)
+    error = box.get("error")
+    if thread.is_alive() or isinstance(error, (TimeoutError, asyncio.TimeoutError)):
+        raise InvalidInputError(f"scheduler {address!r} could not be reached: no Dask scheduler answered within "
+                                f"{timeout:g} s (is one running there, and reachable from here?)")
+    if isinstance(error, (OSError, ValueError)):  # refused, a name that does not resolve, a malformed address
+        raise InvalidInputError(f"scheduler {address!r} could not be reached: {error}") from None
+    if error is not None:
+        raise InvalidInputError(f"scheduler {address!r} could not be reached: what answered there does not speak "
+                                f"Dask's protocol ({type(error).__name__}: {error})") from None
+    reply = box["reply"]
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        raise InvalidInputError(f"scheduler {address!r} must be a Dask scheduler, got a peer that answers "
+                                f"{str(reply)[:80]!r}")
+    return reply
+
+
 def _connect(distributed, address: str):
     """A client of the scheduler at ``address`` with at least one worker, whose workers run this asmm."""
+    _probe(address, CONNECT_TIMEOUT_S)
     client = distributed.Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
     try:
         try:
@@ -160,31 +208,6 @@ def _connect(distributed, address: str):
     return client
 
 
-def _connect_within(distributed, address: str, deadline: float):
-    """:func:`_connect` with an overall deadline [s]: a peer that accepts and then says nothing
-    (not a Dask scheduler) would otherwise hold the handshake for ever."""
-    box = {}
-
-    def connect():
-        try:
-            box["client"] = _connect(distributed, address)
-        except BaseException as exc:  # noqa: BLE001 -- reported by the caller's thread
-            box["error"] = exc
-
-    thread = threading.Thread(target=connect, daemon=True, name="asmm-dask-connect")
-    thread.start()
-    thread.join(deadline)
-    if thread.is_alive():
-        raise InvalidInputError(f"scheduler {address!r} could not be reached: no Dask scheduler answered within "
-                                f"{deadline:g} s")
-    error = box.get("error")
-    if isinstance(error, InvalidInputError):
-        raise error
-    if error is not None:  # refused, timed out, a name that does not resolve, or a peer that is not a scheduler
-        raise InvalidInputError(f"scheduler {address!r} could not be reached: {type(error).__name__}: {error}") from None
-    return box["client"]
-
-
 def _check_address(address) -> str:
     if not isinstance(address, str) or not address.strip():
         raise InvalidInputError(f"scheduler must be 'local' or a Dask scheduler address like tcp://host:8786, got {address!r}")
@@ -205,6 +228,15 @@ def check_scheduler(address) -> str:
     """
     address = _check_address(address)
     _import_distributed()
+    if address != "local":
+        from distributed.comm.addressing import parse_address
+        from distributed.comm.registry import get_backend
+
+        try:
+            get_backend(parse_address(address)[0])
+        except ValueError as exc:  # an unknown scheme
+            raise InvalidInputError(f"scheduler must be 'local' or a Dask scheduler address like tcp://host:8786, "
+                                    f"got {address!r}: {exc}") from None
     return address
 
 
@@ -242,8 +274,10 @@ def open_scheduler(address, workers: int = 1):
     cluster = None
     if address == "local":
         try:
-            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                               dashboard_address=None, silence_logs=logging.ERROR)
+            with warnings.catch_warnings():  # another local cluster's port 8787: this one takes another, and says so
+                warnings.filterwarnings("ignore", message="Port .* is already in use")
+                cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                   host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
             client = distributed.Client(cluster, set_as_default=False)
         except Exception as exc:  # noqa: BLE001 -- any failure to start is reported as such
             if cluster is not None:
@@ -251,7 +285,7 @@ def open_scheduler(address, workers: int = 1):
             raise InvalidInputError(f"scheduler 'local': the local cluster of {workers} workers could not start: "
                                     f"{type(exc).__name__}: {exc}") from None
     else:
-        client = _connect_within(distributed, address, 2 * CONNECT_TIMEOUT_S + 5.0)
+        client = _connect(distributed, address)
     executor = DaskExecutor(client, resident=resident_tasks())
     try:
         yield executor
