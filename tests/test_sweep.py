@@ -236,10 +236,11 @@ def test_a_killed_sweep_keeps_its_finished_points(tmp_path):
     finally:
         child.wait()
     finished = _mtimes(out)
-    assert 3 <= len(finished) and not list((out / "points").glob(".*asmm-tmp*"))  # nothing half-written kept
+    assert len(finished) >= 3  # the fixed settings and the points finished before the kill
     assert main(argv[3:]) == 0
     after = _mtimes(out)
     assert len(after) == 1 + 10 and all(after[name] == t for name, t in finished.items())
+    assert not list((out / "points").glob(".*asmm-tmp*"))  # a write the kill cut short was cleared by the next
     assert len(_rows(out / "sweep.csv")) == 1 + 10 * 2
 
 

@@ -117,8 +117,7 @@ def _parse_value(name: str, text: str):
         if kind == "joint_scale":
             return text if text in ("uniform", "sensitivity") or ":" not in text else tuple(float(v) for v in text.split(":"))
     except ValueError:
-        raise InvalidInputError(f"param {name} must be {_EXPECTED[kind]} separated by commas, got {text!r} "
-                                f"(not {_EXPECTED[kind].split(' ')[0].rstrip('s')})") from None
+        raise InvalidInputError(f"param {name} must be {_EXPECTED[kind]} separated by commas, got {text!r}") from None
     return text
 
 
