@@ -20,3 +20,12 @@ def test_atomic_write_needs_an_existing_folder(tmp_path):
     with pytest.raises(InvalidInputError, match="existing directory"):
         with atomic_write(tmp_path / "missing" / "f.bin", "wb"):
             pass
+
+
+def test_an_exclusive_write_never_replaces_a_file(tmp_path):
+    path = tmp_path / "settings.json"
+    with atomic_write(path, exclusive=True) as handle:
+        handle.write("first")
+    with pytest.raises(FileExistsError), atomic_write(path, exclusive=True) as handle:
+        handle.write("second")
+    assert path.read_text() == "first" and [p.name for p in tmp_path.iterdir()] == ["settings.json"]

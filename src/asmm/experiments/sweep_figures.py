@@ -106,7 +106,7 @@ def _line(rates: dict, name: str, values, n: int, runs: int, path: Path) -> Path
     ax.set_xticks(x, [_label(v) for v in values])
     ax.set_xlabel(name)
     ax.set_ylabel(f"ASMM error rate at N = {n:,} [%]")
-    ax.set_ylim(bottom=0)
+    ax.set_ylim(0, max(5.0, 105.0 * float(high.max())))
     ax.set_title(f"Error rate against {name}")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
