@@ -244,26 +244,31 @@ class SweepSettings:
             raise InvalidInputError(f"grid must map at least one setting to its values, got {self.grid!r}")
         protocol = replace(self.protocol, w_sweep=(), w_sweep_samples=self.protocol.sizes[-1], fig9_tries=0)
         object.__setattr__(self, "protocol", protocol)
-        grid = {}
+        given = {}
         for name, values in self.grid.items():
             name = _check_name(name)
             if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
                 raise InvalidInputError(f"param {name} must have a sequence of values, got {values!r}")
-            normal = [_normal(name, v, protocol) for v in values]
-            if not normal:
+            given[name] = tuple(values)
+            if not given[name]:
                 raise InvalidInputError(f"param {name} must have at least one value, got none")
-            for i, v in enumerate(normal):
-                if v in normal[:i]:
-                    raise InvalidInputError(f"param {name} must have distinct values, got {_label(v)} twice in "
-                                            f"{[_label(x) for x in normal]}")
-            grid[name] = tuple(normal)
-        object.__setattr__(self, "grid", grid)
-        n_settings = math.prod(len(v) for v in grid.values())
+        n_settings = math.prod(len(v) for v in given.values())
         n_points = n_settings * protocol.runs
-        if n_points > MAX_SWEEP_POINTS:
+        if n_points > MAX_SWEEP_POINTS:  # before any value is checked: a huge grid is refused at once
             raise InvalidInputError(f"grid must have at most {MAX_SWEEP_POINTS:,} points (settings x runs; each one a "
                                     f"learning and its evaluation), got {n_settings:,} settings x {protocol.runs} runs = "
                                     f"{n_points:,}")
+        grid = {}
+        for name, values in given.items():
+            normal, seen = [], set()
+            for v in values:
+                v = _normal(name, v, protocol)
+                if v in seen:
+                    raise InvalidInputError(f"param {name} must have distinct values, got {_label(v)} twice")
+                seen.add(v)
+                normal.append(v)
+            grid[name] = tuple(normal)
+        object.__setattr__(self, "grid", grid)
         for values in self.settings():  # every combination checked by the settings before any work
             try:
                 _set(protocol, values)
