@@ -69,7 +69,7 @@ def as_float_array(value, name: str, *, ndim=None, shape=None, finite: bool = Tr
         ):
             want = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
             raise InvalidInputError(f"{name} must have shape {want}, got {array.shape}")
-    if finite and not np.all(np.isfinite(array)):
+    if finite and not np.isfinite(array).all():
         raise InvalidInputError(f"{name} must contain only finite numbers, got NaN or infinity")
     return array
 
@@ -87,7 +87,7 @@ def as_points(value, name: str, dim: int) -> tuple[np.ndarray, bool]:
         single = False
     else:
         raise InvalidInputError(f"{name} must have shape ({dim},) or (n, {dim}), got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise InvalidInputError(f"{name} must contain only finite numbers, got NaN or infinity")
     return array, single
 

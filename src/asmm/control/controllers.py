@@ -176,6 +176,12 @@ def step_controllers(controllers) -> None:
             _step_angle_rows(group)
 
 
+#: The stacked parameters and limits of the last groups of loops stepped together, by the loops' ids.
+_ROWS: dict = {}
+#: How many groups are kept (a character has one or two; its dry runs' copies a few more).
+_ROWS_KEPT = 16
+
+
 def _step_angle_rows(group: list) -> None:
     """:meth:`AngleController.step` of several controllers at once (see :func:`step_controllers`)."""
     loops = [c._loop for c in group]
@@ -190,8 +196,15 @@ def _step_angle_rows(group: list) -> None:
     for sub, seen, has in zip(loops, distance.tolist(), has_target):
         if has:
             sub.saw(seen)
-    limits = [np.stack([sub.loop.lower for sub in loops]), np.stack([sub.loop.upper for sub in loops])]
-    advance_rows(state, direction, distance, RowParameters.stack([sub.params for sub in loops]), *limits)
+    key = tuple(id(sub.loop) for sub in loops)  # a loop is replaced whole when its parameters change
+    kept = _ROWS.get(key)
+    if kept is None:
+        kept = (RowParameters.stack([sub.params for sub in loops]), np.stack([sub.loop.lower for sub in loops]),
+                np.stack([sub.loop.upper for sub in loops]), loops)  # the loops kept alive: their ids stay theirs
+        if len(_ROWS) >= _ROWS_KEPT:
+            _ROWS.pop(next(iter(_ROWS)))
+        _ROWS[key] = kept
+    advance_rows(state, direction, distance, *kept[:3])
     for i, sub in enumerate(loops):
         row = slice(i, i + 1)
         sub.state = LoopState(state.q[row], state.w[row], state.v[row], state.steps[row], state.progress[row], state.seen[row])
@@ -240,7 +253,10 @@ class AngleController:
 
     def distance(self) -> float:
         """|q - q_c| [rad], NaN without a target."""
-        return float(np.linalg.norm(self.target - self.q)) if self.target is not None else float("nan")
+        if self.target is None:
+            return float("nan")
+        error = self.target - self.q
+        return float(np.sqrt(error @ error))
 
     def error(self) -> float:
         """E = |q - q_c|^2 [rad^2], NaN without a target."""
@@ -451,7 +467,10 @@ class ArmController:
     def position_distance(self) -> float:
         """Distance of the wrist to its target [m], NaN without a target."""
         target = self.current_target_position()
-        return float(np.linalg.norm(target - self.wrist_position())) if target is not None else float("nan")
+        if target is None:
+            return float("nan")
+        error = target - self.wrist_position()
+        return float(np.sqrt(error @ error))
 
     def palm_angle(self) -> float:
         """Angle between the palm normal and its target [rad], NaN without a target."""

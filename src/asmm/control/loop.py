@@ -502,7 +502,8 @@ def advance_rows(state: LoopState, direction, distance, params, lower, upper) ->
     state.steps = state.steps + 1
     if params.sensitivity > 0:
         moved = state.q - q_before
-        state.seen = np.c_[distance, np.sqrt(np.einsum("ni,ni->n", moved, moved))]
+        state.seen = np.empty((distance.shape[0], 2))
+        state.seen[:, 0], state.seen[:, 1] = distance, np.sqrt(np.einsum("ni,ni->n", moved, moved))
 
 
 @dataclass(frozen=True)
@@ -590,8 +591,8 @@ def advance(q, w, v, direction, speed, lower, upper, params: LoopParameters):
     v = v + alpha * (w - v)
     q_new = q + v * params.dt
     clipped = (q_new < lower) | (q_new > upper)
-    w[clipped] = 0.0
-    v[clipped] = 0.0
+    w = np.where(clipped, 0.0, w)
+    v = np.where(clipped, 0.0, v)
     return np.minimum(np.maximum(q_new, lower), upper), w, v  # np.clip, without its per-call overhead
 
 
@@ -651,8 +652,8 @@ def _speed_factor(state: LoopState, distance: np.ndarray, sensitivity: float) ->
         state.progress[observed] = np.where(np.isfinite(before), before + PROGRESS_SMOOTHING * (seen - before), seen)
     lo, hi = SPEED_FACTOR_RANGE
     progress = np.where(np.isfinite(state.progress), state.progress, sensitivity)
-    factor = np.clip(sensitivity / np.maximum(progress, sensitivity / hi), lo, hi)
+    factor = np.minimum(np.maximum(sensitivity / np.maximum(progress, sensitivity / hi), lo), hi)  # np.clip, faster
     # little or no progress says the direction is poor (an obstacle, a stop), not that the posture is slow:
     # below sensitivity / hi the factor falls back to 1 at no progress
-    weak = np.clip(progress * hi / sensitivity, 0.0, 1.0)
+    weak = np.minimum(np.maximum(progress * hi / sensitivity, 0.0), 1.0)
     return np.where(progress < sensitivity / hi, 1.0 + (hi - 1.0) * weak, factor)

@@ -337,11 +337,11 @@ class BodyAvoidance(DirectionModel):
         """
         gap, normal = ellipsoid_gap(wrist, self._body_stack)  # (n, m), (n, m, 3)
         clearance = gap - self.radius
-        weight = np.clip(1.0 - clearance / self.margin, 0.0, 1.0)  # 0 far away, 1 at contact
-        weight = weight * weight * (3.0 - 2.0 * weight)
         error = np.array(error, dtype=np.float64)
         if not (clearance < self.margin).any():  # nowhere near the body: untouched
             return error
+        weight = np.clip(1.0 - clearance / self.margin, 0.0, 1.0)  # 0 far away, 1 at contact
+        weight = weight * weight * (3.0 - 2.0 * weight)
         for k in np.argsort(clearance.min(axis=0)):  # nearest volume first, each on what the others left
             into = np.einsum("ni,ni->n", error, normal[:, k])
             error -= (weight[:, k] * np.minimum(into, 0.0))[:, None] * normal[:, k]

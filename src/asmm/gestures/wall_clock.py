@@ -413,13 +413,23 @@ class WallClock:
             target = arm.current_target_position()
             targets[side] = None if target is None else np.array(target)
             distance[side] = arm.position_distance()
-        steps = np.array(self._step_times) * 1e3
+        steps = sorted(self._step_times)  # [s]; the median and the 99th percentile read off it
         starts = self._tick_starts
         rate = (len(starts) - 1) / (starts[-1] - starts[0]) if len(starts) > 1 and starts[-1] > starts[0] else float("nan")
         return Snapshot(
             s.time, {name: c.q.copy() for name, c in ctrl.items()}, targets, distance, rate,
-            float(np.median(steps)) if steps.size else float("nan"),
-            float(np.percentile(steps, 99)) if steps.size else float("nan"),
+            _quantile(steps, 0.5) * 1e3,
+            _quantile(steps, 0.99) * 1e3,
             "" if self._gesture is None else self._gesture[0].name,
             self._recording is not None,
         )
+
+
+def _quantile(ordered: list, share: float) -> float:
+    """The ``share`` quantile of sorted numbers, interpolated between neighbours as ``np.quantile`` (NaN for none)."""
+    if not ordered:
+        return float("nan")
+    position = share * (len(ordered) - 1)
+    below = int(position)
+    above = min(below + 1, len(ordered) - 1)
+    return ordered[below] + (position - below) * (ordered[above] - ordered[below])

@@ -291,7 +291,7 @@ class KinematicChain(ChainBase):
         motion[..., 3, 3] = 1.0
         local = fixed @ motion  # (n, n_dof, 4, 4)
         frames = np.empty((n, self.n_dof, 4, 4))
-        T = np.broadcast_to(self.base, (n, 4, 4))
+        T = self.base[None]  # (1, 4, 4): the first product broadcasts it
         for i in range(self.n_dof):
             T = frames[:, i] = T @ local[:, i]
         return frames

@@ -30,6 +30,8 @@ body with the palm facing the thigh and the thumb forward.
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from ..validation import as_float_array, check_between
@@ -323,6 +325,10 @@ def arm_wrist_chain(arm: KinematicChain) -> KinematicChain:
     )
 
 
+#: The wrist chain of each arm swivelled (:func:`swivel_shoulders` needs only the shoulder and elbow joints).
+_wrist_chains: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def swivel_shoulder(arm: KinematicChain, q_position, angle: float) -> np.ndarray | None:
     """Shoulder angles after turning the whole arm by ``angle`` about the shoulder-wrist line.
 
@@ -379,8 +385,11 @@ def swivel_shoulders(arm: KinematicChain, q_position, angles) -> np.ndarray:
     check_arm(arm)
     q_position = as_float_array(q_position, "q_position", shape=(4,))
     angles = as_float_array(angles, "angles", ndim=1)
-    frames = arm._frames(np.concatenate([q_position, np.zeros(3)])[None])[0]  # checked above
-    axis = frames[WRIST_FRAME, :3, 3] - arm.base[:3, 3]
+    wrist_chain = _wrist_chains.get(arm)
+    if wrist_chain is None:
+        wrist_chain = _wrist_chains[arm] = arm_wrist_chain(arm)
+    frames = wrist_chain._frames(q_position[None])[0]  # checked above; the shoulder's and the elbow's frames
+    axis = frames[-1, :3, 3] + frames[-1, :3, :3] @ wrist_chain.tool_offset - arm.base[:3, 3]  # to the wrist centre
     norm = float(np.linalg.norm(axis))
     current = q_position[:3]
     if norm < 1e-9:

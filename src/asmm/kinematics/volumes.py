@@ -187,6 +187,10 @@ def stack_ellipsoids(ellipsoids) -> EllipsoidStack:
     return EllipsoidStack(centres, radii, radii.min(axis=1))
 
 
+#: The outward direction given at an ellipsoid's centre, where there is none.
+_UP = np.array([0.0, 0.0, 1.0])
+
+
 def ellipsoid_gap(points, ellipsoids) -> tuple[np.ndarray, np.ndarray]:
     """Signed distance of points to ellipsoids (first order), and the outward direction.
 
@@ -213,7 +217,7 @@ def ellipsoid_gap(points, ellipsoids) -> tuple[np.ndarray, np.ndarray]:
     length = np.sqrt(np.einsum("...i,...i->...", grad, grad))
     safe = np.maximum(length, 1e-12)
     gap = np.where(length > 1e-12, (norm - 1.0) / safe, -inner)
-    normal = np.where(length[..., None] > 1e-12, grad / safe[..., None], [0.0, 0.0, 1.0])
+    normal = np.where(length[..., None] > 1e-12, grad / safe[..., None], _UP)
     return gap, normal
 
 
