@@ -160,6 +160,15 @@ class SwivelPosture(DirectionModel):
         scored once per cell of :data:`_WRIST_CELL` metres and kept.
         ``frames`` are the arm's joint frames at ``q`` (7, 4, 4) when already known.
         """
+        asked = (np.asarray(q, dtype=np.float64).tobytes(), np.asarray(elbow_direction, dtype=np.float64).tobytes())
+        last = self.__dict__.get("_last_error")  # the controller asks again at the next step, of the same pose
+        if last is not None and last[0] == asked:
+            return last[1]
+        error = self._swivel_error(q, elbow_direction, frames)
+        self._last_error = (asked, error)
+        return error
+
+    def _swivel_error(self, q: np.ndarray, elbow_direction: np.ndarray, frames) -> float:
         frames = self.arm.frames(q) if frames is None else frames
         shoulder, elbow, wrist = self._points(q, frames)
         axis = (wrist - shoulder) / max(float(np.linalg.norm(wrist - shoulder)), 1e-9)
