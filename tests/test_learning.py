@@ -6,7 +6,7 @@ from asmm.control import ASMM, GSMM, LearningSettings, learn_asmm_map
 from asmm.experiments import draw_trials
 
 
-@pytest.mark.parametrize("novelty, epsilon", [("joint", 1.1), ("sensory", 0.3)])
+@pytest.mark.parametrize("novelty, epsilon", [("joint", 1.1), ("joint", 0.8), ("sensory", 0.3)])  # 0.8: nearly all stored, decided at once, one decision then in order
 def test_batching_does_not_change_what_is_learned(novelty, epsilon):
     """Batches are resolved as if candidates came one at a time."""
     from asmm.control.learning import _sensory_miss
