@@ -365,8 +365,11 @@ class LearnedDirection(_PositionTask):
     def evaluate(self, q, target):
         delta = target - self.chain.forward(q)
         distance = np.sqrt(np.einsum("ni,ni->n", delta, delta))
-        out = np.zeros_like(q)
         ok = distance > 1e-12
+        if ok.all():  # (the usual case, without the masks)
+            x = np.concatenate([q, delta / distance[:, None]], axis=1)
+            return np.asarray(self.regressor.predict(x), dtype=np.float64).reshape(-1, self.n_dof), distance
+        out = np.zeros_like(q)
         if ok.any():
             da = delta[ok] / distance[ok, None]
             out[ok] = np.asarray(self.regressor.predict(np.hstack([q[ok], da])), dtype=np.float64).reshape(-1, self.n_dof)
