@@ -154,3 +154,17 @@ def test_edited_metadata_without_a_new_checksum_is_altered(tmp_path, small_map):
     _rewrite_metadata(path, lambda m: m["settings"].update(n_neighbors=41), seal=False)
     with pytest.raises(ModelFileError, match="altered: its checksum does not match its contents"):
         ASMMMap.load(path)
+
+
+def test_a_map_whose_joint_factors_do_not_match_its_joints_is_refused():
+    import dataclasses
+
+    from asmm.control import ASMMMap, LearningSettings
+    from asmm.errors import InvalidInputError
+
+    rng = np.random.default_rng(0)
+    good = dict(inputs=rng.normal(size=(50, 10)), outputs=rng.normal(size=(50, 7)), lower=-np.ones(7), upper=np.ones(7))
+    settings = LearningSettings(n_samples=50, n_neighbors=5)
+    ASMMMap(**good, settings=dataclasses.replace(settings, joint_scale=(1.0,) * 7))
+    with pytest.raises(InvalidInputError, match="joint_scale must have 7 factors"):
+        ASMMMap(**good, settings=dataclasses.replace(settings, joint_scale=(0.0,)))

@@ -154,6 +154,7 @@ class ASMMMap:
         upper = as_float_array(self.upper, "upper", shape=(n_dof,))
         if np.any(lower > upper):
             raise InvalidInputError(f"lower must be <= upper, joint by joint, got lower {lower.tolist()} and upper {upper.tolist()}")
+        self.settings.feature_weights(n_dof)  # a tuple of joint factors must have one per joint
         inputs = as_float_array(self.inputs, "inputs", shape=(None, n_dof + 3))
         outputs = as_float_array(self.outputs, "outputs", shape=(inputs.shape[0], n_dof))
         if inputs.shape[0] < self.settings.n_neighbors:
