@@ -127,7 +127,7 @@ def _heat_map(rates: dict, names: list, grid: dict, rest: dict, n: int, runs: in
     ax.set_yticks(range(len(ys)), [_label(v) for v in ys])
     ax.set_xlabel(a)
     ax.set_ylabel(b)
-    title = f"ASMM error rate [%] at N = {n:,}, mean of {runs} runs"
+    title = f"ASMM error rate [%] at N = {n:,}, mean of {runs} run{'' if runs == 1 else 's'}"
     if rest:
         title += "\n" + ", ".join(f"{k} = {_label(v)}" for k, v in rest.items())
     ax.set_title(title, fontsize=9)
