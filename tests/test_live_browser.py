@@ -43,7 +43,7 @@ def screenshot(driver) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def browser():
-    if CHROMIUM is None or DRIVER is None:  # the issue allows this one skip: .ci/run installs Chromium where it can
+    if CHROMIUM is None or DRIVER is None:  # the one allowed skip: .ci/run installs Chromium where it can
         pytest.skip("no Chromium here (apt-get install chromium chromium-driver)")
     webdriver = pytest.importorskip("selenium.webdriver")  # selenium is in the test extra; skipped only without it
     from selenium.webdriver.chrome.service import Service
