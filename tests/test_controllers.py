@@ -70,7 +70,12 @@ def test_fingers_stepped_together_move_as_stepped_one_by_one():
         if i != 2:  # one finger has no target: it comes to rest
             c.set_target(rng.uniform(f.lower, f.upper), FINGER_PARAMETERS.time_scaled(0.5 + 0.3 * i))
     together = [c.copy() for c in apart]
-    for _ in range(60):
+    for k in range(60):
+        if k == 30:  # new targets and time scales midway: the rows' parameters change
+            for i, (a, b) in enumerate(zip(apart, together)):
+                angles = rng.uniform(fingers[i].lower, fingers[i].upper)
+                a.set_target(angles, FINGER_PARAMETERS.time_scaled(1.7 - 0.2 * i))
+                b.set_target(angles, FINGER_PARAMETERS.time_scaled(1.7 - 0.2 * i))
         for c in apart:
             c.step()
         step_controllers(together)

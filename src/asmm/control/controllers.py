@@ -25,6 +25,7 @@ one controller per chain.
 from __future__ import annotations
 
 import copy
+import threading
 from typing import Callable
 
 import numpy as np
@@ -180,6 +181,7 @@ def step_controllers(controllers) -> None:
 _ROWS: dict = {}
 #: How many groups are kept (a character has one or two; its dry runs' copies a few more).
 _ROWS_KEPT = 16
+_ROWS_LOCK = threading.Lock()
 
 
 def _step_angle_rows(group: list) -> None:
@@ -196,14 +198,16 @@ def _step_angle_rows(group: list) -> None:
     for sub, seen, has in zip(loops, distance.tolist(), has_target):
         if has:
             sub.saw(seen)
-    key = tuple(id(sub.loop) for sub in loops)  # a loop is replaced whole when its parameters change
-    kept = _ROWS.get(key)
-    if kept is None:
-        kept = (RowParameters.stack([sub.params for sub in loops]), np.stack([sub.loop.lower for sub in loops]),
-                np.stack([sub.loop.upper for sub in loops]), loops)  # the loops kept alive: their ids stay theirs
-        if len(_ROWS) >= _ROWS_KEPT:
-            _ROWS.pop(next(iter(_ROWS)))
-        _ROWS[key] = kept
+    engines = tuple(sub.loop for sub in loops)  # an engine is replaced whole when its parameters change
+    key = tuple(id(engine) for engine in engines)
+    with _ROWS_LOCK:
+        kept = _ROWS.get(key)
+        if kept is None:
+            kept = (RowParameters.stack([e.params for e in engines]), np.stack([e.lower for e in engines]),
+                    np.stack([e.upper for e in engines]), engines)  # the engines kept alive: their ids stay theirs
+            if len(_ROWS) >= _ROWS_KEPT:
+                _ROWS.pop(next(iter(_ROWS)))
+            _ROWS[key] = kept
     advance_rows(state, direction, distance, *kept[:3])
     for i, sub in enumerate(loops):
         row = slice(i, i + 1)

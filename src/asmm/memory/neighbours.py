@@ -39,7 +39,7 @@ __all__ = ["NeighbourIndex", "brute_force_kneighbors"]
 
 #: Below this many indexed points a query is answered by brute force.
 _MIN_TREE_POINTS = 64
-#: A single-point query keeps this many times ``k`` nearest points for the next ones (see the module docstring).
+#: Each row of a query keeps this many times ``k`` nearest points for the next queries (see the module docstring).
 NEAR_FACTOR = 4
 #: Share of ``R`` kept as a margin against rounding in the test that the kept points suffice.
 _NEAR_MARGIN = 1e-9
