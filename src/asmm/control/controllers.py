@@ -358,14 +358,19 @@ class ArmController:
         self.target_position: np.ndarray | Callable | None = None
         self._path_start = 0.0
         self._frames = None  # joint frames of the current q, computed when first asked for after a step
+        self._q_now = None  # the current q, made when first asked for after a step
         self.target_palm: np.ndarray | None = None
 
     @property
     def q(self) -> np.ndarray:
-        """Current joint angles [rad], shape (7,)."""
-        q = np.empty(7)
-        q[POSITION_JOINTS] = self._pos.q
-        q[DISTAL_JOINTS] = self._palm.q[1:]
+        """Current joint angles [rad], shape (7,): read-only, the same array until the next step."""
+        q = self._q_now
+        if q is None:
+            q = np.empty(7)
+            q[POSITION_JOINTS] = self._pos.q
+            q[DISTAL_JOINTS] = self._palm.q[1:]
+            q.flags.writeable = False
+            self._q_now = q
         return q
 
     @property
@@ -520,7 +525,7 @@ class ArmController:
                 self.online_model.break_series()  # the rest loop moves the joints: no step of the map
             self._pos.step(None, np.zeros(4), self._rest_models[0])
             self._palm.step(None, np.r_[self._palm.q[0], 0.0, 0.0, 0.0], self._rest_models[1])
-            self._frames = None
+            self._frames = self._q_now = None
             return
         self._pos.step(None, self.current_target_position())
         swivel_before = self._palm.q[0]
@@ -539,7 +544,7 @@ class ArmController:
                 self._palm.state.stop([0])
             else:
                 self._pos.q[:3] = shoulder
-        self._frames = None  # the angles have changed
+        self._frames = self._q_now = None  # the angles have changed
         if self.posture_model is not None and (self.position_reached() or self.position_settled()):
             self._track_posture()
         else:
