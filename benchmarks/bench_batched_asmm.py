@@ -8,7 +8,9 @@ turned off (``NEAR_FACTOR = 1``: every query asked of the kd-tree), and checks
 that both give the same reaches.  Prints the CPU time per target, the share of
 rows answered from kept points, and the learning's own time.
 
-    python benchmarks/bench_batched_asmm.py [--samples 85000] [--targets 250]
+    python benchmarks/bench_batched_asmm.py [--samples 85000] [--targets 250] [--factors 2,3,6,8]
+
+``--factors`` also times other numbers of kept points, ``m = factor * k``.
 """
 
 import argparse
@@ -29,7 +31,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=85_000)
     parser.add_argument("--targets", type=int, default=250)
+    parser.add_argument("--factors", default="", help="other NEAR_FACTOR values to time, comma separated")
     args = parser.parse_args()
+    factors = [int(f) for f in args.factors.split(",") if f.strip()]
     with threadpool_limits(1):
         arm = human_arm()
         start = time.process_time()
@@ -39,7 +43,9 @@ def main():
         kept_factor = neighbours.NEAR_FACTOR
         results, times, reused = {}, {}, {}
         for _ in range(REPEATS):
-            for mode, factor in (("kept points", kept_factor), ("every query asked of the tree", 1)):
+            modes = [("kept points", kept_factor), ("every query asked of the tree", 1)]
+            modes += [(f"kept points, m = {f}k", f) for f in factors]
+            for mode, factor in modes:
                 neighbours.NEAR_FACTOR = factor
                 model = learned.regressor()
                 start = time.process_time()
@@ -47,7 +53,7 @@ def main():
                 times.setdefault(mode, []).append((time.process_time() - start) / args.targets * 1e3)
                 reused[mode] = model._index.rows_reused / max(model._index.rows_asked, 1)
         neighbours.NEAR_FACTOR = kept_factor
-    a, b = results.values()
+    a, b = list(results.values())[:2]
     same = np.array_equal(a.distance, b.distance, equal_nan=True) and np.array_equal(a.q_final, b.q_final)
     print(f"N = {args.samples}, {args.targets} targets, {int(a.steps.sum())} row-steps, success {a.reached.mean():.1%}, "
           f"the map learned in {learning:.2f} s of CPU")
