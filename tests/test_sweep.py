@@ -148,6 +148,7 @@ def _has_pyarrow():
 
 
 def test_the_parquet_table_has_the_csv_rows(tmp_path):
+    # sweep.parquet is written only where pyarrow is installed (an option for users; the test extra installs it)
     pq = pytest.importorskip("pyarrow.parquet", reason="sweep.parquet is written only where pyarrow is installed")
     settings = SweepSettings({"tolerance": (0.05, "5%")}, TINY_PROTOCOL)
     sweep(settings, tmp_path)
