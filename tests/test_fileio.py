@@ -29,3 +29,17 @@ def test_an_exclusive_write_never_replaces_a_file(tmp_path):
     with pytest.raises(FileExistsError), atomic_write(path, exclusive=True) as handle:
         handle.write("second")
     assert path.read_text() == "first" and [p.name for p in tmp_path.iterdir()] == ["settings.json"]
+
+
+def test_the_stale_temporaries_of_a_whole_folder_go_in_one_scan(tmp_path):
+    import os
+
+    from asmm.fileio import TMP_MARK, remove_stale
+
+    dead = tmp_path / f".a.json{TMP_MARK}999999999-x.tmp"  # no such process
+    alive = tmp_path / f".b.json{TMP_MARK}{os.getpid()}-y.tmp"
+    mine = tmp_path / "c.json"
+    for path in (dead, alive, mine):
+        path.write_text("x")
+    assert remove_stale(tmp_path) == [dead]
+    assert sorted(tmp_path.iterdir()) == sorted([alive, mine])

@@ -117,3 +117,20 @@ def test_remove_then_partial_fit_and_bad_rows():
         model.remove([10_000])
     with pytest.raises(ValueError, match="at least one"):
         model.remove(np.arange(302))
+
+
+def test_successive_queries_reuse_kept_neighbours_while_samples_are_forgotten():
+    rng = np.random.default_rng(4)
+    X, y = rng.normal(size=(5000, 5)), rng.normal(size=(5000, 2))
+    model = GRNNRegressor(n_neighbors=20).fit(X, y)
+    x = np.zeros(5)
+    for step in range(60):
+        x = x + 0.002
+        if step % 2:
+            model.remove([step])  # one forgotten at every other query
+        sq, idx = model.kneighbors(x[None])
+        alive = np.flatnonzero(model._alive)
+        want = np.sort(np.sum((X[alive] - x) ** 2, axis=1))[:20]
+        np.testing.assert_allclose(sq[0], want, rtol=1e-10, atol=1e-12)
+        assert model._alive[idx].all()
+    assert model._index.rows_reused > 0.8 * model._index.rows_asked

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .fileio import atomic_write, check_output_folder, fresh_folder
+from .fileio import atomic_write, fresh_folder
 from .export import write_bvh
 from .gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, MotorProgram
 from .gestures.scheduler import Scheduler
@@ -291,10 +291,9 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
         raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
     if render_check is not None and not callable(render_check):
         raise InvalidInputError(f"render_check must be a callable render_check(estimate) or None, got {render_check!r}")
-    out = check_output_folder(out_dir, "out_dir", is_animation_output)
-    with fresh_folder(out, is_animation_output, "out_dir") as work:
+    with fresh_folder(out_dir, is_animation_output, "out_dir") as work:  # checks the folder before any work
         result = _animate_into(work, program, character, maps, gif, fps, size, view, stills, progress, render_check)
-    files = {name: out / path.name for name, path in result.files.items()}
+    files = {name: Path(out_dir) / path.name for name, path in result.files.items()}
     return AnimationResult(result.motion, files, result.summary)
 
 

@@ -76,14 +76,15 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def remove_stale(folder, name: str) -> list:
+def remove_stale(folder, name: str | None = None) -> list:
     """Remove the temporary files and folders of ``name`` in ``folder`` left by processes no longer running.
 
     Parameters
     ----------
     folder : path-like
-    name : str
-        The output's file name; its temporaries are ``.<name>.asmm-tmp-<pid>-*``.
+    name : str, optional
+        The output's file name; its temporaries are ``.<name>.asmm-tmp-<pid>-*``.  None: of any name
+        (one scan for a folder written file by file, see :func:`atomic_write`'s ``clean``).
 
     Returns
     -------
@@ -92,7 +93,7 @@ def remove_stale(folder, name: str) -> list:
     """
     folder = Path(folder)
     removed = []
-    pattern = re.compile(re.escape(f".{name}{TMP_MARK}") + r"(\d+)-")
+    pattern = re.compile((r"\..+" if name is None else re.escape(f".{name}")) + re.escape(TMP_MARK) + r"(\d+)-")
     try:
         entries = list(os.scandir(folder))
     except OSError:
@@ -308,14 +309,15 @@ def check_not_input(path, inputs: dict, name: str = "--out") -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path, suffix: str = ".tmp", exclusive: bool = False):
+def atomic_path(path, suffix: str = ".tmp", exclusive: bool = False, clean: bool = True):
     """Yield a temporary file name beside ``path``; on success the file is renamed to ``path``.
 
     For writers that want a file name rather than a handle (ffmpeg, say).
     If the block raises, the temporary file is removed and an existing
     ``path`` is left as it was, so nothing is ever half-written.  Temporary files of
-    ``path`` left by killed processes are removed first.  With ``exclusive``, an existing
-    ``path`` is never replaced (see :func:`publish`).
+    ``path`` left by killed processes are removed first (unless ``clean`` is False: a writer of many
+    files into one folder calls :func:`remove_stale` for the folder once instead of a scan per file).
+    With ``exclusive``, an existing ``path`` is never replaced (see :func:`publish`).
 
     Raises
     ------
@@ -326,7 +328,8 @@ def atomic_path(path, suffix: str = ".tmp", exclusive: bool = False):
         With ``exclusive``, if ``path`` exists when the file is complete.
     """
     path = check_output_file(path)
-    remove_stale(path.parent, path.name)
+    if clean:
+        remove_stale(path.parent, path.name)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}{TMP_MARK}{os.getpid()}-", suffix=suffix, dir=path.parent)
     os.close(fd)
     try:
@@ -337,7 +340,7 @@ def atomic_path(path, suffix: str = ".tmp", exclusive: bool = False):
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "w", exclusive: bool = False):
+def atomic_write(path, mode: str = "w", exclusive: bool = False, clean: bool = True):
     """Open a temporary file beside ``path``; on success rename it to ``path``.
 
     If the block raises, the temporary file is removed and an existing
@@ -351,13 +354,15 @@ def atomic_write(path, mode: str = "w", exclusive: bool = False):
         Text (UTF-8) or binary.
     exclusive : bool
         Write ``path`` only if it does not exist yet (see :func:`publish`).
+    clean : bool
+        Remove the stale temporary files of ``path`` first (see :func:`atomic_path`).
 
     Raises
     ------
     InvalidInputError, FileExistsError
         As :func:`atomic_path`.
     """
-    with atomic_path(path, exclusive=exclusive) as tmp:
+    with atomic_path(path, exclusive=exclusive, clean=clean) as tmp:
         with open(tmp, mode, **({} if "b" in mode else {"encoding": "utf-8", "newline": ""})) as handle:
             yield handle
             handle.flush()

@@ -22,6 +22,7 @@ __all__ = [
     "check_int",
     "check_between",
     "check_rng",
+    "check_chain",
 ]
 
 

@@ -14,10 +14,9 @@ the other, each learning from those before it.
 
 from __future__ import annotations
 
-import numpy as np
 
 from .direction import LearnedDirection
-from .loop import BatchReachResult, SensoryMotorLoop
+from .loop import SensoryMotorLoop
 from .online import OnlineDirection, OnlineLearning
 from .settings import LoopParameters
 
@@ -57,12 +56,3 @@ class ASMM(SensoryMotorLoop):
         model = self.direction_model
         return model.settings if isinstance(model, OnlineDirection) else None
 
-    def _run(self, targets: np.ndarray, q0: np.ndarray, record: bool) -> BatchReachResult:
-        if self.online is None:
-            return super()._run(targets, q0, record)
-        parts = []
-        for i in range(targets.shape[0]):  # one after the other: each reach learns from those before
-            self.direction_model.break_series()
-            parts.append(super()._run(targets[i : i + 1], q0[i : i + 1], record))
-        self.direction_model.break_series()
-        return BatchReachResult.concatenate(parts)

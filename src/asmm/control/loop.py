@@ -406,6 +406,10 @@ class SensoryMotorLoop:
     def reach_batch(self, targets, q0, record: bool = False) -> BatchReachResult:
         """Run independent reaches from rest, all in one batched loop.
 
+        A direction model that learns while it moves (it has ``break_series``, as
+        :class:`~asmm.control.online.OnlineDirection`) runs them one after the other instead,
+        each learning from those before.
+
         Parameters
         ----------
         targets : array_like of shape (n, target_dim)
@@ -427,6 +431,17 @@ class SensoryMotorLoop:
         return self._run(targets, q0, record)
 
     def _run(self, targets: np.ndarray, q0: np.ndarray, record: bool) -> BatchReachResult:
+        break_series = getattr(self.direction_model, "break_series", None)
+        if break_series is None:
+            return self._run_together(targets, q0, record)
+        parts = []  # a model that learns while it moves: one reach after the other, each learning from those before
+        for i in range(targets.shape[0]):
+            break_series()
+            parts.append(self._run_together(targets[i : i + 1], q0[i : i + 1], record))
+        break_series()
+        return BatchReachResult.concatenate(parts)
+
+    def _run_together(self, targets: np.ndarray, q0: np.ndarray, record: bool) -> BatchReachResult:
         p = self.params
         n, dof = q0.shape
         state = LoopState.at_rest(np.clip(q0, self.lower, self.upper))

@@ -101,9 +101,10 @@ class SwivelPosture(DirectionModel):
         #: The preferred elbow direction of this arm (the target to give this model), shape (3,).
         self.goal = self.elbow_direction(self.side)
         upper_arm, forearm, _ = limb_capsules(self.side)
-        self._limbs = tuple((*limb.radii(self.height), _stacked(limb.obstacles(self.body))) for limb in (upper_arm, forearm))
+        self._limbs = tuple((*limb.radii(self.height), stack_ellipsoids(limb.obstacles(self.body))) for limb in (upper_arm, forearm))
         self._angles = np.linspace(-np.pi, np.pi, self.n_candidates, endpoint=False)
         self._best = {}  # (wrist cell, elbow direction) -> best radial elbow offset [m], see swivel_error
+        self._last_error = None  # ((pose, elbow direction) asked, the swivel error), see swivel_error
 
     @staticmethod
     def elbow_direction(side) -> np.ndarray:
@@ -161,7 +162,7 @@ class SwivelPosture(DirectionModel):
         ``frames`` are the arm's joint frames at ``q`` (7, 4, 4) when already known.
         """
         asked = (np.asarray(q, dtype=np.float64).tobytes(), np.asarray(elbow_direction, dtype=np.float64).tobytes())
-        last = self.__dict__.get("_last_error")  # the controller asks again at the next step, of the same pose
+        last = self._last_error  # the controller asks again at the next step, of the same pose
         if last is not None and last[0] == asked:
             return last[1]
         error = self._swivel_error(q, elbow_direction, frames)
@@ -208,11 +209,6 @@ class SwivelPosture(DirectionModel):
         direction = np.zeros((q.shape[0], self.n_dof))
         direction[:, 0] = error
         return direction, np.abs(error)
-
-
-def _stacked(ellipsoids):
-    """The ellipsoids as one :class:`~asmm.kinematics.volumes.EllipsoidStack` (none: an empty list)."""
-    return stack_ellipsoids(ellipsoids) if ellipsoids else []
 
 
 class BodyAvoidance(DirectionModel):
@@ -262,9 +258,9 @@ class BodyAvoidance(DirectionModel):
         self.model = model
         self.chain = model.chain
         self.body = tuple(body)
-        self._body_stack = stack_ellipsoids(self.body) if self.body else None
         if not self.body:
             raise InvalidInputError("body must list at least one Ellipsoid, got none")
+        self._body_stack = stack_ellipsoids(self.body)
         self.radius = check_nonnegative(radius, "radius")
         self.margin = check_positive(margin, "margin")
         self.height = check_positive(height, "height")

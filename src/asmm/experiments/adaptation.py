@@ -45,7 +45,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..control import ASMM, BatchReachResult, LearningSettings, LoopParameters, OnlineLearning, SensoryMotorLoop, learn_asmm_map
+from ..control import ASMM, LearningSettings, LoopParameters, OnlineLearning, SensoryMotorLoop, learn_asmm_map
 from ..control.direction import InternalModelGradient
 from ..control.online import OnlineDirection
 from ..control.parametric import LEARNERS, OnlineMLP, fit_mlp
@@ -53,7 +53,7 @@ from ..errors import InvalidInputError
 from ..kinematics import human_arm
 from ..kinematics.changes import BODY_CHANGES, changed_arm
 from ..validation import check_int, check_positive
-from .protocol import _SerialExecutor, _versions
+from .protocol import MAX_RUNS, _versions, check_workers, task_pool
 
 __all__ = ["AdaptSettings", "ADAPT_QUICK", "CONTROLLERS", "PHASES", "RECORD_KEYS", "run_adaptation", "reach_metrics"]
 
@@ -68,8 +68,6 @@ RECORD_KEYS = ("controller", "change", "run", "phase", "reach", "reached", "time
 
 #: Most reaches in one phase of :class:`AdaptSettings` (the human experiments use a few hundred).
 MAX_REACHES = 10_000
-#: Most runs of :class:`AdaptSettings`.
-MAX_RUNS = 1_000
 
 
 @dataclass(frozen=True)
@@ -275,10 +273,7 @@ def _task(settings: AdaptSettings, change: str, run: int) -> dict:
                     continue
                 t0 = time.perf_counter()
                 loop = loops[name]
-                if name == "asmm-online":
-                    results[name] = _sequential(loop, targets, q0)
-                else:
-                    results[name] = loop.reach_batch(targets, q0, record=True)
+                results[name] = loop.reach_batch(targets, q0, record=True)  # the online one: reach after reach
                 stats["reach_seconds"][name] = stats["reach_seconds"].get(name, 0.0) + time.perf_counter() - t0
             for name in CONTROLLERS:
                 for i, m in enumerate(reach_metrics(body, results[name], targets, settings.initial_window)):
@@ -291,17 +286,6 @@ def _task(settings: AdaptSettings, change: str, run: int) -> dict:
                                   "online": trainer.seconds if trainer is not None else 0.0}
         stats["seconds"] = time.perf_counter() - started
         return {"change": change, "run": run, "records": records, "stats": stats}
-
-
-def _sequential(loop: SensoryMotorLoop, targets: np.ndarray, q0: np.ndarray):
-    """Reaches one after the other through the loop's online direction (learning between them)."""
-    model = loop.direction_model
-    parts = []
-    for i in range(targets.shape[0]):
-        model.break_series()
-        parts.append(SensoryMotorLoop._run(loop, targets[i : i + 1], q0[i : i + 1], True))
-    model.break_series()
-    return BatchReachResult.concatenate(parts)
 
 
 @dataclass(frozen=True)
@@ -338,14 +322,13 @@ def run_adaptation(settings: AdaptSettings, workers: int = 1, progress=None) -> 
     -------
     AdaptResult
     """
-    workers = check_int(workers, "workers", minimum=1)
+    workers = check_workers(workers)
     if not isinstance(settings, AdaptSettings):
         raise InvalidInputError(f"settings must be an AdaptSettings, got {settings!r}")
     started = time.perf_counter()
     tasks = [(c, r) for c in settings.changes for r in range(settings.runs)]
     outputs = []
-    executor = _SerialExecutor() if workers == 1 else cf.ProcessPoolExecutor(max_workers=min(workers, len(tasks)))
-    with executor as pool:
+    with task_pool(min(workers, len(tasks))) as pool:  # workers that end with this process
         pending = {pool.submit(_task, settings, c, r): (c, r) for c, r in tasks}
         for i, future in enumerate(cf.as_completed(pending), 1):
             outputs.append(future.result())

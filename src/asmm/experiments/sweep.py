@@ -40,7 +40,7 @@ from pathlib import Path
 from .. import __version__
 from ..control import LearningSettings, LoopParameters
 from ..errors import InvalidInputError
-from ..fileio import atomic_write, check_output_folder, fresh_folder
+from ..fileio import atomic_write, check_output_folder, fresh_folder, remove_stale
 from .protocol import (
     ReproduceSettings,
     _task_eval_asmm,
@@ -337,6 +337,7 @@ class _Points:
             raise InvalidInputError(f"out must hold a folder points/ of a sweep's points, got {str(self.folder)!r}, "
                                     "which is not a folder")
         self.folder.mkdir(parents=True, exist_ok=True)
+        remove_stale(self.folder)  # once: the points are then written without a scan of the folder each
         path = self.folder / _SETTINGS_FILE
         if not path.exists():
             if any(self._point_files()):
@@ -383,7 +384,7 @@ class _Points:
     def write(self, key: str, values: dict, run: int, records: list, seconds: float) -> None:
         data = {"format": POINTS_FORMAT, "key": key, "values": values, "run": run, "records": records,
                 "seconds": round(seconds, 3), "asmm": __version__}
-        with atomic_write(self.folder / f"{key}.json") as handle:
+        with atomic_write(self.folder / f"{key}.json", clean=False) as handle:
             handle.write(json.dumps(data, indent=1, allow_nan=False) + "\n")
 
 
@@ -571,7 +572,6 @@ def sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None, com
     from .sweep_figures import write_sweep_figures
 
     started = time.perf_counter()
-    out_dir = check_output_folder(out_dir, "out", is_sweep_output)
     result = run_sweep(settings, out_dir, workers=workers, progress=progress, scheduler=scheduler)
     columns = [*settings.grid, *TABLE_COLUMNS]
     with fresh_folder(out_dir, is_sweep_output, "out") as work:
@@ -599,7 +599,7 @@ def sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None, com
         with atomic_write(path) as handle:
             handle.write(json.dumps(meta, indent=1, allow_nan=False) + "\n")
         written.append(path)
-    return [out_dir / p.name for p in written]
+    return [Path(out_dir) / p.name for p in written]
 
 
 def _cell(value) -> str:

@@ -97,7 +97,6 @@ POSITION_JOINTS = slice(0, 4)
 #: The arm joints that turn the hand about the wrist centre without moving it: forearm and wrist.
 DISTAL_JOINTS = slice(4, 7)
 
-#: Segment lengths and shoulder placement as fractions of the body height (Winter; Drillis and Contini).
 #: Accepted body heights H [m]: the segment proportions are those of human bodies, whose heights lie in this range.
 HEIGHT_RANGE = (0.5, 2.75)
 
@@ -114,6 +113,7 @@ def check_height(height, name: str = "height") -> float:
                          reason="a human body height, for which the anthropometric segment proportions hold")
 
 
+#: Segment lengths and shoulder placement as fractions of the body height (Winter; Drillis and Contini).
 UPPER_ARM_FRACTION = 0.186
 FOREARM_FRACTION = 0.146
 HAND_FRACTION = 0.108
@@ -389,7 +389,7 @@ def swivel_shoulders(arm: KinematicChain, q_position, angles) -> np.ndarray:
     if wrist_chain is None:
         wrist_chain = _wrist_chains[arm] = arm_wrist_chain(arm)
     frames = wrist_chain._frames(q_position[None])[0]  # checked above; the shoulder's and the elbow's frames
-    axis = frames[-1, :3, 3] + frames[-1, :3, :3] @ wrist_chain.tool_offset - arm.base[:3, 3]  # to the wrist centre
+    axis = wrist_chain._end_points(frames[None])[0] - arm.base[:3, 3]  # to the wrist centre
     norm = float(np.linalg.norm(axis))
     current = q_position[:3]
     if norm < 1e-9:

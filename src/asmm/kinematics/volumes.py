@@ -182,9 +182,9 @@ def stack_ellipsoids(ellipsoids) -> EllipsoidStack:
     """The :class:`EllipsoidStack` of a sequence of :class:`Ellipsoid` (returned as is when it is one)."""
     if isinstance(ellipsoids, EllipsoidStack):
         return ellipsoids
-    centres = np.array([e.centre for e in ellipsoids], dtype=np.float64)
-    radii = np.array([e.radii for e in ellipsoids], dtype=np.float64)
-    return EllipsoidStack(centres, radii, radii.min(axis=1))
+    centres = np.array([e.centre for e in ellipsoids], dtype=np.float64).reshape(-1, 3)
+    radii = np.array([e.radii for e in ellipsoids], dtype=np.float64).reshape(-1, 3)
+    return EllipsoidStack(centres, radii, radii.min(axis=1, initial=np.inf))
 
 
 #: The outward direction given at an ellipsoid's centre, where there is none.
@@ -231,7 +231,7 @@ def segment_gap(start, end, start_radius, end_radius, ellipsoids, samples: int =
     ----------
     start, end : array_like of shape (..., 3) [m]
     start_radius, end_radius : float [m]
-    ellipsoids : sequence of Ellipsoid
+    ellipsoids : sequence of Ellipsoid or EllipsoidStack
 
     Returns
     -------

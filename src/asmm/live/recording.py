@@ -14,8 +14,10 @@ same folder as it was.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..export import write_bvh
-from ..fileio import check_output_folder, fresh_folder
+from ..fileio import fresh_folder
 from ..gestures.gesture_writer import write_gesture_file
 from ..render import write_video
 
@@ -49,8 +51,8 @@ def save_recording(recording, folder, *, fps: int = 25, video: bool = True) -> d
         If ``folder`` cannot be written, or holds a file of one of these names that asmm did not
         write (see :func:`asmm.fileio.check_output_folder`).
     """
-    folder = check_output_folder(folder, "folder", RECORDING_FILES.__contains__)
-    with fresh_folder(folder, RECORDING_FILES.__contains__, "folder") as work:
+    folder = Path(folder)
+    with fresh_folder(folder, RECORDING_FILES.__contains__, "folder") as work:  # checks the folder first
         files = {"bvh": write_bvh(recording.motion, work / "motion.bvh")}
         if video:
             files["video"] = write_video(recording.motion, work / "motion.mp4", fps=fps)

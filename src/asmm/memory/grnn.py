@@ -147,7 +147,7 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         return self._add(X, y, reset=not hasattr(self, "_index"))
 
     def _add(self, X, y, reset):
-        if not (not reset and self._fast_rows(X, y)):  # one sample at a time (online learning) skips the checks
+        if reset or not self._fast_rows(X, y):  # clean float64 rows (online learning's, one at a time) skip the checks
             X, y = validate_data(self, X, y, reset=reset, multi_output=True, y_numeric=True, dtype=np.float64)
         y_1d = y.ndim == 1
         y2 = y.reshape(-1, 1) if y_1d else y
@@ -232,7 +232,8 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         points = self._index.points[keep]
         self._index = NeighbourIndex(points.shape[1], leaf_size=self.leaf_size, rebuild_fraction=self.rebuild_fraction)
         self._index.add(points)
-        self._index.rebuild()
+        if self._index._n_indexed < len(self._index):  # (add builds the tree itself once there are enough points)
+            self._index.rebuild()
         n = keep.size
         self._y_buf = self._y_buf[keep].copy()
         self._X_buf = self._X_buf[keep].copy()
@@ -288,7 +289,9 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         k = min(self.n_neighbors, self.n_samples_fit_)
         if not self._n_dead:
             return self._index.query(X * self._sqrt_w, k)
-        sq, idx = self._index.query(X * self._sqrt_w, min(k + self._n_dead, len(self._index)))
+        # as many as can be forgotten before a compaction: the same number from one query to the next, so that
+        # the index answers successive queries from the points it kept (asmm.memory.neighbours)
+        sq, idx = self._index.query(X * self._sqrt_w, min(k + FORGET_BUFFER, len(self._index)))
         first = np.argsort(~self._alive[idx], axis=1, kind="stable")[:, :k]  # the living ones, nearest first
         return np.take_along_axis(sq, first, axis=1), np.take_along_axis(idx, first, axis=1)
 

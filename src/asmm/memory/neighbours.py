@@ -26,7 +26,7 @@ force, while that is exact: every point within ``D_k`` of the query ``x``
 other rows are asked of the tree again, about themselves.  The distances are
 summed coordinate by coordinate as the tree sums them, so either way the
 answer is the same to the bit.  Queries whose rows do not follow the last
-ones (the learning's candidates) keep nothing and cost one comparison.
+ones (the learning's candidates) keep nothing and cost the test that tells them apart.
 """
 
 from __future__ import annotations
@@ -184,7 +184,7 @@ class NeighbourIndex:
         self._order = cKDTree(points, leafsize=self.leaf_size, balanced_tree=False, compact_nodes=False).indices
         self._tree = KDTree(np.ascontiguousarray(points[self._order]), leafsize=self.leaf_size)
         self._n_indexed = self._size
-        self._near = None  # the points kept about the last single-point query's centre (rows of the old tree)
+        self._near = None  # the kept points leave out the newly indexed ones: start again
 
     def _query_tree(self, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """The k nearest indexed points: (squared distances, row numbers), each of shape (n, k).
