@@ -57,6 +57,15 @@ def test_far_queries_stay_finite():
     assert y.min() <= pred[0] <= y.max()
 
 
+def test_the_kernel_of_one_point_is_the_kernel_of_a_batch_to_the_bit():
+    rng = np.random.default_rng(3)
+    sq = np.sort(rng.uniform(0, 2, size=(50, 40)), axis=1)
+    y = rng.normal(size=(50, 40, 3))
+    batch = nadaraya_watson(sq, y, 0.5)
+    for i in range(50):
+        assert np.array_equal(nadaraya_watson(sq[i : i + 1], y[i : i + 1], 0.5), batch[i : i + 1])
+
+
 def test_kernel_weights_are_bounded():
     d2 = np.array([[1e300, 2e300]])
     out = nadaraya_watson(d2 / 1e10, np.array([[[1.0], [3.0]]]), 0.5)

@@ -1,7 +1,18 @@
 import numpy as np
 import pytest
 
+import asmm.memory.neighbours as neighbours
 from asmm.memory.neighbours import NeighbourIndex, brute_force_kneighbors
+
+#: The kept-point search in C where it was built, and its numpy version (which every machine has).
+SEARCHES = ["c", "numpy"] if neighbours._kept_knn_c is not None else ["numpy"]
+
+
+@pytest.fixture(params=SEARCHES)
+def search(request, monkeypatch):
+    if request.param == "numpy":
+        monkeypatch.setattr(neighbours, "_kept_knn_c", None)
+    return request.param
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -36,7 +47,7 @@ def _tree_answer(index, points, k):
 
 
 @pytest.mark.parametrize("d", [7, 10])
-def test_successive_queries_are_answered_from_kept_points_to_the_bit(d):
+def test_successive_queries_are_answered_from_kept_points_to_the_bit(d, search):
     rng = np.random.default_rng(d)
     data = rng.normal(size=(20_000, d))
     index = NeighbourIndex(d)
@@ -88,3 +99,48 @@ def test_kept_points_are_forgotten_when_the_tree_is_rebuilt():
         want = brute_force_kneighbors(x[None], stored, 10)
         np.testing.assert_allclose(got[0], want[0], rtol=1e-10, atol=1e-12)
         np.testing.assert_array_equal(got[1], want[1])
+
+
+def test_the_c_and_numpy_searches_of_kept_points_agree_to_the_bit():
+    if neighbours._kept_knn_c is None:
+        pytest.skip("asmm.memory._kept was not built (no C compiler at install): only the numpy search exists here")
+    rng = np.random.default_rng(4)
+    data = rng.normal(size=(6000, 10))
+    index = NeighbourIndex(10)
+    index.add(data)
+    centres = rng.normal(size=(30, 10))
+    index.query(centres, 20)
+    index.query(centres + 1e-4, 20)  # now each row keeps 80 points about its centre
+    near = index._near
+    assert near.kept is not None
+    points = np.ascontiguousarray(near.last[::-1] + rng.normal(scale=0.05, size=near.last.shape))
+    j = np.ascontiguousarray(rng.integers(0, 30, size=30))
+    answers = []
+    for compiled in (True, False):
+        sq, ix = np.full((30, 20), -1.0), np.full((30, 20), -1, dtype=np.intp)
+        hit = neighbours._from_kept(near, j, points, 20, sq, ix, compiled=compiled)
+        answers.append((hit, sq[hit], ix[hit]))
+    (hit_c, sq_c, ix_c), (hit_np, sq_np, ix_np) = answers
+    assert 0 < hit_c.sum() < 30  # some rows answered, some left to the tree
+    assert np.array_equal(hit_c, hit_np) and np.array_equal(sq_c, sq_np) and np.array_equal(ix_c, ix_np)
+    want = _tree_answer(index, points[hit_c], 20)
+    assert np.array_equal(sq_c, want[0]) and np.array_equal(ix_c, want[1])
+
+
+def test_a_steady_motion_keeps_points_ahead_of_it_and_stays_exact(search):
+    rng = np.random.default_rng(5)
+    data = rng.normal(size=(20_000, 8))
+    index = NeighbourIndex(8)
+    index.add(data)
+    start, velocity = rng.normal(size=8), rng.normal(size=8) * 0.004
+    ahead = 0
+    for step in range(300):  # one point, then a batch of rows, moving steadily
+        x = start + step * velocity
+        points = x[None] if step < 150 else x + np.linspace(-0.5, 0.5, 12)[:, None]
+        got = index.query(points, 30)
+        want = _tree_answer(index, points, 30)
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+        near = index._near
+        ahead += near.kept is not None and bool(np.any(near.centres != near.last))
+    assert ahead > 0  # some kept sets were centred ahead of their rows
+    assert index.rows_reused > 0.8 * index.rows_asked

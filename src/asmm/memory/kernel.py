@@ -49,6 +49,12 @@ def nadaraya_watson(sq_dist: np.ndarray, neighbour_y: np.ndarray, bandwidth: flo
     >>> nadaraya_watson(d2, y, 1.0).round(4).tolist()
     [[1.5379]]
     """
+    if sq_dist.shape[0] == 1:  # one point (a real-time controller's query): the same arithmetic in fewer steps
+        d = sq_dist[0]
+        scale = max(bandwidth * bandwidth * float(d[-1]), _TINY)
+        weights = np.exp((d[0] - d) / scale)
+        weights /= weights.sum()
+        return (weights @ neighbour_y[0])[None]
     scale = np.maximum(bandwidth * bandwidth * sq_dist[:, -1:], _TINY)  # (n, 1)
     weights = np.exp((sq_dist[:, :1] - sq_dist) / scale)  # (n, k), in [exp(-1/h^2), 1]
     weights /= weights.sum(axis=1, keepdims=True)

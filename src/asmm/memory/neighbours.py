@@ -35,6 +35,11 @@ import numpy as np
 from pykdtree.kdtree import KDTree
 from scipy.spatial import cKDTree
 
+try:  # the same search in C (setup.py builds it where a C compiler is found)
+    from ._kept import kept_knn as _kept_knn_c
+except ImportError:
+    _kept_knn_c = None
+
 __all__ = ["NeighbourIndex", "brute_force_kneighbors"]
 
 #: Below this many indexed points a query is answered by brute force.
@@ -51,14 +56,22 @@ _NEAR_SHIFT = 0.1
 #: A row of a query is matched with the nearest row of the previous one within this many places after its own
 #: place (the rows of a batched loop keep their order as some leave it).
 _MATCH_WIDTH = 16
+#: The kept set a single row follows.
+_ZERO = np.zeros(1, dtype=np.intp)
+#: Points are kept about a centre this many control steps ahead of a row that follows another, along its last
+#: step: the way its next queries go.
+_AHEAD = 2.0
 
 
 class _Near:
-    """What a query keeps for the next: the centre of each row, and the m nearest points about it.
+    """What a query keeps for the next: where each row was, and the m nearest points about a centre.
 
     Attributes
     ----------
+    last : ndarray of shape (p, d)
+        The rows of the query that left this.
     centres : ndarray of shape (p, d)
+        The centre of each row's kept points (the row itself, or a little ahead of it).
     radius : ndarray of shape (p,)
         Distance from each centre to the farthest kept point (the k-th nearest when nothing is kept).
     kept : ndarray of shape (p, d, m) or None
@@ -69,26 +82,70 @@ class _Near:
         The k asked for.
     """
 
-    __slots__ = ("centres", "radius", "kept", "rows", "k")
+    __slots__ = ("last", "centres", "radius", "kept", "rows", "k")
 
-    def __init__(self, centres, radius, kept, rows, k):
-        self.centres, self.radius, self.kept, self.rows, self.k = centres, radius, kept, rows, k
+    def __init__(self, last, centres, radius, kept, rows, k):
+        self.last, self.centres, self.radius, self.kept, self.rows, self.k = last, centres, radius, kept, rows, k
 
     def match(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """For each of ``points`` (n, d), the previous row to start from and its distance: (n,) ints, (n,).
+        """For each of ``points`` (n, d), the previous row it follows and its distance to it: (n,) ints, (n,).
 
         Row ``i`` is matched with the nearest of the previous rows ``i`` to ``i + p - n`` (at most
         :data:`_MATCH_WIDTH` of them): rows that leave a batched loop leave the others in order.
         """
-        n, p = points.shape[0], self.centres.shape[0]
+        n, p = points.shape[0], self.last.shape[0]
         width = max(1, min(p - n + 1, _MATCH_WIDTH))
         first = np.minimum(np.arange(n), max(p - width, 0))
         band = np.minimum(first[:, None] + np.arange(width), p - 1)  # (n, width)
-        diff = self.centres[band] - points[:, None, :]
+        diff = self.last[band] - points[:, None, :]
         sq = np.einsum("nwd,nwd->nw", diff, diff)
         pick = np.argmin(sq, axis=1)
         rows = np.arange(n)
         return band[rows, pick], np.sqrt(sq[rows, pick])
+
+
+def _from_kept(near: _Near, j: np.ndarray, points: np.ndarray, k: int, sq_out: np.ndarray, ix_out: np.ndarray,
+               compiled: bool = True) -> np.ndarray:
+    """Answer the rows of ``points`` (n, d) that their kept points provably answer; leave the others.
+
+    Row ``i`` follows kept set ``j[i]``.  Where its k nearest kept points are provably its k
+    nearest of all (the module docstring), their squared distances and row numbers are written into
+    row ``i`` of ``sq_out`` and ``ix_out`` (n, k).  Uses the C version of these steps where it was
+    built (``compiled``); both give the same answers.
+
+    Returns
+    -------
+    hit : ndarray of shape (n,), bool
+        The rows answered.
+    """
+    n, d = points.shape
+    if compiled and _kept_knn_c is not None:
+        hit = np.empty(n, dtype=bool)
+        p, _, m = near.kept.shape
+        _kept_knn_c(near.kept, near.rows, near.centres, near.radius, j, points, p, d, m, n, k, _NEAR_MARGIN, sq_out,
+                    ix_out, hit)
+        return hit
+    if n == 1 == near.kept.shape[0]:  # one row after one: no copies
+        shift = points[0] - near.centres[0]
+        diff = near.kept[0] - points[0][:, None]  # C-contiguous (d, m): the sum over axis 0 adds coordinate by coordinate
+        sq = (diff * diff).sum(axis=0)
+        order = np.argsort(sq, kind="stable")[:k]
+        sq_k = sq[order]
+        hit = float(np.sqrt(sq_k[-1])) + float(np.sqrt(shift @ shift)) < near.radius[0] * (1.0 - _NEAR_MARGIN)
+        if hit:
+            sq_out[0], ix_out[0] = sq_k, near.rows[0, order]
+        return np.array([hit])
+    shift = points - near.centres[j]
+    shift = np.sqrt(np.einsum("nd,nd->n", shift, shift))
+    diff = near.kept[j] - points[:, :, None]  # C-contiguous (n, d, m): the sum over axis 1 adds coordinate by coordinate
+    sq = (diff * diff).sum(axis=1)
+    order = np.argsort(sq, axis=1, kind="stable")[:, :k]
+    each = np.arange(n)[:, None]
+    sq_k = sq[each, order]
+    hit = np.sqrt(sq_k[:, -1]) + shift < near.radius[j] * (1.0 - _NEAR_MARGIN)
+    sq_out[hit] = sq_k[hit]
+    ix_out[hit] = near.rows[j[hit, None], order[hit]]
+    return hit
 
 
 def _sq_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -197,75 +254,99 @@ class NeighbourIndex:
         n = points.shape[0]
         m = min(NEAR_FACTOR * k, self._n_indexed)
         near = self._near  # replaced whole, never changed: safe to read while another thread queries
-        if n == 1 and (near is None or near.centres.shape[0] == 1):
-            return self._query_one(points, k, m, near)
-        hit = np.zeros(n, dtype=bool)
-        keep = False
-        if near is not None and near.k == k and m > k:
-            j, shift = near.match(points)
-            if near.kept is not None:
-                kept, kept_rows = near.kept[j], near.rows[j]  # (n, d, m), (n, m): copies
-                diff = kept - points[:, :, None]  # C-contiguous: the sum over axis 1 adds coordinate by coordinate
-                sq = (diff * diff).sum(axis=1)
-                order = np.argsort(sq, axis=1, kind="stable")[:, :k]
-                sq_k = np.take_along_axis(sq, order, axis=1)
-                hit = np.sqrt(sq_k[:, -1]) + shift < near.radius[j] * (1.0 - _NEAR_MARGIN)
-            # keep points while most rows follow the previous ones (answered from them, or near them)
-            keep = np.mean(hit | (shift < _NEAR_SHIFT * near.radius[j])) >= _KEEP_SHARE
+        self.rows_asked += n
         sq_out = np.empty((n, k))
         ix_out = np.empty((n, k), dtype=np.intp)
-        self.rows_asked += n
-        if hit.any():
-            self.rows_reused += int(hit.sum())
-            sq_out[hit] = sq_k[hit]
-            ix_out[hit] = np.take_along_axis(kept_rows[hit], order[hit], axis=1)
+        if near is None or near.k != k or m <= k:
+            return self._ask_tree(points, k, sq_out, ix_out)
+        if n == 1 and near.last.shape[0] == 1:
+            return self._query_one(points, k, m, near, sq_out, ix_out)
+        j, moved = near.match(points)
+        step = points - near.last[j]
+        hit = np.zeros(n, dtype=bool) if near.kept is None else _from_kept(near, j, points, k, sq_out, ix_out)
+        n_hit = int(np.count_nonzero(hit))
+        self.rows_reused += n_hit
+        follow = moved < _NEAR_SHIFT * near.radius[j]
+        if n_hit == n:
+            self._near = _Near(points.copy(), near.centres[j], near.radius[j], near.kept[j], near.rows[j], k)
+            return sq_out, ix_out
+        # keep points while most rows follow the previous ones (answered from them, or near them)
+        if np.count_nonzero(hit | follow) < _KEEP_SHARE * n:
+            return self._ask_tree(points, k, sq_out, ix_out)
         miss = ~hit
-        if not miss.any():
-            self._near = _Near(near.centres[j], near.radius[j], kept, kept_rows, k)
-            return sq_out, ix_out
-        width = m if keep else k
-        sq, cand = self._tree.query(np.ascontiguousarray(points[miss]), k=width, sqr_dists=True)
-        sq, rows = sq.reshape(-1, width), self._order.take(cand.reshape(-1, width))
-        sq_out[miss], ix_out[miss] = sq[:, :k], rows[:, :k]
-        if not keep:  # remember where these were, to tell whether the next queries come near
-            self._near = _Near(points.copy(), np.sqrt(sq_out[:, -1]), None, None, k)
-            return sq_out, ix_out
-        new_kept = np.ascontiguousarray(self._data[rows].transpose(0, 2, 1))  # (misses, d, m)
-        if hit.any():
-            centres, radius = near.centres[j], near.radius[j]
-            centres[miss], radius[miss] = points[miss], np.sqrt(sq[:, -1])
-            kept[miss], kept_rows[miss] = new_kept, rows
-        else:
-            centres, radius, kept, kept_rows = points.copy(), np.sqrt(sq[:, -1]), new_kept, rows
-        self._near = _Near(centres, radius, kept, kept_rows, k)
+        ahead = step[miss]
+        ahead *= np.where(follow[miss], _AHEAD, 0.0)[:, None]  # along its last step where it follows a row
+        centres, radius, kept, rows = self._keep_about(points[miss], ahead, k, m, sq_out, ix_out, np.flatnonzero(miss))
+        if n_hit:
+            all_centres, all_radius, all_kept, all_rows = near.centres[j], near.radius[j], near.kept[j], near.rows[j]
+            all_centres[miss], all_radius[miss], all_kept[miss], all_rows[miss] = centres, radius, kept, rows
+            centres, radius, kept, rows = all_centres, all_radius, all_kept, all_rows
+        self._near = _Near(points.copy(), centres, radius, kept, rows, k)
         return sq_out, ix_out
 
-    def _query_one(self, point: np.ndarray, k: int, m: int, near) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_query_tree` for one point (1, d) after a query of one point (or none): the same answer, fewer steps."""
-        self.rows_asked += 1
-        x = point[0]
-        keep = False
-        if near is not None and near.k == k and m > k:
-            shift = x - near.centres[0]
-            shift = float(np.sqrt(shift @ shift))
-            if near.kept is not None:
-                diff = near.kept[0] - x[:, None]  # C-contiguous (d, m): the sum over axis 0 adds coordinate by coordinate
-                sq = (diff * diff).sum(axis=0)
-                order = np.argsort(sq, kind="stable")[:k]
-                sq_k = sq[order]
-                if float(np.sqrt(sq_k[-1])) + shift < near.radius[0] * (1.0 - _NEAR_MARGIN):
-                    self.rows_reused += 1
-                    return sq_k[None], near.rows[0, order][None]
-            keep = near.kept is not None or shift < _NEAR_SHIFT * near.radius[0]
-        width = m if keep else k
-        sq, cand = self._tree.query(point, k=width, sqr_dists=True)
-        sq, rows = sq.reshape(1, width), self._order.take(cand.reshape(1, width))
-        if keep:
-            self._near = _Near(point.copy(), np.sqrt(sq[:, -1]), np.ascontiguousarray(self._data[rows].transpose(0, 2, 1)),
-                               rows, k)
-        else:
-            self._near = _Near(point.copy(), np.sqrt(sq[:, -1]), None, None, k)
-        return sq[:, :k], rows[:, :k]
+    def _query_one(self, point, k, m, near, sq_out, ix_out):
+        """:meth:`_query_tree` of one point (1, d) after one point (a real-time controller): the same answer, fewer steps.
+
+        Unlike a batch's rows, a single point that leaves its kept points always keeps new ones: a
+        jump (a new reach) is followed by steps.
+        """
+        if near.kept is not None:
+            if _kept_knn_c is not None:
+                hit = _kept_knn_c(near.kept, near.rows, near.centres, near.radius, _ZERO, point, 1, self.n_features,
+                                  near.kept.shape[2], 1, k, _NEAR_MARGIN, sq_out, ix_out, np.empty(1, dtype=bool))
+            else:
+                hit = _from_kept(near, _ZERO, point, k, sq_out, ix_out, compiled=False)[0]
+            if hit:
+                self.rows_reused += 1
+                self._near = _Near(point.copy(), near.centres, near.radius, near.kept, near.rows, k)
+                return sq_out, ix_out
+        step = point - near.last
+        if near.kept is None and not float(np.sqrt(step[0] @ step[0])) < _NEAR_SHIFT * near.radius[0]:
+            return self._ask_tree(point, k, sq_out, ix_out)
+        follows = float(np.sqrt(step[0] @ step[0])) < _NEAR_SHIFT * near.radius[0]
+        step *= _AHEAD if follows else 0.0
+        self._near = _Near(point.copy(), *self._keep_about(point, step, k, m, sq_out, ix_out, _ZERO), k)
+        return sq_out, ix_out
+
+    def _ask_tree(self, points, k, sq_out, ix_out):
+        """Every row asked of the tree, and only where each was kept (to tell whether the next queries come near)."""
+        sq, cand = self._tree.query(points, k=k, sqr_dists=True)
+        sq_out[:], ix_out[:] = sq.reshape(-1, k), self._order.take(cand.reshape(-1, k))
+        last = points.copy()
+        self._near = _Near(last, last, np.sqrt(sq_out[:, -1]), None, None, k)
+        return sq_out, ix_out
+
+    def _keep_about(self, x, ahead, k, m, sq_out, ix_out, out_rows):
+        """The m nearest points about ``x + ahead`` (r, d), and the answers for ``x`` written into ``out_rows``.
+
+        A centre ahead of its row is used only where its kept points answer the row itself
+        exactly; for the others the m nearest of the row are asked again, about the row.
+
+        Returns
+        -------
+        centres (r, d), radius (r,), kept (r, d, m), rows (r, m)
+        """
+        centres = x + ahead
+        sq, cand = self._tree.query(centres, k=m, sqr_dists=True)
+        sq, rows = sq.reshape(-1, m), self._order.take(cand.reshape(-1, m))
+        radius = np.sqrt(sq[:, -1])
+        kept = np.ascontiguousarray(self._data[rows].transpose(0, 2, 1))  # (r, d, m)
+        here = ~ahead.any(axis=1)  # centred on the row: the tree's first k are its answer
+        sq_out[out_rows[here]], ix_out[out_rows[here]] = sq[here, :k], rows[here, :k]
+        if not here.all():
+            away = np.flatnonzero(~here)
+            near = _Near(x[away], centres[away], radius[away], kept[away], rows[away], k)
+            sq_k, ix_k = np.empty((away.size, k)), np.empty((away.size, k), dtype=np.intp)
+            hit = _from_kept(near, np.arange(away.size), x[away], k, sq_k, ix_k)
+            sq_out[out_rows[away[hit]]], ix_out[out_rows[away[hit]]] = sq_k[hit], ix_k[hit]
+            redo = away[~hit]
+            if redo.size:
+                sq, cand = self._tree.query(x[redo], k=m, sqr_dists=True)
+                sq, again = sq.reshape(-1, m), self._order.take(cand.reshape(-1, m))
+                centres[redo], radius[redo], rows[redo] = x[redo], np.sqrt(sq[:, -1]), again
+                kept[redo] = self._data[again].transpose(0, 2, 1)
+                sq_out[out_rows[redo]], ix_out[out_rows[redo]] = sq[:, :k], again[:, :k]
+        return centres, radius, kept, rows
 
     def query(self, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """The k nearest stored points of each query point, exactly.
@@ -280,6 +361,7 @@ class NeighbourIndex:
             Row numbers of the neighbours in :attr:`points`.
         """
         n = points.shape[0]
+        points = np.ascontiguousarray(points)
         tail = self._data[self._n_indexed : self._size]
         if not self._n_indexed:
             return brute_force_kneighbors(points, tail, k)
