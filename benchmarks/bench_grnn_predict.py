@@ -13,7 +13,9 @@ points ``[q, da]``:
 
 Prints the median of five repetitions of each and their ratios, and how often the
 GRNN answered from the neighbours kept about a near centre (see
-:mod:`asmm.memory.neighbours`).
+:mod:`asmm.memory.neighbours`); then the control loop's queries again with the
+numpy version of that search in place of the C one (the install's fallback
+where no C compiler is found).
 
     python benchmarks/bench_grnn_predict.py [--samples 85000] [--queries 2000] [--targets 40]
 """
@@ -25,6 +27,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from threadpoolctl import threadpool_limits
 
+import asmm.memory.neighbours as neighbours
 from asmm import human_arm
 from asmm.control import ASMM, LearningSettings, learn_asmm_map
 from asmm.control.learning import draw_candidates
@@ -89,6 +92,13 @@ def main():
                               (f"independent ({len(independent)} queries)", independent)):
             a, b, reused = time_both(model, tree, queries, queries * weights, k)
             print(f"{name:40s} {a:11.1f} us {b:10.1f} us {b / a:6.2f} {reused * 100:6.1f}%")
+        if neighbours._kept_knn_c is not None:  # the same with the numpy version of the kept-point search
+            compiled, neighbours._kept_knn_c = neighbours._kept_knn_c, None
+            try:
+                a, b, reused = time_both(model, tree, loop, loop * weights, k)
+            finally:
+                neighbours._kept_knn_c = compiled
+            print(f"{'control loop, numpy kept-point search':40s} {a:11.1f} us {b:10.1f} us {b / a:6.2f} {reused * 100:6.1f}%")
 
 
 if __name__ == "__main__":

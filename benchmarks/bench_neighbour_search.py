@@ -8,7 +8,9 @@ control loop makes (40 reaches one after the other), the cost of one tree
 query of k = 40 and k = 160 for several leaf sizes, and the geometry that
 decides how long the neighbours kept between queries last: the distance to the
 40th neighbour ``D_k``, how much farther the 160th is, and how far a control
-step moves the query, relative to ``D_k``.
+step moves the query, relative to ``D_k``; the spread of the points along each
+coordinate; and whether pykdtree searches less for a k = 160 query when given an
+upper bound on its distances (from the last query's 160 nearest).
 
     python benchmarks/bench_neighbour_search.py
 """
@@ -75,11 +77,31 @@ def main():
                     best = min(best, time.perf_counter() - start)
                 costs.append(best / len(sample) * 1e6)
             print(f"tree query, leaf size {leaf:3d}: k = 40 {costs[0]:6.1f} us, k = 160 {costs[1]:6.1f} us (best of 3)")
-        sq, _ = tree.query(queries, k=160, sqr_dists=True)
+        sq, near = tree.query(queries, k=160, sqr_dists=True)
         d_k, far = np.sqrt(sq[:, 39]), np.sqrt(sq[:, -1])
         step = np.linalg.norm(np.diff(queries, axis=0), axis=1) / d_k[1:]
         print(f"control-loop queries: D_k median {np.median(d_k):.2f}; the 160th neighbour {np.median(far / d_k) - 1:.0%} "
               f"farther; a step moves the query {np.median(step):.1%} of D_k (median)")
+        spread = points.max(axis=0) - points.min(axis=0)
+        print(f"the map's points span {spread.min():.2f} to {spread.max():.2f} along each coordinate")
+        # the 160 nearest of the last query bound the next one's 160th distance: does pykdtree search less given it?
+        tree = KDTree(np.ascontiguousarray(points[order]), leafsize=32)
+        sorted_points = points[order]
+        x, last = queries[1:], near[:-1]
+        bound = np.sqrt(((sorted_points[last] - x[:, None, :]) ** 2).sum(axis=2).max(axis=1)) * (1 + 1e-9)
+        costs, answers = [], []
+        for bounded in (False, True):
+            best, got = np.inf, []
+            for _ in range(3):
+                start, got = time.perf_counter(), []
+                for row, limit in zip(x, bound):
+                    got.append(tree.query(row[None], k=160, sqr_dists=True,
+                                          distance_upper_bound=float(limit) if bounded else None)[1])
+                best = min(best, time.perf_counter() - start)
+            costs.append(best / len(x) * 1e6)
+            answers.append(np.concatenate(got))
+        print(f"k = 160, one point at a time: {costs[0]:.1f} us, given the last query's bound {costs[1]:.1f} us "
+              f"(same answers: {np.array_equal(*answers)})")
 
 
 if __name__ == "__main__":

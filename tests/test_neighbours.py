@@ -144,3 +144,29 @@ def test_a_steady_motion_keeps_points_ahead_of_it_and_stays_exact(search):
         ahead += near.kept is not None and bool(np.any(near.centres != near.last))
     assert ahead > 0  # some kept sets were centred ahead of their rows
     assert index.rows_reused > 0.8 * index.rows_asked
+
+
+def test_the_c_search_refuses_buffers_of_the_wrong_size():
+    if neighbours._kept_knn_c is None:
+        pytest.skip("asmm.memory._kept was not built (no C compiler at install): only the numpy search exists here")
+    p, d, m, n, k = 2, 3, 8, 4, 5
+    good = dict(kept=np.zeros((p, d, m)), rows=np.zeros((p, m), dtype=np.intp), centres=np.zeros((p, d)),
+                radius=np.ones(p), j=np.zeros(n, dtype=np.intp), points=np.zeros((n, d)))
+    out = dict(out_sq=np.empty((n, k)), out_ix=np.empty((n, k), dtype=np.intp), hit=np.empty(n, dtype=bool))
+
+    def call(**change):
+        a = {**good, **out, **change}
+        return neighbours._kept_knn_c(a["kept"], a["rows"], a["centres"], a["radius"], a["j"], a["points"], p, d, m, n,
+                                      k, 0.0, a["out_sq"], a["out_ix"], a["hit"])
+
+    assert call() == n  # every row at its centre, radius 1: all answered
+    for name, bad in (("kept", np.zeros((p, d, m - 1))), ("rows", np.zeros((p, m), dtype=np.int32)),
+                      ("points", np.zeros((n + 1, d))), ("out_sq", np.empty((n, k - 1)))):
+        with pytest.raises(ValueError, match=name):
+            call(**{name: bad})
+    with pytest.raises(ValueError, match="contiguous"):
+        call(out_sq=np.empty((n, k))[::-1])
+    with pytest.raises(BufferError, match="not writable"):
+        call(hit=np.empty(n, dtype=bool).tobytes())
+    with pytest.raises(ValueError, match="1 <= k <= m"):
+        neighbours._kept_knn_c(*good.values(), p, d, m, n, m + 1, 0.0, *out.values())
