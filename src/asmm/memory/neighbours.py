@@ -23,10 +23,15 @@ force, while that is exact: every point within ``D_k`` of the query ``x``
 (``D_k`` its distance to the k-th nearest of the kept points) lies within
 ``D_k + |x - centre|`` of the centre, so when that is less than the distance
 ``R`` of the m-th kept point, the kept points hold the true k nearest.  The
-other rows are asked of the tree again, about themselves.  The distances are
-summed coordinate by coordinate as the tree sums them, so either way the
+other rows keep new points, found by the tree about a centre :data:`_AHEAD`
+control steps ahead of the row along its last step (where its next queries
+go), or about the row itself when those would not answer it.  The distances
+are summed coordinate by coordinate as the tree sums them, so either way the
 answer is the same to the bit.  Queries whose rows do not follow the last
 ones (the learning's candidates) keep nothing and cost the test that tells them apart.
+
+The search among the kept points runs in C (``_kept.c``) where ``setup.py``
+could build it, and in numpy otherwise, with the same answers.
 """
 
 from __future__ import annotations
@@ -301,9 +306,9 @@ class NeighbourIndex:
                 self._near = _Near(point.copy(), near.centres, near.radius, near.kept, near.rows, k)
                 return sq_out, ix_out
         step = point - near.last
-        if near.kept is None and not float(np.sqrt(step[0] @ step[0])) < _NEAR_SHIFT * near.radius[0]:
-            return self._ask_tree(point, k, sq_out, ix_out)
         follows = float(np.sqrt(step[0] @ step[0])) < _NEAR_SHIFT * near.radius[0]
+        if near.kept is None and not follows:
+            return self._ask_tree(point, k, sq_out, ix_out)
         step *= _AHEAD if follows else 0.0
         self._near = _Near(point.copy(), *self._keep_about(point, step, k, m, sq_out, ix_out, _ZERO), k)
         return sq_out, ix_out
