@@ -45,7 +45,10 @@ try:  # the same search in C (setup.py builds it where a C compiler is found)
 except ImportError:
     _kept_knn_c = None
 
-__all__ = ["NeighbourIndex", "brute_force_kneighbors"]
+#: Whether the search among kept points runs in C here (``asmm.memory._kept`` was built at install).
+C_SEARCH = _kept_knn_c is not None
+
+__all__ = ["NeighbourIndex", "brute_force_kneighbors", "C_SEARCH"]
 
 #: Below this many indexed points a query is answered by brute force.
 _MIN_TREE_POINTS = 64
