@@ -80,6 +80,20 @@ def test_bad_input_exits_2_with_a_message(argv, message, capsys, tmp_path, monke
     assert "Traceback" not in err
 
 
+def test_the_size_option_is_capped_at_the_renderers_largest_size(monkeypatch):
+    import argparse
+
+    from asmm import cli
+    from asmm.render import checks
+
+    assert cli._size(f"32x{checks.MAX_SIZE}") == (32, checks.MAX_SIZE)
+    with pytest.raises(argparse.ArgumentTypeError, match=f"from 32 to {checks.MAX_SIZE} like"):
+        cli._size(f"32x{checks.MAX_SIZE + 2}")
+    monkeypatch.setattr(checks, "MAX_SIZE", 1024)  # one limit: the renderer's
+    with pytest.raises(argparse.ArgumentTypeError, match="from 32 to 1024 like 720x960, got '32x2048'"):
+        cli._size("32x2048")
+
+
 def test_missing_and_corrupt_model(tmp_path, capsys):
     assert main(["reach", "--target", "0", "0.3", "1.2", "--model", str(tmp_path / "none.npz")]) == 2
     assert "does not exist" in capsys.readouterr().err

@@ -30,15 +30,17 @@ def _int_list(text: str) -> tuple:
 
 
 def _size(text: str) -> tuple:
-    """An image size WIDTHxHEIGHT [px]: two even integers from 32 to 4096 (H.264 needs even sizes)."""
+    """An image size WIDTHxHEIGHT [px]: two even integers from 32 to MAX_SIZE (H.264 needs even sizes)."""
+    from .render.checks import MAX_SIZE
+
     parts = text.lower().replace(" ", "").split("x")
     try:
         width, height = (int(p) for p in parts)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels like 720x960, got {text!r}") from None
-    if not all(32 <= v <= 4096 and v % 2 == 0 for v in (width, height)):
+    if not all(32 <= v <= MAX_SIZE and v % 2 == 0 for v in (width, height)):
         raise argparse.ArgumentTypeError(
-            f"expected WIDTHxHEIGHT as two even numbers of pixels from 32 to 4096 like 720x960, got {text!r}")
+            f"expected WIDTHxHEIGHT as two even numbers of pixels from 32 to {MAX_SIZE} like 720x960, got {text!r}")
     return width, height
 
 
