@@ -95,6 +95,22 @@ def test_checks_return_converted_values():
 
 
 # ---------------------------------------------------------------------- renderer
+def test_the_renderer_and_the_camera_default_to_the_videos_size():
+    import inspect
+
+    from asmm.render import video
+    from asmm.render.camera import DEFAULT_SIZE, view_camera
+
+    c = Character()
+    assert video.DEFAULT_SIZE is DEFAULT_SIZE == (540, 720)
+    assert all(inspect.signature(f).parameters["size"].default is DEFAULT_SIZE
+               for f in (video.render_frame, video.render_frames, video.write_png, video.write_video))
+    assert view_camera(c).size == DEFAULT_SIZE
+    renderer = FrameRenderer(c)
+    assert renderer.size == renderer.camera.size == DEFAULT_SIZE
+    assert renderer.draw(c.rest_bone_frames()).shape == (DEFAULT_SIZE[1], DEFAULT_SIZE[0], 3)
+
+
 def test_legend_can_be_switched_off_and_only_the_corner_changes():
     c = Character()
     frames = c.rest_bone_frames()

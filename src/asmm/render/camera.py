@@ -17,7 +17,13 @@ from ..kinematics.body import Character
 # floor tiles) are given for, as are the body's volumes; they scale with it.
 from ..kinematics.volumes import REFERENCE_HEIGHT, body_ellipsoids
 
-__all__ = ["REFERENCE_HEIGHT", "Camera", "VIEWS", "VIEW_FOV", "FRAME_MARGINS", "check_view", "view_camera"]
+__all__ = ["REFERENCE_HEIGHT", "DEFAULT_SIZE", "Camera", "VIEWS", "VIEW_FOV", "FRAME_MARGINS", "check_view",
+           "view_camera"]
+
+#: Picture size (width, height) [px] by default: a portrait frame, as the standing figure is taller
+#: than wide, holding it head to feet (the hands a seventh taller in pixels than in a 640 x 480
+#: frame showing it from the knees up, for the same rendering time; docs/rendering.md).
+DEFAULT_SIZE = (540, 720)
 
 
 @dataclass(frozen=True)
@@ -158,7 +164,7 @@ def _body_points(character: Character, n: int = 48) -> np.ndarray:
     return np.concatenate(points)
 
 
-def view_camera(character: Character, view: str = "front", size=(640, 480), points=None,
+def view_camera(character: Character, view: str = "front", size=DEFAULT_SIZE, points=None,
                 bottom_rows: float = 0.0) -> Camera:
     """The camera of a view, framing the whole figure (head to feet) and ``points``.
 
@@ -176,7 +182,7 @@ def view_camera(character: Character, view: str = "front", size=(640, 480), poin
     view : str
         One of :data:`VIEWS`.
     size : tuple of 2 int
-        Image (width, height) [px].
+        Image (width, height) [px]; :data:`DEFAULT_SIZE` by default, the videos' size.
     points : array_like of shape (n, 3), optional
         World points [m] that must be in view as well (e.g. every joint over a
         whole motion); each is given a 5 cm (at the reference height) border
@@ -196,8 +202,10 @@ def view_camera(character: Character, view: str = "front", size=(640, 480), poin
     Examples
     --------
     >>> cam = view_camera(Character())
-    >>> cam.fov, cam.size, float(cam.position[0])
-    (28.0, (640, 480), 0.0)
+    >>> cam.size == DEFAULT_SIZE, float(cam.position[0])
+    (True, 0.0)
+    >>> view_camera(Character(), size=(640, 480)).fov, cam.fov  # VIEW_FOV across a portrait frame: taller
+    (28.0, 36.777467)
     >>> near = view_camera(Character(), points=[[0.0, 0.2, 1.2]])
     >>> far = view_camera(Character(), points=[[0.0, 0.2, 2.4]])
     >>> bool(np.linalg.norm(far.position - far.target) > np.linalg.norm(near.position - near.target))

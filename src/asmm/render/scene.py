@@ -30,7 +30,7 @@ from matplotlib.transforms import IdentityTransform
 from ..kinematics.body import Character
 from ..kinematics.presets import SIDES
 from .backdrop import arm_shadow_capsules, paint_background, static_layers
-from .camera import Camera, view_camera
+from .camera import DEFAULT_SIZE, Camera, view_camera
 from .limbs import LimbPainter
 from .outlines import N_VERTICES
 from .text import TextStamps, caption_rows, paste
@@ -45,7 +45,7 @@ class FrameRenderer:
     ----------
     character : Character
     size : tuple of 2 int
-        Image (width, height) [px].
+        Image (width, height) [px]; :data:`~asmm.render.camera.DEFAULT_SIZE` by default, the videos' size.
     camera : Camera, optional
         Defaults to the front view of :func:`~asmm.render.camera.view_camera`.
 
@@ -56,7 +56,7 @@ class FrameRenderer:
     shared (cached) by renderers of the same camera and body height.
     """
 
-    def __init__(self, character: Character, size=(640, 480), camera: Camera | None = None):
+    def __init__(self, character: Character, size=DEFAULT_SIZE, camera: Camera | None = None):
         self.character = character
         self.size = (int(size[0]), int(size[1]))
         self.camera = camera if camera is not None else view_camera(character, "front", self.size, bottom_rows=caption_rows(self.size))

@@ -38,7 +38,7 @@ from ..errors import InvalidInputError
 from ..kinematics.presets import SIDES, chain_name
 from ..motion.motion import Motion
 from ..processes import watch_parent
-from .camera import check_view, view_camera
+from .camera import DEFAULT_SIZE, check_view, view_camera
 from .checks import check_fps, check_motion, check_output_path, check_size, check_time
 from .scene import FrameRenderer
 from .shading import COLOURS
@@ -47,10 +47,6 @@ from .text import caption_rows
 __all__ = ["render_frame", "render_frames", "write_video", "write_videos", "write_png", "write_pngs",
            "VIDEO_SUFFIXES", "TRAIL_SECONDS", "DEFAULT_SIZE"]
 
-#: Picture size (width, height) [px] by default: a portrait frame, as the standing figure is taller
-#: than wide, holding it head to feet (the hands a seventh taller in pixels than in a 640 x 480
-#: frame showing it from the knees up, for the same rendering time; docs/rendering.md).
-DEFAULT_SIZE = (540, 720)
 #: File suffixes :func:`write_video` accepts.
 VIDEO_SUFFIXES = (".mp4", ".gif")
 #: H.264 constant rate factor of the MP4 files (lower is better; 18 is visually lossless for most content).
