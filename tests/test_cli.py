@@ -277,6 +277,30 @@ def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
     assert not (tmp_path / "refused").exists()
 
 
+def test_reproduce_loads_the_urdf_robot_once(tmp_path, monkeypatch):
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    import asmm.experiments
+    import asmm.kinematics.urdf
+    from asmm.experiments import protocol
+
+    urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")
+    loads = []
+
+    def counted(*args, **kwargs):
+        loads.append(args[0])
+        return load_urdf(*args, **kwargs)
+
+    load_urdf = asmm.kinematics.urdf.load_urdf
+    monkeypatch.setattr(asmm.kinematics.urdf, "load_urdf", counted)
+    monkeypatch.setattr(protocol, "load_urdf", counted)
+    monkeypatch.setattr(asmm.experiments, "reproduce", lambda settings, *a, **k: [])
+    protocol._load_chain.cache_clear()  # loaded by the tests before
+    assert main(["reproduce", "--quick", "--urdf", urdf, "--tip", "lbr_iiwa_link_7", "--tolerance", "0.1",
+                 "--out", str(tmp_path / "iiwa")]) == 0
+    assert loads == [urdf]
+
+
 class _FakeViewer:
     """Stands in for the live viewer: records how it was made, stops at once (no server is started)."""
 

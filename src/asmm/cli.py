@@ -231,14 +231,19 @@ def _cmd_learn(args) -> int:
     return 0
 
 
-def _chain(args):
-    """The chain of a command: the URDF robot of --urdf/--tip/--base, or the arm preset for --height."""
-    from .kinematics import human_arm
-
+def _check_chain_options(args) -> None:
+    """Refuse --urdf, --tip, --base and --height given in a way that names no one chain."""
     if (args.urdf is None) != (args.tip is None) or (args.base is not None and args.urdf is None):
         raise ASMMError("--urdf and --tip go together (and --base with them)")
     if args.urdf is not None and args.height is not None:
         raise ASMMError("--height is the body height of the arm preset and does not apply to a URDF robot (--urdf)")
+
+
+def _chain(args):
+    """The chain of a command: the URDF robot of --urdf/--tip/--base, or the arm preset for --height."""
+    from .kinematics import human_arm
+
+    _check_chain_options(args)
     if args.urdf is None:
         return human_arm() if args.height is None else human_arm(args.height)
     from .kinematics.urdf import load_urdf
@@ -320,7 +325,9 @@ def _protocol(args, outputs, learner: str = "grnn"):
     the names of the files the command writes (see :func:`~asmm.fileio.check_output_folder`)."""
     from .experiments import QUICK, ReproduceSettings
 
-    _chain(args)  # the chain's options checked before any work, as learn and reach do
+    # the chain's options checked before any work, as learn and reach do; the settings below load
+    # the chain (once), refusing a bad file or link
+    _check_chain_options(args)
     check_output_folder(args.out, "--out", outputs)
     if args.scheduler is not None:
         from .cluster import check_scheduler
