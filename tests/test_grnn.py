@@ -89,6 +89,26 @@ def test_bad_hyperparameters_and_input():
         model.predict([[0.0, 0.0, 0.0]])
 
 
+def test_rows_that_skip_the_checks_are_the_rows_the_checks_would_pass_unchanged():
+    rng = np.random.default_rng(5)
+    model = GRNNRegressor(n_neighbors=3).fit(rng.normal(size=(20, 2)), rng.normal(size=20))
+    x, y = rng.normal(size=(1, 2)), rng.normal(size=1)
+    assert model._check_X(x) is x and model._fast_rows(x, y)
+    for bad in (x.astype(np.float32), x[0], x[:0], np.zeros((1, 3)), np.array([[np.inf, 0.0]]), x.tolist()):
+        assert not model._fast_rows(bad, y)  # queries of these go through scikit-learn's checks as well
+    converted = model._check_X(x.astype(np.float32))
+    assert converted.dtype == np.float64 and np.array_equal(converted, x.astype(np.float32))
+    assert not model._fast_rows(x, y[:, None]) and not model._fast_rows(x, np.array([np.nan]))
+    assert not model._fast_rows(x, np.zeros(2)) and not model._fast_rows(x, y.astype(np.float32))
+    with pytest.raises(TypeError, match="at least 1 dimension"):  # scikit-learn's message, not an IndexError
+        model.partial_fit(x, np.array(3.0))
+    with pytest.raises(ValueError, match="inconsistent numbers of samples"):
+        model.partial_fit(x, np.zeros(2))
+    with pytest.raises(ValueError, match="infinity"):
+        model.partial_fit(np.array([[np.inf, 0.0]]), y)
+    assert model.partial_fit(x, y).n_samples_fit_ == 21
+
+
 def test_public_as_asmm_grnnregressor():
     import asmm
 

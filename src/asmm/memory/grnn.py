@@ -180,10 +180,15 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
 
     def _fast_rows(self, X, y) -> bool:
         """Whether ``(X, y)`` are already finite float64 arrays of the stored samples' shapes."""
-        return (type(X) is np.ndarray and type(y) is np.ndarray and X.dtype == np.float64 and y.dtype == np.float64
-                and X.ndim == 2 and X.shape[1] == self.n_features_in_ and X.shape[0] > 0 and y.shape[0] == X.shape[0]
-                and ((y.ndim == 1 and self._y_1d) or (y.ndim == 2 and not self._y_1d))
-                and not hasattr(self, "feature_names_in_") and bool(np.isfinite(X).all()) and bool(np.isfinite(y).all()))
+        return (self._fast_X(X) and type(y) is np.ndarray and y.dtype == np.float64
+                and ((y.ndim == 1 and self._y_1d) or (y.ndim == 2 and not self._y_1d)) and y.shape[0] == X.shape[0]
+                and bool(np.isfinite(y).all()))
+
+    def _fast_X(self, X) -> bool:
+        """Whether ``X`` is already a finite, non-empty float64 ndarray of the stored samples' width
+        (and the samples were given without feature names): what the checks would return unchanged."""
+        return (type(X) is np.ndarray and X.dtype == np.float64 and X.ndim == 2 and X.shape[1] == self.n_features_in_
+                and X.shape[0] > 0 and not hasattr(self, "feature_names_in_") and bool(np.isfinite(X).all()))
 
     def _set_views(self, size):
         self._y = self._y_buf[:size]
@@ -259,15 +264,7 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         """Fast path for float64 ndarrays; anything else goes through scikit-learn's checks."""
         if "_index" not in self.__dict__:
             check_is_fitted(self, "_index")
-        if (
-            type(X) is np.ndarray
-            and X.dtype == np.float64
-            and X.ndim == 2
-            and X.shape[1] == self.n_features_in_
-            and X.shape[0] > 0
-            and not hasattr(self, "feature_names_in_")
-            and np.isfinite(X).all()
-        ):
+        if self._fast_X(X):
             return X
         return validate_data(self, X, reset=False, dtype=np.float64)
 
