@@ -151,6 +151,24 @@ def test_arm_capsules_are_cut_into_pieces_joined_without_a_gap():
     assert len(mids) == limbs.ARM_PIECES  # one set of samples per piece (each shared by its bands)
 
 
+def test_capsule_pieces_are_projected_once_and_sorted_at_the_whole_capsules_depth(monkeypatch):
+    cam = view_camera(CHARACTER, "three-quarter", (360, 480))
+    painter = limbs.LimbPainter(CHARACTER, cam, 1.0)
+    a3, b3 = np.array([[0.3, 0.2, 1.4], [0.0, 0.0, 1.0]]), np.array([[0.1, -0.3, 0.9], [0.0, 0.1, 1.3]])
+    radii, base, pieces = np.array([0.05, 0.04]), np.array([[0.8, 0.2, 0.2], [0.2, 0.2, 0.8]]), np.array([3, 1])
+    whole = 0.5 * (cam.project(a3)[1] + cam.project(b3)[1])
+    calls = []
+    project = type(cam).project
+    monkeypatch.setattr(type(cam), "project", lambda self, points: calls.append(np.shape(points)) or project(self, points))
+    items = limbs.Items()
+    painter._add_capsules(items, a3, b3, radii, radii, base, pieces=pieces)
+    assert calls == [(2, 4, 3)]  # the ends of the four pieces, in one call
+    depth = np.concatenate(items.depth).reshape(len(limbs.BANDS), 4)
+    np.testing.assert_allclose(depth, np.tile(np.repeat(whole, pieces), (len(limbs.BANDS), 1)), rtol=1e-15)
+    centre = np.concatenate(items.samples)[:4, 1]  # the middle sample of each piece, outermost band
+    np.testing.assert_allclose(centre[:3], a3[0] + np.array([[1 / 6], [3 / 6], [5 / 6]]) * (b3[0] - a3[0]))
+
+
 def test_the_palm_is_coloured_apart_from_the_back_of_the_hand():
     """The forearm turned a quarter either way: the palm faces the camera for one sign, the back of the hand for the other."""
     size = (360, 480)

@@ -229,15 +229,18 @@ class LimbPainter:
         sigma = np.sin(theta)
         colours = band_colours(base, n_c, across, sigma, view)
         shift = sigma[:, None] * across_xy
-        mean_depth = 0.5 * (cam.project(a3)[1] + cam.project(b3)[1])
+        first = last = parent = np.arange(len(a3))  # each capsule's first and last piece, and each piece's capsule
         if pieces is not None and np.any(pieces > 1):
-            parent = np.repeat(np.arange(len(a3)), pieces)
-            k = np.arange(len(parent)) - np.repeat(np.cumsum(pieces) - pieces, pieces)
+            parent = np.repeat(parent, pieces)
+            last = np.cumsum(pieces) - 1
+            first = last + 1 - pieces
+            k = np.arange(len(parent)) - first[parent]
             t0, t1 = (k / pieces[parent])[:, None], ((k + 1) / pieces[parent])[:, None]
             a3, b3 = a3[parent] + t0 * axis_vec[parent], a3[parent] + t1 * axis_vec[parent]
             r0, r1 = r0[parent] + t0[:, 0] * (r1 - r0)[parent], r0[parent] + t1[:, 0] * (r1 - r0)[parent]
-            colours, shift, mean_depth, base = colours[:, parent], shift[parent], mean_depth[parent], base[parent]
+            colours, shift, base = colours[:, parent], shift[parent], base[parent]
         xy, depth = cam.project(np.stack([a3, b3]))
+        mean_depth = (0.5 * (depth[0][first] + depth[1][last]))[parent]  # the whole capsule's, from its ends
         pr0 = np.maximum(cam.focal * r0 / depth[0], 0.7 * px)
         pr1 = np.maximum(cam.focal * r1 / depth[1], 0.7 * px)
         samples = np.stack([0.85 * a3 + 0.15 * b3, 0.5 * (a3 + b3), 0.15 * a3 + 0.85 * b3], axis=1)
