@@ -80,6 +80,20 @@ def test_bad_input_exits_2_with_a_message(argv, message, capsys, tmp_path, monke
     assert "Traceback" not in err
 
 
+def test_the_size_option_is_capped_at_the_renderers_largest_size(monkeypatch):
+    import argparse
+
+    from asmm import cli
+    from asmm.render import checks
+
+    assert cli._size(f"32x{checks.MAX_SIZE}") == (32, checks.MAX_SIZE)
+    with pytest.raises(argparse.ArgumentTypeError, match=f"from 32 to {checks.MAX_SIZE} like"):
+        cli._size(f"32x{checks.MAX_SIZE + 2}")
+    monkeypatch.setattr(checks, "MAX_SIZE", 1024)  # one limit: the renderer's
+    with pytest.raises(argparse.ArgumentTypeError, match="from 32 to 1024 like 720x960, got '32x2048'"):
+        cli._size("32x2048")
+
+
 def test_missing_and_corrupt_model(tmp_path, capsys):
     assert main(["reach", "--target", "0", "0.3", "1.2", "--model", str(tmp_path / "none.npz")]) == 2
     assert "does not exist" in capsys.readouterr().err
@@ -261,6 +275,30 @@ def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
         assert main(["reproduce", *tiny, *argv, "--out", str(tmp_path / "refused")]) == 2
         assert message in capsys.readouterr().err
     assert not (tmp_path / "refused").exists()
+
+
+def test_reproduce_loads_the_urdf_robot_once(tmp_path, monkeypatch):
+    pybullet_data = pytest.importorskip("pybullet_data")
+    pytest.importorskip("yourdfpy")
+    import asmm.experiments
+    import asmm.kinematics.urdf
+    from asmm.experiments import protocol
+
+    urdf = str(Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf")
+    loads = []
+
+    def counted(*args, **kwargs):
+        loads.append(args[0])
+        return load_urdf(*args, **kwargs)
+
+    load_urdf = asmm.kinematics.urdf.load_urdf
+    monkeypatch.setattr(asmm.kinematics.urdf, "load_urdf", counted)
+    monkeypatch.setattr(protocol, "load_urdf", counted)
+    monkeypatch.setattr(asmm.experiments, "reproduce", lambda settings, *a, **k: [])
+    protocol._load_chain.cache_clear()  # loaded by the tests before
+    assert main(["reproduce", "--quick", "--urdf", urdf, "--tip", "lbr_iiwa_link_7", "--tolerance", "0.1",
+                 "--out", str(tmp_path / "iiwa")]) == 0
+    assert loads == [urdf]
 
 
 class _FakeViewer:
