@@ -143,8 +143,9 @@ def render_estimate(duration: float, fps: float = 25, size=DEFAULT_SIZE, *, gif:
     -----
     A frame of MP megapixels takes ``c0 + c1 * MP + c2 * MP**2`` seconds (:data:`RENDER_SECONDS`), a
     still twice as long; the files take :data:`FILE_BYTES` times ``MP ** FILE_BYTES_EXPONENT`` bytes
-    per frame.  These are averages measured on the demo with ``benchmarks/bench_render_estimate.py``,
-    good to a factor of about 2 on another motion or machine.
+    per frame.  These are averages fitted to the demo's motion on the project's machine with
+    ``benchmarks/bench_render_estimate.py``; on another motion or machine, that benchmark shows how
+    far they are.
     """
     fps, size = check_fps(fps), check_size(size)
     duration = float(duration)
