@@ -408,9 +408,8 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None, e
     """
     workers = check_workers(workers)
     s = settings
-    # each run's evaluations in two tasks of alternate sizes, so that the workers stay busy
-    chunks = [s.sizes[0::2], s.sizes[1::2]] if len(s.sizes) > 1 else [s.sizes]
-    total = s.runs * (1 + len(chunks) + 1) + 2 * len(s.w_sweep) + (1 if s.fig9_tries else 0)
+    chunks = size_chunks(s.sizes)
+    total = useful_workers(s)  # one tick per task
     done = 0
     records, sweep_rows, fig9_box = [], [], [None]
 
@@ -473,11 +472,15 @@ def check_workers(workers) -> int:
                      reason="each worker is a process of its own, and a protocol has at most a few dozen tasks at once")
 
 
+def size_chunks(sizes) -> list:
+    """A run's ASMM evaluations as tasks: two of alternate ``sizes`` (one for a single size), so that the workers stay busy."""
+    return [sizes[0::2], sizes[1::2]] if len(sizes) > 1 else [sizes]
+
+
 def useful_workers(settings: ReproduceSettings) -> int:
     """The number of tasks of the protocol of ``settings``: more workers than that would only wait."""
     s = settings
-    chunks = 2 if len(s.sizes) > 1 else 1
-    return s.runs * (1 + chunks + 1) + 2 * len(s.w_sweep) + (1 if s.fig9_tries else 0)
+    return s.runs * (2 + len(size_chunks(s.sizes))) + 2 * len(s.w_sweep) + (1 if s.fig9_tries else 0)
 
 
 def _describe(settings: ReproduceSettings) -> dict:

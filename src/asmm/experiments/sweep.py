@@ -47,6 +47,7 @@ from .protocol import (
     _task_learn,
     _versions,
     check_workers,
+    size_chunks,
     task_pool,
 )
 
@@ -430,11 +431,6 @@ class SweepResult:
     damaged: list
 
 
-def _chunks(sizes) -> list:
-    """A point's evaluation in two tasks of alternate sizes, as the protocol splits a run's."""
-    return [sizes[0::2], sizes[1::2]] if len(sizes) > 1 else [sizes]
-
-
 def run_sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None, scheduler: str | None = None) -> SweepResult:
     """Compute the points of a sweep missing from ``out_dir/points`` and give the whole table.
 
@@ -473,7 +469,7 @@ def run_sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None,
     found = {key: store.read(key, values, run, sizes) for values, run, _, key in points}
     todo = [p for p in points if found[p[3]] is None]
     if todo:
-        per_point = 1 + len(_chunks(sizes))
+        per_point = 1 + len(size_chunks(sizes))
         with open_scheduler(scheduler, workers) as executor:
             if executor is not None:
                 found.update(_drive(executor, executor.slots, todo, store, per_point, progress))
@@ -515,7 +511,7 @@ def _drive(pool, slots: int, todo: list, store: _Points, per_point: int, progres
             done += 1
             state = partial[key]
             if kind == "learn":
-                for chunk in _chunks(s.sizes):
+                for chunk in size_chunks(s.sizes):
                     pending[pool.submit(_task_eval_asmm, s, run, value, chunk)] = ("eval", point)
                     state["waiting"] += 1
                 label = "learned"
