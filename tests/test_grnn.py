@@ -61,9 +61,11 @@ def test_the_kernel_of_one_point_is_the_kernel_of_a_batch_to_the_bit():
     rng = np.random.default_rng(3)
     sq = np.sort(rng.uniform(0, 2, size=(50, 40)), axis=1)
     y = rng.normal(size=(50, 40, 3))
-    batch = nadaraya_watson(sq, y, 0.5)
-    for i in range(50):
-        assert np.array_equal(nadaraya_watson(sq[i : i + 1], y[i : i + 1], 0.5), batch[i : i + 1])
+    for h in (0.5, np.float32(0.7), 2):  # a float32 or int bandwidth is promoted as in a batch
+        for d2 in (sq, sq.astype(np.float32)):
+            batch = nadaraya_watson(d2, y, h)
+            for i in range(50):
+                assert np.array_equal(nadaraya_watson(d2[i : i + 1], y[i : i + 1], h), batch[i : i + 1])
 
 
 def test_kernel_weights_are_bounded():

@@ -51,8 +51,8 @@ def nadaraya_watson(sq_dist: np.ndarray, neighbour_y: np.ndarray, bandwidth: flo
     """
     if sq_dist.shape[0] == 1:  # one point (a real-time controller's query): the same arithmetic in fewer steps
         d = sq_dist[0]
-        scale = max(bandwidth * bandwidth * float(d[-1]), _TINY)
-        weights = np.exp((d[0] - d) / scale)
+        scale = np.maximum(bandwidth * bandwidth * d[-1:], _TINY)  # arrays, as below: the same types whatever h's
+        weights = np.exp((d[:1] - d) / scale)
         weights /= weights.sum()
         return (weights @ neighbour_y[0])[None]
     scale = np.maximum(bandwidth * bandwidth * sq_dist[:, -1:], _TINY)  # (n, 1)
