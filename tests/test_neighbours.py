@@ -170,3 +170,39 @@ def test_the_c_search_refuses_buffers_of_the_wrong_size():
         call(hit=np.empty(n, dtype=bool).tobytes())
     with pytest.raises(ValueError, match="1 <= k <= m"):
         neighbours._kept_knn_c(*good.values(), p, d, m, n, m + 1, 0.0, *out.values())
+    with pytest.raises(ValueError, match="rows must be an array of intp"):
+        call(rows=np.zeros((p, m)))  # float64 of the right size in bytes
+    with pytest.raises(ValueError, match="kept must be an array of float64"):
+        call(kept=np.zeros((p, d, m), dtype=np.int64))
+    empty = np.zeros(0)  # sizes whose products overflow: refused, never read
+    with pytest.raises(ValueError, match="kept must hold"):
+        neighbours._kept_knn_c(empty, np.zeros(0, np.intp), empty, empty, np.array([10**6], np.intp), np.zeros((1, 1)),
+                               2**61, 1, 2, 1, 1, 0.0, np.empty((1, 1)), np.empty((1, 1), np.intp), np.empty(1, bool))
+
+
+def test_points_a_subnormal_distance_apart_are_asked_of_the_tree(search):
+    rng = np.random.default_rng(2)
+    scale = 1e-161  # squared distances about 1e-322: subnormal, rounded by more than any relative margin
+    index = NeighbourIndex(2)
+    index.add(rng.integers(-2, 3, size=(200, 2)).astype(float) * scale)
+    index.rebuild()
+    x, v = rng.normal(size=2) * scale, rng.normal(size=2) * scale * 0.05
+    for step in range(6):
+        point = (x + step * v)[None]
+        got = index.query(point, 1)
+        want = _tree_answer(index, point, 1)
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+
+
+def test_an_empty_query_keeps_nothing_and_the_next_one_is_answered(search):
+    rng = np.random.default_rng(6)
+    data = rng.normal(size=(2000, 4))
+    index = NeighbourIndex(4)
+    index.add(data)
+    for n in (3, 0, 3, 0, 1):
+        points = rng.normal(size=(n, 4))
+        sq, ix = index.query(points, 5)
+        assert sq.shape == ix.shape == (n, 5)
+        want = brute_force_kneighbors(points, data, 5)
+        np.testing.assert_allclose(sq, want[0], rtol=1e-10, atol=1e-12)
+        np.testing.assert_array_equal(ix, want[1])

@@ -5,7 +5,7 @@
  * For each query row i, following kept set j[i]:
  *   sq[t]  = sum over coordinates c, in order, of (kept[j, c, t] - x[c])^2
  *   the k smallest sq[t], ascending, ties by t (numpy's stable argsort);
- *   hit[i] = sqrt(sq of the k-th) + |x - centre[j]| < radius[j] * (1 - margin)
+ *   hit[i] = sqrt(sq of the k-th) + |x - centre[j]| < radius[j] * (1 - margin), and radius[j] > 1e-140
  * and, where hit[i], the k distances and row numbers are written out.
  * The sums are those numpy forms from the same (d, m) layout, one
  * coordinate after another with no fused multiply-add, so that the answers
@@ -16,17 +16,57 @@
 #include <math.h>
 #include <string.h>
 
+/* Below this radius the relative margin cannot absorb the rounding of subnormal squares: the tree answers. */
+#define MIN_RADIUS 1e-140
+
+/* The element kinds a buffer may hold: float64, a Py_ssize_t-sized integer, a bool. */
+enum kind { F64, INTP, BOOL };
+
 static int
-get(PyObject *obj, Py_buffer *view, int writable, Py_ssize_t size, const char *name)
+kind_ok(const Py_buffer *view, enum kind kind)
 {
-    if (PyObject_GetBuffer(obj, view, writable ? (PyBUF_WRITABLE | PyBUF_C_CONTIGUOUS) : PyBUF_C_CONTIGUOUS) < 0)
-        return -1;
-    if (view->len != size) {
-        PyErr_Format(PyExc_ValueError, "%s must hold %zd bytes, got %zd", name, size, view->len);
-        PyBuffer_Release(view);
-        return -1;
+    const char *f = view->format ? view->format : "B";
+    if (*f == '@' || *f == '=' || *f == '<')
+        f++;
+    if (f[0] == '\0' || f[1] != '\0')
+        return 0;
+    switch (kind) {
+    case F64:
+        return *f == 'd' && view->itemsize == 8;
+    case INTP:
+        return (*f == 'n' || *f == 'l' || *f == 'q') && view->itemsize == (Py_ssize_t)sizeof(Py_ssize_t);
+    default:
+        return *f == '?' && view->itemsize == 1;
     }
-    return 0;
+}
+
+/* Acquire a C-contiguous buffer of `count` elements of `kind` (count < 0: too large to be one). */
+static int
+get(PyObject *obj, Py_buffer *view, int writable, enum kind kind, Py_ssize_t count, const char *name)
+{
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, view, flags) < 0)
+        return -1;
+    static const char *kinds[] = {"float64", "intp", "bool"};
+    if (!kind_ok(view, kind)) {
+        PyErr_Format(PyExc_ValueError, "%s must be an array of %s, got format %s", name, kinds[kind],
+                     view->format ? view->format : "B");
+    } else if (count < 0 || view->len != count * view->itemsize) {
+        PyErr_Format(PyExc_ValueError, "%s must hold %zd elements, got %zd", name, count, view->len / view->itemsize);
+    } else {
+        return 0;
+    }
+    PyBuffer_Release(view);
+    return -1;
+}
+
+/* a * b, or -1 when either is negative or the product would not fit. */
+static Py_ssize_t
+times(Py_ssize_t a, Py_ssize_t b)
+{
+    if (a < 0 || b < 0 || (a && b > PY_SSIZE_T_MAX / 8 / a))
+        return -1;
+    return a * b;
 }
 
 static PyObject *
@@ -44,13 +84,13 @@ kept_knn(PyObject *self, PyObject *args)
     }
     Py_buffer b[9];
     int got = 0;
-    const Py_ssize_t f = sizeof(double), s = sizeof(Py_ssize_t);
-    struct { PyObject *o; int w; Py_ssize_t size; const char *name; } want[9] = {
-        {o_kept, 0, p * d * m * f, "kept"}, {o_rows, 0, p * m * s, "rows"}, {o_centres, 0, p * d * f, "centres"},
-        {o_radius, 0, p * f, "radius"}, {o_j, 0, n * s, "j"}, {o_points, 0, n * d * f, "points"},
-        {o_sq, 1, n * k * f, "out_sq"}, {o_ix, 1, n * k * s, "out_ix"}, {o_hit, 1, n, "hit"}};
+    struct { PyObject *o; int w; enum kind kind; Py_ssize_t count; const char *name; } want[9] = {
+        {o_kept, 0, F64, times(times(p, d), m), "kept"}, {o_rows, 0, INTP, times(p, m), "rows"},
+        {o_centres, 0, F64, times(p, d), "centres"}, {o_radius, 0, F64, p, "radius"}, {o_j, 0, INTP, n, "j"},
+        {o_points, 0, F64, times(n, d), "points"}, {o_sq, 1, F64, times(n, k), "out_sq"},
+        {o_ix, 1, INTP, times(n, k), "out_ix"}, {o_hit, 1, BOOL, n, "hit"}};
     for (; got < 9; got++)
-        if (get(want[got].o, &b[got], want[got].w, want[got].size, want[got].name) < 0)
+        if (get(want[got].o, &b[got], want[got].w, want[got].kind, want[got].count, want[got].name) < 0)
             goto fail;
 
     const double *kept = b[0].buf, *centres = b[2].buf, *radius = b[3].buf, *points = b[5].buf;
@@ -108,7 +148,7 @@ kept_knn(PyObject *self, PyObject *args)
             top[at] = v;
             best[at] = t;
         }
-        hit[i] = sqrt(top[k - 1]) + shift < radius[j] * (1.0 - margin);
+        hit[i] = radius[j] > MIN_RADIUS && sqrt(top[k - 1]) + shift < radius[j] * (1.0 - margin);
         if (hit[i]) {
             n_hit++;
             const Py_ssize_t *r = rows + j * m;

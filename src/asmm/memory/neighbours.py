@@ -54,8 +54,10 @@ __all__ = ["NeighbourIndex", "brute_force_kneighbors", "C_SEARCH"]
 _MIN_TREE_POINTS = 64
 #: Each row of a query keeps this many times ``k`` nearest points for the next queries (see the module docstring).
 NEAR_FACTOR = 4
-#: Share of ``R`` kept as a margin against rounding in the test that the kept points suffice.
+#: Share of ``R`` kept as a margin against rounding in the test that the kept points suffice...
 _NEAR_MARGIN = 1e-9
+#: ...which holds only above this ``R``: below it, squares are subnormal and round by more (the tree answers).
+_NEAR_MIN_RADIUS = 1e-140
 #: Points are kept while at least this share of a query's rows is answered from them...
 _KEEP_SHARE = 0.5
 #: ...and, when none are kept, start to be once this share of the rows come within this share of the
@@ -133,24 +135,28 @@ def _from_kept(near: _Near, j: np.ndarray, points: np.ndarray, k: int, sq_out: n
         _kept_knn_c(near.kept, near.rows, near.centres, near.radius, j, points, p, d, m, n, k, _NEAR_MARGIN, sq_out,
                     ix_out, hit)
         return hit
+    # every sum below adds coordinate by coordinate (over the first axis of a C-contiguous array), as the C search does
     if n == 1 == near.kept.shape[0]:  # one row after one: no copies
-        shift = points[0] - near.centres[0]
-        diff = near.kept[0] - points[0][:, None]  # C-contiguous (d, m): the sum over axis 0 adds coordinate by coordinate
+        shift = (points[0] - near.centres[0])[:, None]
+        diff = near.kept[0] - points[0][:, None]  # (d, m)
         sq = (diff * diff).sum(axis=0)
         order = np.argsort(sq, kind="stable")[:k]
         sq_k = sq[order]
-        hit = float(np.sqrt(sq_k[-1])) + float(np.sqrt(shift @ shift)) < near.radius[0] * (1.0 - _NEAR_MARGIN)
+        radius = near.radius[0]
+        hit = (radius > _NEAR_MIN_RADIUS and float(np.sqrt(sq_k[-1])) + float(np.sqrt((shift * shift).sum(axis=0)[0]))
+               < radius * (1.0 - _NEAR_MARGIN))
         if hit:
             sq_out[0], ix_out[0] = sq_k, near.rows[0, order]
         return np.array([hit])
-    shift = points - near.centres[j]
-    shift = np.sqrt(np.einsum("nd,nd->n", shift, shift))
-    diff = near.kept[j] - points[:, :, None]  # C-contiguous (n, d, m): the sum over axis 1 adds coordinate by coordinate
+    shift = np.ascontiguousarray((points - near.centres[j]).T)  # (d, n)
+    shift = np.sqrt((shift * shift).sum(axis=0))
+    diff = near.kept[j] - points[:, :, None]  # (n, d, m)
     sq = (diff * diff).sum(axis=1)
     order = np.argsort(sq, axis=1, kind="stable")[:, :k]
     each = np.arange(n)[:, None]
     sq_k = sq[each, order]
-    hit = np.sqrt(sq_k[:, -1]) + shift < near.radius[j] * (1.0 - _NEAR_MARGIN)
+    radius = near.radius[j]
+    hit = (radius > _NEAR_MIN_RADIUS) & (np.sqrt(sq_k[:, -1]) + shift < radius * (1.0 - _NEAR_MARGIN))
     sq_out[hit] = sq_k[hit]
     ix_out[hit] = near.rows[j[hit, None], order[hit]]
     return hit
@@ -369,6 +375,8 @@ class NeighbourIndex:
             Row numbers of the neighbours in :attr:`points`.
         """
         n = points.shape[0]
+        if not n:  # nothing asked: nothing kept either
+            return np.empty((0, k)), np.empty((0, k), dtype=np.intp)
         points = np.ascontiguousarray(points)
         tail = self._data[self._n_indexed : self._size]
         if not self._n_indexed:
