@@ -206,3 +206,20 @@ def test_an_empty_query_keeps_nothing_and_the_next_one_is_answered(search):
         want = brute_force_kneighbors(points, data, 5)
         np.testing.assert_allclose(sq, want[0], rtol=1e-10, atol=1e-12)
         np.testing.assert_array_equal(ix, want[1])
+
+
+def test_points_not_yet_in_the_tree_are_found_exactly_far_from_the_origin():
+    rng = np.random.default_rng(0)
+    data = 1e8 + rng.normal(size=(1100, 3)) * 1e-3  # |a|^2 + |b|^2 - 2 a.b alone would cancel every digit
+    index = NeighbourIndex(3)
+    index.add(data[:1000])
+    index.rebuild()
+    index.add(data[1000:])  # a tail, searched by brute force
+    assert index._n_indexed == 1000 and len(index) == 1100
+    points = data[1000:1010] + 1e-5
+    sq, ix = index.query(points, 3)
+    want_sq, want_ix = brute_force_kneighbors(points, data, 3)
+    np.testing.assert_array_equal(ix, want_ix)
+    np.testing.assert_allclose(sq, want_sq, rtol=1e-12)
+    index.rebuild()  # and the same distances, to the bit, once the tree holds them
+    assert np.array_equal(index.query(points, 3)[0], sq)

@@ -162,10 +162,40 @@ def _from_kept(near: _Near, j: np.ndarray, points: np.ndarray, k: int, sq_out: n
     return hit
 
 
-def _sq_distances(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Squared Euclidean distances between rows of a (n, d) and b (m, d): shape (n, m), >= 0."""
-    sq = np.einsum("nd,nd->n", a, a)[:, None] + np.einsum("md,md->m", b, b)[None, :] - 2.0 * (a @ b.T)
-    return np.maximum(sq, 0.0)
+#: The tail's search asks first for this many more candidates than k per row (all of them when these do not suffice).
+_TAIL_EXTRA = 8
+
+
+def _tail_kneighbors(points: np.ndarray, tail: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The k nearest rows of ``tail`` (t, d) for each of ``points`` (n, d), exactly: (squared distances, rows), (n, k).
+
+    The distances of every pair are first estimated at the cost of one matrix product,
+    ``|a|^2 + |b|^2 - 2 a.b``, whose rounding error is at most ``bound``.  Every row whose
+    estimate is within twice that of the k-th smallest estimate is a candidate, and the true k
+    nearest are among them.  The candidates' distances are then computed from their
+    differences, summed coordinate by coordinate as the tree sums them.  Assumes ``1 <= k <= t``.
+    """
+    n, d = points.shape
+    t = tail.shape[0]
+    a2 = np.einsum("nd,nd->n", points, points)
+    b2 = np.einsum("td,td->t", tail, tail)
+    estimate = a2[:, None] + b2[None, :] - 2.0 * (points @ tail.T)
+    bound = 4.0 * (d + 2) * np.finfo(np.float64).eps * (a2 + b2.max())  # (n,): the estimates' error, generously
+    width = min(t, k + _TAIL_EXTRA)
+    rows = np.argpartition(estimate, width - 1, axis=1)[:, :width] if width < t else np.broadcast_to(np.arange(t), (n, t))
+    chosen = np.take_along_axis(estimate, rows, axis=1)
+    threshold = np.partition(chosen, k - 1, axis=1)[:, k - 1] + 2.0 * bound
+    if width < t and np.any(chosen.max(axis=1) <= threshold):  # candidates beyond the first asked: take every row
+        rows, chosen = np.broadcast_to(np.arange(t), (n, t)), estimate
+    order = np.argsort(rows, axis=1)  # in row order, so that equal distances keep it
+    rows, chosen = np.take_along_axis(rows, order, axis=1), np.take_along_axis(chosen, order, axis=1)
+    diff = np.ascontiguousarray(tail[rows].transpose(2, 0, 1))  # (d, n, width), C order: the sum over axis 0
+    diff -= points.T[:, :, None]  # adds coordinate by coordinate
+    diff *= diff
+    sq = diff.sum(axis=0)
+    sq[chosen > threshold[:, None]] = np.inf  # not candidates
+    order = np.argsort(sq, axis=1, kind="stable")[:, :k]
+    return np.take_along_axis(sq, order, axis=1), np.take_along_axis(rows, order, axis=1)
 
 
 def _sq_distances_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -384,13 +414,8 @@ class NeighbourIndex:
         sq, ix = self._query_tree(points, min(k, self._n_indexed))
         if not tail.shape[0]:
             return sq, ix
-        d2 = _sq_distances(points, tail)
-        k_tail = min(k, tail.shape[0])
-        if k_tail < tail.shape[0]:
-            part = np.argpartition(d2, k_tail - 1, axis=1)[:, :k_tail]
-        else:
-            part = np.broadcast_to(np.arange(tail.shape[0]), (n, k_tail))
-        sq = np.concatenate([sq, np.take_along_axis(d2, part, axis=1)], axis=1)
-        ix = np.concatenate([ix, part + self._n_indexed], axis=1)
+        tail_sq, tail_ix = _tail_kneighbors(points, tail, min(k, tail.shape[0]))
+        sq = np.concatenate([sq, tail_sq], axis=1)
+        ix = np.concatenate([ix, tail_ix + self._n_indexed], axis=1)
         order = np.argsort(sq, axis=1, kind="stable")[:, :k]
         return np.take_along_axis(sq, order, axis=1), np.take_along_axis(ix, order, axis=1)
