@@ -278,6 +278,7 @@ def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
 
 
 def test_reproduce_loads_the_urdf_robot_once(tmp_path, monkeypatch):
+    # an optional extra (asmm[urdf]), in the test extra that .ci/run installs: skipped only where it was not installed
     pybullet_data = pytest.importorskip("pybullet_data")
     pytest.importorskip("yourdfpy")
     import asmm.experiments

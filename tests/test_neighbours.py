@@ -46,6 +46,12 @@ def _tree_answer(index, points, k):
     return sq.reshape(-1, k), index._order.take(cand.reshape(-1, k))
 
 
+def _query_is_the_trees(index, points, k):
+    """Query ``index`` (keeping what it keeps) and check the answer is the tree's own, to the bit."""
+    got, want = index.query(points, k), _tree_answer(index, points, k)
+    return np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+
+
 @pytest.mark.parametrize("d", [7, 10])
 def test_successive_queries_are_answered_from_kept_points_to_the_bit(d, search):
     rng = np.random.default_rng(d)
@@ -55,29 +61,26 @@ def test_successive_queries_are_answered_from_kept_points_to_the_bit(d, search):
     x = rng.normal(size=d)
     for _ in range(400):  # one point at a time, each near the last: a control loop
         x = x + rng.normal(scale=0.01, size=d)
-        got = index.query(x[None], 40)
-        want = _tree_answer(index, x[None], 40)
-        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+        assert _query_is_the_trees(index, x[None], 40)
     assert index.rows_reused > 0.8 * index.rows_asked
     index.rows_asked = index.rows_reused = 0
     X, active = rng.normal(size=(120, d)), np.arange(120)
     for _ in range(60):  # a batched loop whose rows drift and leave one by one, the others in order
         X = X + rng.normal(scale=0.01, size=X.shape)
         active = active[rng.random(active.size) > 0.03]
-        got = index.query(X[active], 40)
-        want = _tree_answer(index, X[active], 40)
-        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+        assert _query_is_the_trees(index, X[active], 40)
     assert index.rows_reused > 0.7 * index.rows_asked
 
 
-def test_unrelated_queries_keep_nothing_and_stay_exact():
+def test_unrelated_and_empty_queries_keep_nothing_and_stay_exact(search):
     rng = np.random.default_rng(1)
     data = rng.normal(size=(5000, 6))
     index = NeighbourIndex(6)
     index.add(data)
-    for n in (1, 1, 50, 50, 1):
+    for n in (1, 1, 50, 0, 50, 0, 1):  # an empty query keeps nothing, and the next one is answered
         points = rng.normal(size=(n, 6))
         got = index.query(points, 20)
+        assert got[0].shape == got[1].shape == (n, 20)
         want = brute_force_kneighbors(points, data, 20)
         np.testing.assert_allclose(got[0], want[0], rtol=1e-10, atol=1e-12)
         np.testing.assert_array_equal(got[1], want[1])
@@ -137,9 +140,7 @@ def test_a_steady_motion_keeps_points_ahead_of_it_and_stays_exact(search):
     for step in range(300):  # one point, then a batch of rows, moving steadily
         x = start + step * velocity
         points = x[None] if step < 150 else x + np.linspace(-0.5, 0.5, 12)[:, None]
-        got = index.query(points, 30)
-        want = _tree_answer(index, points, 30)
-        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+        assert _query_is_the_trees(index, points, 30)
         near = index._near
         ahead += near.kept is not None and bool(np.any(near.centres != near.last))
     assert ahead > 0  # some kept sets were centred ahead of their rows
@@ -189,23 +190,7 @@ def test_points_a_subnormal_distance_apart_are_asked_of_the_tree(search):
     x, v = rng.normal(size=2) * scale, rng.normal(size=2) * scale * 0.05
     for step in range(6):
         point = (x + step * v)[None]
-        got = index.query(point, 1)
-        want = _tree_answer(index, point, 1)
-        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
-
-
-def test_an_empty_query_keeps_nothing_and_the_next_one_is_answered(search):
-    rng = np.random.default_rng(6)
-    data = rng.normal(size=(2000, 4))
-    index = NeighbourIndex(4)
-    index.add(data)
-    for n in (3, 0, 3, 0, 1):
-        points = rng.normal(size=(n, 4))
-        sq, ix = index.query(points, 5)
-        assert sq.shape == ix.shape == (n, 5)
-        want = brute_force_kneighbors(points, data, 5)
-        np.testing.assert_allclose(sq, want[0], rtol=1e-10, atol=1e-12)
-        np.testing.assert_array_equal(ix, want[1])
+        assert _query_is_the_trees(index, point, 1)
 
 
 def test_points_not_yet_in_the_tree_are_found_exactly_far_from_the_origin():
