@@ -42,8 +42,7 @@ def test_duplicated_points_give_exact_distances():
 
 def _tree_answer(index, points, k):
     """The tree's own answer, bypassing the points kept between queries."""
-    sq, cand = index._tree.query(np.ascontiguousarray(points), k=k, sqr_dists=True)
-    return sq.reshape(-1, k), index._order.take(cand.reshape(-1, k))
+    return index._tree_knn(np.ascontiguousarray(points), k)
 
 
 def _query_is_the_trees(index, points, k):
@@ -158,7 +157,7 @@ def test_the_c_search_refuses_buffers_of_the_wrong_size():
     def call(**change):
         a = {**good, **out, **change}
         return neighbours._kept_knn_c(a["kept"], a["rows"], a["centres"], a["radius"], a["j"], a["points"], p, d, m, n,
-                                      k, 0.0, a["out_sq"], a["out_ix"], a["hit"])
+                                      k, 0.0, 0.0, a["out_sq"], a["out_ix"], a["hit"])
 
     assert call() == n  # every row at its centre, radius 1: all answered
     for name, bad in (("kept", np.zeros((p, d, m - 1))), ("rows", np.zeros((p, m), dtype=np.int32)),
@@ -170,7 +169,7 @@ def test_the_c_search_refuses_buffers_of_the_wrong_size():
     with pytest.raises(BufferError, match="not writable"):
         call(hit=np.empty(n, dtype=bool).tobytes())
     with pytest.raises(ValueError, match="1 <= k <= m"):
-        neighbours._kept_knn_c(*good.values(), p, d, m, n, m + 1, 0.0, *out.values())
+        neighbours._kept_knn_c(*good.values(), p, d, m, n, m + 1, 0.0, 0.0, *out.values())
     with pytest.raises(ValueError, match="rows must be an array of intp"):
         call(rows=np.zeros((p, m)))  # float64 of the right size in bytes
     with pytest.raises(ValueError, match="kept must be an array of float64"):
@@ -178,7 +177,7 @@ def test_the_c_search_refuses_buffers_of_the_wrong_size():
     empty = np.zeros(0)  # sizes whose products overflow: refused, never read
     with pytest.raises(ValueError, match="kept must hold"):
         neighbours._kept_knn_c(empty, np.zeros(0, np.intp), empty, empty, np.array([10**6], np.intp), np.zeros((1, 1)),
-                               2**61, 1, 2, 1, 1, 0.0, np.empty((1, 1)), np.empty((1, 1), np.intp), np.empty(1, bool))
+                               2**61, 1, 2, 1, 1, 0.0, 0.0, np.empty((1, 1)), np.empty((1, 1), np.intp), np.empty(1, bool))
 
 
 def test_points_a_subnormal_distance_apart_are_asked_of_the_tree(search):

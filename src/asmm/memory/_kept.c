@@ -5,7 +5,7 @@
  * For each query row i, following kept set j[i]:
  *   sq[t]  = sum over coordinates c, in order, of (kept[j, c, t] - x[c])^2
  *   the k smallest sq[t], ascending, ties by t (numpy's stable argsort);
- *   hit[i] = sqrt(sq of the k-th) + |x - centre[j]| < radius[j] * (1 - margin), and radius[j] > 1e-140
+ *   hit[i] = sqrt(sq of the k-th) + |x - centre[j]| < radius[j] * (1 - margin), and radius[j] > min_radius
  * and, where hit[i], the k distances and row numbers are written out.
  * The sums are those numpy forms from the same (d, m) layout, one
  * coordinate after another with no fused multiply-add, so that the answers
@@ -15,9 +15,6 @@
 #include <Python.h>
 #include <math.h>
 #include <string.h>
-
-/* Below this radius the relative margin cannot absorb the rounding of subnormal squares: the tree answers. */
-#define MIN_RADIUS 1e-140
 
 /* The element kinds a buffer may hold: float64, a Py_ssize_t-sized integer, a bool. */
 enum kind { F64, INTP, BOOL };
@@ -74,9 +71,9 @@ kept_knn(PyObject *self, PyObject *args)
 {
     PyObject *o_kept, *o_rows, *o_centres, *o_radius, *o_j, *o_points, *o_sq, *o_ix, *o_hit;
     Py_ssize_t p, d, m, n, k;
-    double margin;
-    if (!PyArg_ParseTuple(args, "OOOOOOnnnnndOOO", &o_kept, &o_rows, &o_centres, &o_radius, &o_j, &o_points,
-                          &p, &d, &m, &n, &k, &margin, &o_sq, &o_ix, &o_hit))
+    double margin, min_radius;
+    if (!PyArg_ParseTuple(args, "OOOOOOnnnnnddOOO", &o_kept, &o_rows, &o_centres, &o_radius, &o_j, &o_points,
+                          &p, &d, &m, &n, &k, &margin, &min_radius, &o_sq, &o_ix, &o_hit))
         return NULL;
     if (p < 1 || d < 1 || n < 0 || k < 1 || m < k) {
         PyErr_SetString(PyExc_ValueError, "kept_knn needs p >= 1, d >= 1, n >= 0 and 1 <= k <= m");
@@ -148,7 +145,7 @@ kept_knn(PyObject *self, PyObject *args)
             top[at] = v;
             best[at] = t;
         }
-        hit[i] = radius[j] > MIN_RADIUS && sqrt(top[k - 1]) + shift < radius[j] * (1.0 - margin);
+        hit[i] = radius[j] > min_radius && sqrt(top[k - 1]) + shift < radius[j] * (1.0 - margin);
         if (hit[i]) {
             n_hit++;
             const Py_ssize_t *r = rows + j * m;
@@ -172,7 +169,8 @@ fail:
 
 static PyMethodDef methods[] = {
     {"kept_knn", kept_knn, METH_VARARGS,
-     "kept_knn(kept, rows, centres, radius, j, points, p, d, m, n, k, margin, out_sq, out_ix, hit) -> hits\n\n"
+     "kept_knn(kept, rows, centres, radius, j, points, p, d, m, n, k, margin, min_radius, out_sq, out_ix, hit)"
+     " -> hits\n\n"
      "The k nearest kept points of each query row and whether they are provably its k nearest\n"
      "(asmm.memory.neighbours)."},
     {NULL, NULL, 0, NULL}};

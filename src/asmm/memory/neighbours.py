@@ -132,8 +132,8 @@ def _from_kept(near: _Near, j: np.ndarray, points: np.ndarray, k: int, sq_out: n
     if compiled and _kept_knn_c is not None:
         hit = np.empty(n, dtype=bool)
         p, _, m = near.kept.shape
-        _kept_knn_c(near.kept, near.rows, near.centres, near.radius, j, points, p, d, m, n, k, _NEAR_MARGIN, sq_out,
-                    ix_out, hit)
+        _kept_knn_c(near.kept, near.rows, near.centres, near.radius, j, points, p, d, m, n, k, _NEAR_MARGIN,
+                    _NEAR_MIN_RADIUS, sq_out, ix_out, hit)
         return hit
     # every sum below adds coordinate by coordinate (over the first axis of a C-contiguous array), as the C search does
     if n == 1 == near.kept.shape[0]:  # one row after one: no copies
@@ -306,19 +306,18 @@ class NeighbourIndex:
         if n == 1 and near.last.shape[0] == 1:
             return self._query_one(points, k, m, near, sq_out, ix_out)
         j, moved = near.match(points)
-        step = points - near.last[j]
         hit = np.zeros(n, dtype=bool) if near.kept is None else _from_kept(near, j, points, k, sq_out, ix_out)
         n_hit = int(np.count_nonzero(hit))
         self.rows_reused += n_hit
-        follow = moved < _NEAR_SHIFT * near.radius[j]
         if n_hit == n:
             self._near = _Near(points.copy(), near.centres[j], near.radius[j], near.kept[j], near.rows[j], k)
             return sq_out, ix_out
+        follow = moved < _NEAR_SHIFT * near.radius[j]
         # keep points while most rows follow the previous ones (answered from them, or near them)
         if np.count_nonzero(hit | follow) < _KEEP_SHARE * n:
             return self._ask_tree(points, k, sq_out, ix_out)
         miss = ~hit
-        ahead = step[miss]
+        ahead = points[miss] - near.last[j[miss]]
         ahead *= np.where(follow[miss], _AHEAD, 0.0)[:, None]  # along its last step where it follows a row
         centres, radius, kept, rows = self._keep_about(points[miss], ahead, k, m, sq_out, ix_out, np.flatnonzero(miss))
         if n_hit:
@@ -335,12 +334,7 @@ class NeighbourIndex:
         jump (a new reach) is followed by steps.
         """
         if near.kept is not None:
-            if _kept_knn_c is not None:
-                hit = _kept_knn_c(near.kept, near.rows, near.centres, near.radius, _ZERO, point, 1, self.n_features,
-                                  near.kept.shape[2], 1, k, _NEAR_MARGIN, sq_out, ix_out, np.empty(1, dtype=bool))
-            else:
-                hit = _from_kept(near, _ZERO, point, k, sq_out, ix_out, compiled=False)[0]
-            if hit:
+            if _from_kept(near, _ZERO, point, k, sq_out, ix_out)[0]:
                 self.rows_reused += 1
                 self._near = _Near(point.copy(), near.centres, near.radius, near.kept, near.rows, k)
                 return sq_out, ix_out
@@ -352,10 +346,14 @@ class NeighbourIndex:
         self._near = _Near(point.copy(), *self._keep_about(point, step, k, m, sq_out, ix_out, _ZERO), k)
         return sq_out, ix_out
 
+    def _tree_knn(self, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """The tree's k nearest of ``points`` (r, d): squared distances and row numbers, each (r, k)."""
+        sq, cand = self._tree.query(points, k=k, sqr_dists=True)
+        return sq.reshape(-1, k), self._order.take(cand.reshape(-1, k))
+
     def _ask_tree(self, points, k, sq_out, ix_out):
         """Every row asked of the tree, and only where each was kept (to tell whether the next queries come near)."""
-        sq, cand = self._tree.query(points, k=k, sqr_dists=True)
-        sq_out[:], ix_out[:] = sq.reshape(-1, k), self._order.take(cand.reshape(-1, k))
+        sq_out[:], ix_out[:] = self._tree_knn(points, k)
         last = points.copy()
         self._near = _Near(last, last, np.sqrt(sq_out[:, -1]), None, None, k)
         return sq_out, ix_out
@@ -371,8 +369,7 @@ class NeighbourIndex:
         centres (r, d), radius (r,), kept (r, d, m), rows (r, m)
         """
         centres = x + ahead
-        sq, cand = self._tree.query(centres, k=m, sqr_dists=True)
-        sq, rows = sq.reshape(-1, m), self._order.take(cand.reshape(-1, m))
+        sq, rows = self._tree_knn(centres, m)
         radius = np.sqrt(sq[:, -1])
         kept = np.ascontiguousarray(self._data[rows].transpose(0, 2, 1))  # (r, d, m)
         here = ~ahead.any(axis=1)  # centred on the row: the tree's first k are its answer
@@ -385,8 +382,7 @@ class NeighbourIndex:
             sq_out[out_rows[away[hit]]], ix_out[out_rows[away[hit]]] = sq_k[hit], ix_k[hit]
             redo = away[~hit]
             if redo.size:
-                sq, cand = self._tree.query(x[redo], k=m, sqr_dists=True)
-                sq, again = sq.reshape(-1, m), self._order.take(cand.reshape(-1, m))
+                sq, again = self._tree_knn(x[redo], m)
                 centres[redo], radius[redo], rows[redo] = x[redo], np.sqrt(sq[:, -1]), again
                 kept[redo] = self._data[again].transpose(0, 2, 1)
                 sq_out[out_rows[redo]], ix_out[out_rows[redo]] = sq[:, :k], again[:, :k]
