@@ -235,9 +235,10 @@ def test_a_killed_sweep_keeps_its_finished_points(tmp_path):
             time.sleep(0.05)
         os.kill(child.pid, signal.SIGKILL)
     finally:
-        child.wait()
+        code = child.wait()
     finished = _mtimes(out)
-    assert len(finished) >= 3  # the fixed settings and the points finished before the kill
+    assert code == -signal.SIGKILL  # killed while it ran, not finished first
+    assert 3 <= len(finished) < 1 + 10  # the fixed settings and the points finished before the kill, not all
     assert main(argv[3:]) == 0
     after = _mtimes(out)
     assert len(after) == 1 + 10 and all(after[name] == t for name, t in finished.items())
@@ -277,6 +278,10 @@ def test_a_damaged_point_is_computed_again(tmp_path, capsys):
     captured = capsys.readouterr()
     assert f"points/{point.name} did not hold its point: computed again" in captured.err
     assert "2 points: 1 computed, 1 already in" in captured.out and (out / "sweep.csv").read_text() == table
+    data = json.loads(point.read_text())
+    point.write_text(json.dumps({**data, "format": data["format"] + 1}))  # a point of another format is not read
+    assert main(argv) == 0
+    assert f"points/{point.name} did not hold its point: computed again" in capsys.readouterr().err
 
 
 def test_sweep_settings_refuse_what_is_not_a_grid():

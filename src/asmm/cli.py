@@ -130,10 +130,11 @@ def _render_refusal(estimate, args, at_least: bool = False) -> str | None:
                 f"than the {RENDER_CONFIRM / 60:.0f} min a render may take without --yes (--fps {args.fps:g}, --size "
                 f"{args.size[0]}x{args.size[1]}); lower --fps or --size, or pass --yes to render it anyway")
     memory = _memory()
+    from .animation import _bytes
     if memory is not None and estimate.memory > memory / 2:
-        return (f"the GIF would keep {'at least ' if at_least else ''}{estimate.memory / 1e9:,.1f} GB of frames in memory until it is written "
+        return (f"the GIF would keep {'at least ' if at_least else ''}{_bytes(estimate.memory)} of frames in memory until it is written "
                 f"({estimate.frames:,} frames of {args.size[0]}x{args.size[1]} px at --fps {args.fps:g}), more than "
-                f"half of this machine's {memory / 1e9:,.1f} GB, even with --yes; pass --no-gif (the MP4 is written "
+                f"half of this machine's {_bytes(memory)}, even with --yes; pass --no-gif (the MP4 is written "
                 "frame by frame), or lower --fps or --size")
     return None
 

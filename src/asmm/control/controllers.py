@@ -177,7 +177,7 @@ def step_controllers(controllers) -> None:
             _step_angle_rows(group)
 
 
-#: The stacked parameters and limits of the last groups of loops stepped together, by the loops' ids.
+#: The stacked parameters and limits of the last groups of loops stepped together, by the loops.
 _ROWS: dict = {}
 #: How many groups are kept (a character has one or two; its dry runs' copies a few more).
 _ROWS_KEPT = 16
@@ -199,16 +199,15 @@ def _step_angle_rows(group: list) -> None:
         if has:
             sub.saw(seen)
     engines = tuple(sub.loop for sub in loops)  # an engine is replaced whole when its parameters change
-    key = tuple(id(engine) for engine in engines)
-    with _ROWS_LOCK:
-        kept = _ROWS.get(key)
+    with _ROWS_LOCK:  # keyed by the engines themselves (by identity): kept alive, they cannot be mistaken for others
+        kept = _ROWS.get(engines)
         if kept is None:
             kept = (RowParameters.stack([e.params for e in engines]), np.stack([e.lower for e in engines]),
-                    np.stack([e.upper for e in engines]), engines)  # the engines kept alive: their ids stay theirs
+                    np.stack([e.upper for e in engines]))
             if len(_ROWS) >= _ROWS_KEPT:
                 _ROWS.pop(next(iter(_ROWS)))
-            _ROWS[key] = kept
-    advance_rows(state, direction, distance, *kept[:3])
+            _ROWS[engines] = kept
+    advance_rows(state, direction, distance, *kept)
     for i, sub in enumerate(loops):
         row = slice(i, i + 1)
         sub.state = LoopState(state.q[row], state.w[row], state.v[row], state.steps[row], state.progress[row], state.seen[row])

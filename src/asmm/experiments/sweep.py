@@ -351,7 +351,10 @@ class _Points:
             except FileExistsError:
                 pass  # a sweep started at the same time wrote it first: compared below
         try:
-            stored = json.loads(path.read_text(encoding="utf-8"))["fixed"]
+            stored = json.loads(path.read_text(encoding="utf-8"))
+            if stored["format"] != POINTS_FORMAT:
+                raise ValueError("another format")
+            stored = stored["fixed"]
         except (OSError, ValueError, KeyError, TypeError):
             raise InvalidInputError(f"out has a {_SETTINGS_FILE} that cannot be read in {str(self.folder)!r}: "
                                     "remove the folder or use another --out") from None
@@ -371,7 +374,8 @@ class _Points:
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
             records = data["records"]
-            ok = (data["key"] == key and data["run"] == run and data["values"] == _plain(values)
+            ok = (data["format"] == POINTS_FORMAT and data["key"] == key and data["run"] == run
+                  and data["values"] == _plain(values)
                   and [r["n_samples"] for r in records] == list(sizes))
         except FileNotFoundError:
             return None
@@ -382,11 +386,14 @@ class _Points:
             return None
         return records
 
-    def write(self, key: str, values: dict, run: int, records: list, seconds: float) -> None:
+    def write(self, key: str, values: dict, run: int, records: list, seconds: float) -> list:
+        """Write a finished point; returns its records as :meth:`read` gives them back."""
         data = {"format": POINTS_FORMAT, "key": key, "values": values, "run": run, "records": records,
                 "seconds": round(seconds, 3), "asmm": __version__}
+        text = json.dumps(data, indent=1, allow_nan=False)
         with atomic_write(self.folder / f"{key}.json", clean=False) as handle:
-            handle.write(json.dumps(data, indent=1, allow_nan=False) + "\n")
+            handle.write(text + "\n")
+        return json.loads(text)["records"]
 
 
 def _differences(stored: dict, current: dict, prefix: str = "") -> list:
@@ -523,8 +530,7 @@ def _drive(pool, slots: int, todo: list, store: _Points, per_point: int, progres
                     del partial[key]
                     records = [{c: r[c] for c in ("n_samples", "n_targets", *TABLE_COLUMNS[2:])}
                                for r in sorted(state["records"], key=lambda r: r["n_samples"])]
-                    store.write(key, values, run, records, time.perf_counter() - state["began"])
-                    finished[key] = _plain(records)
+                    finished[key] = store.write(key, values, run, records, time.perf_counter() - state["began"])
                     label = "finished"
                     start()
             if progress is not None:
