@@ -82,7 +82,16 @@ def test_the_paper_protocol_is_unchanged_by_online_learning_and_the_mlp_option()
 
     settings = ReproduceSettings(**{**QUICK, "w_sweep": (2.0,), "fig9_tries": 0, "runs": 1, "n_targets": 30})
     reference = json.loads((Path(__file__).parent / "data" / "protocol_reference_records.json").read_text())
-    assert json.loads(json.dumps(run_protocol(settings).records)) == reference
+    records = json.loads(json.dumps(run_protocol(settings).records))
+    # another CPU may sum in another order: the floats agree to 1e-12, relative, not to the bit
+    assert len(records) == len(reference)
+    for record, expected in zip(records, reference):
+        assert record.keys() == expected.keys()
+        for key, value in expected.items():
+            if isinstance(value, float):
+                assert record[key] == pytest.approx(value, rel=1e-12, abs=1e-15), (key, expected)
+            else:
+                assert record[key] == value, (key, expected)
 
 
 def test_the_mlp_learner_runs_beside_the_grnn():
