@@ -1,34 +1,28 @@
-"""Motion quality of the character's reaches, and the accuracy of position and palm targets.
+"""Motion quality of the character: how human its reaches are, and the accuracy of position and palm targets.
 
-Plays, with the scheduler and the learned wrist maps of ``asmm demo`` (ASMM,
-neutral expressivity, 50 Hz), and again with GSMM, a sequence of point-to-point reaches of the
-right arm: every place of the signing space and random points in front of
-the body, each reach starting at rest where the previous one ended.  For each
-reach, from the hand-over of its target to the next one, it measures on the
-wrist's speed profile:
+Plays, with the scheduler and the learned wrist maps of ``asmm demo`` (ASMM, neutral expressivity,
+50 Hz), gesture programs of several kinds and measures every movement of the wrists from the
+motion's skeleton alone (``asmm.motion.quality``; the BVH file of a motion holds the same joint
+positions, ``tests/test_bvh.py``; ``--from-bvh`` writes each program's BVH and reads the wrists back
+with bvhio):
 
-* whether it has a single peak (``scipy.signal.find_peaks``, prominence 5 %
-  of the maximum, on the profile padded with zeros);
-* the time of peak speed as a fraction of the movement (movement = speed
-  above 5 % of its peak);
-* for Fitts' law, the movement time to first come within W of the target, for
-  W in 1, 2, 4 and 8 cm, against the index of difficulty log2(2 D / W), D the
-  distance at the hand-over; the R^2 of a least-squares line.
+* ``asmm demo`` and every file of ``examples/``;
+* random reaches of the right hand between the places of the signing space, a rest after every
+  sixth; reaches of several distances (3 to 40 cm, four directions) from ``chest right far``;
+  rests from high targets (head and chin places); mirrored two-hand gestures (``hand: both``,
+  centre places included); co-articulated sequences (a new place every 0.4-0.6 s);
+* the same random reaches with GSMM, for comparison.
 
-Then it plays targets with a palm orientation (every reachable place times
-the six named orientations) and reports how near the wrist and the palm came,
-one reach played with each expressivity preset, and the two-thirds power law
-on an ellipse tracked as a path (``power_law``).
+For each movement (a target's hand-over to the next, ``asmm.motion.quality.movements``): the path
+ratio and largest deviation from the straight line, the log dimensionless jerk against minimum
+jerk, the peak acceleration, the time of peak speed, the share of a rest above 90 % of its peak
+speed, and Fitts' law on durations (W = 2 cm).  Per frame: the distance between the wrists and
+between the hands' capsules.  At the end of each gesture: the elbow's height over its shoulder and
+the wrist's flexion.  Then, as before: targets with a palm orientation (every reachable place times
+the six named orientations), one reach with each expressivity preset, and the postures (limbs
+inside the body, mirror symmetry, rest) of the demo, the examples and random two-hand gestures.
 
-Last, the postures: the frames in which an upper arm or forearm is inside the
-body's core (``asmm.motion.posture.intrusion_frames``) in ``asmm demo``, in
-every file of ``examples/`` and in random two-hand gestures over the named
-places, orientations and shapes (every other one a mirrored ``hand: both``
-target, every tenth followed by a rest); the distance of the left elbow from
-the mirror image of the right one at the end of each mirrored gesture; and the
-largest distance of an arm joint from rest at the end of each rest.
-
-    python benchmarks/bench_motion.py [--random 60] [--gestures 200] [--seed 0]
+    python benchmarks/bench_motion.py [--random 40] [--gestures 200] [--seed 0] [--figure docs/motion_paths.png]
 """
 
 import argparse
@@ -60,11 +54,12 @@ from asmm.gestures.targets import (
     place_position,
 )
 from asmm.kinematics.body import Character
+from asmm.kinematics.volumes import limb_capsules
 from asmm.motion.posture import elbow_asymmetry, intrusion_frames, rest_error
+from asmm.motion.quality import fitts_fit, movements
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
-WIDTHS = (0.01, 0.02, 0.04, 0.08)
 HOLD = 1.0
 
 
@@ -75,16 +70,6 @@ def places():
 def reachable(character, point):
     """Whether ``point`` is within 95 % of the right wrist's full reach from the shoulder."""
     return np.linalg.norm(point - character.arm("right").base[:3, 3]) < 0.95 * character.arm_reach("right")
-
-
-def reach_targets(character, n_random, rng):
-    """Places reachable by the right wrist, then random points in the box they span."""
-    points = [place_position(character, p) for p in places()]
-    lo, hi = np.min(points, axis=0), np.max(points, axis=0)
-    points += list(rng.uniform(lo, hi, size=(n_random, 3)))
-    points = [p for p in points if reachable(character, p)]
-    order = rng.permutation(len(points))
-    return [points[i] for i in order]
 
 
 def wrist(motion):
@@ -118,64 +103,211 @@ def reachable_by(character, side, point):
     return np.linalg.norm(point - character.arm(side).base[:3, 3]) < 0.95 * character.arm_reach(side)
 
 
-def point_to_point(scheduler, targets):
-    """Play the reaches one after the other; their speed profiles, Fitts' law and misses."""
-    program = MotorProgram([Gesture(f"reach {i}", [HandTarget("right", position=p)], hold=HOLD) for i, p in enumerate(targets)])
-    start = time.perf_counter()
-    motion = scheduler.run(program)
-    elapsed = time.perf_counter() - start
-    single, fractions, fitts_id, fitts_mt, reached, misses = [], [], [], [], 0, []
-    for mark, caption in zip(motion.targets, motion.captions):
-        part = motion.slice(mark.start, caption.end)
-        s = np.r_[0.0, part.speed("right_arm")]  # the hand is at rest at the hand-over
-        peaks, _ = find_peaks(np.r_[0.0, s, 0.0], prominence=0.05 * s.max())
-        single.append(len(peaks) == 1)
-        above = np.flatnonzero(s > 0.05 * s.max())
-        fractions.append((np.argmax(s) - above[0]) / max(1, above[-1] - above[0]))
-        d = np.linalg.norm(wrist(part) - mark.position, axis=1)
-        reached += mark.reached_at is not None
-        if mark.reached_at is None:
-            misses.append(d[-1])
-        for w in WIDTHS:
-            inside = np.flatnonzero(d < w)
-            if inside.size and d[0] > w:
-                fitts_id.append(np.log2(2 * d[0] / w))
-                fitts_mt.append(inside[0] * motion.dt)
-    fitts_id, fitts_mt = np.array(fitts_id), np.array(fitts_mt)
-    slope, intercept = np.polyfit(fitts_id, fitts_mt, 1)
-    residual = fitts_mt - (slope * fitts_id + intercept)
-    r2 = 1 - residual.var() / fitts_mt.var()
-    return {"scheduler": scheduler, "duration": motion.duration, "elapsed": elapsed, "reached": reached, "misses": misses,
-            "single": single, "fractions": np.array(fractions), "fitts": (slope, intercept, r2, len(fitts_id))}
+def human_programs(character, n_random, rng):
+    """The gesture programs of the human-likeness measures: name -> MotorProgram."""
+    right = [p for p in places() if reachable_by(character, "right", place_position(character, p))]
+    programs = {"asmm demo": demo_program(character)}
+    programs.update({f"examples/{f.name}": load_gesture_file(f, character)[0] for f in sorted(EXAMPLES.glob("*.yaml"))})
+    gestures = []
+    for i in range(n_random):
+        p = right[rng.integers(len(right))]
+        gestures.append(Gesture(f"reach {i}", [HandTarget("right", position=place_position(character, p), label=p)], hold=0.5))
+        if i % 6 == 5:
+            gestures.append(Gesture(f"rest {i}", [HandTarget("right", rest=True)], hold=0.5))
+    programs["random reaches between places"] = MotorProgram(gestures)
+    start = place_position(character, "chest right far")
+    gestures = []
+    for d in (0.03, 0.05, 0.1, 0.2, 0.3, 0.4):
+        for direction in ((1, 0, 0), (0, 0, 1), (0, 0, -1), (-1, 0, 0)):
+            goal = start + d * np.array(direction, dtype=float)
+            if reachable_by(character, "right", goal):
+                gestures.append(Gesture("start", [HandTarget("right", position=start)], hold=0.6))
+                gestures.append(Gesture(f"{d * 100:g} cm", [HandTarget("right", position=goal, label=f"{d * 100:g} cm")], hold=0.6))
+    programs["reaches of several distances"] = MotorProgram(gestures)
+    high = [p for p in right if p.startswith(("head", "chin"))]
+    gestures = []
+    for i, p in enumerate(high):
+        gestures.append(Gesture(p, [HandTarget("right", position=place_position(character, p), label=p)], hold=0.4))
+        gestures.append(Gesture(f"rest {i}", [HandTarget("right", rest=True)], hold=0.5))
+    programs["rests from high targets"] = MotorProgram(gestures)
+    gestures = []
+    for i in range(16):
+        p = [q for q in right if "centre" in q][i % 5] if i % 2 else right[rng.integers(len(right))]
+        target = HandTarget("right", position=place_position(character, p), label=p, sync="both")
+        gestures.append(Gesture(f"both {i}", [target, target.mirrored()]))
+        if i % 4 == 3:
+            gestures.append(Gesture(f"rest {i}", [HandTarget(side, rest=True, sync="r") for side in ("right", "left")]))
+    programs["mirrored two-hand gestures"] = MotorProgram(gestures)
+    gestures = []
+    for i in range(8):
+        at, targets = 0.0, []
+        for k in range(3):
+            p = right[rng.integers(len(right))]
+            targets.append(HandTarget("right", at=at, position=place_position(character, p), label=p))
+            at += float(rng.uniform(0.4, 0.6))
+        gestures.append(Gesture(f"sequence {i}", targets, hold=0.5))
+    programs["co-articulated sequences"] = MotorProgram(gestures)
+    return programs
 
 
-def power_law(character, scheduler):
-    """The two-thirds power law on an ellipse tracked as a path: exponent of speed against radius of curvature.
+def bvh_wrists(motion, folder):
+    """The wrist positions of ``motion`` read back from its BVH file with bvhio: chain -> (T, 3) [m]."""
+    import bvhio
 
-    The target goes round an ellipse (12 x 6 cm, in the frontal plane in front of the right
-    shoulder) at a steady phase rate, two laps of 2 s, as a path of points every 20 ms; the
-    wrist's speed v and radius of curvature R on the second lap give log v = beta log R + c.
-    """
-    centre = place_position(character, "chest right far")
-    t = np.arange(0.0, 4.0 + 1e-9, 0.02)
-    phase = 2 * np.pi * t / 2.0
-    path = np.c_[t, centre[0] + 0.12 * np.cos(phase), np.full_like(t, centre[1]), centre[2] + 0.06 * np.sin(phase)]
-    program = MotorProgram([
-        Gesture("start", [HandTarget("right", position=path[0, 1:])], hold=0.5),
-        Gesture("ellipse", [HandTarget("right", path=path)], timeout=6.0),
-    ])
-    m = scheduler.run(program)
-    start = m.targets[1].start
-    lap = (m.times >= start + 2.0) & (m.times <= start + 4.0)
-    x = wrist(m)[lap]
-    v = np.gradient(x, m.dt, axis=0)
-    acc = np.gradient(v, m.dt, axis=0)
-    speed = np.linalg.norm(v, axis=1)
-    radius = speed**3 / np.maximum(np.linalg.norm(np.cross(v, acc), axis=1), 1e-12)
-    keep = (speed > 1e-3) & (radius < 1.0)
-    beta, c = np.polyfit(np.log(radius[keep]), np.log(speed[keep]), 1)
-    residual = np.log(speed[keep]) - (beta * np.log(radius[keep]) + c)
-    return beta, 1 - residual.var() / np.log(speed[keep]).var(), int(keep.sum())
+    from asmm.export import write_bvh
+
+    path = write_bvh(motion, Path(folder) / "motion.bvh")
+    root = bvhio.readAsHierarchy(str(path))
+    joints = {j.Name: j for j, _, _ in root.layout()}
+    out = {f"{side}_arm": [] for side in ("right", "left")}
+    for frame in range(motion.n_frames):
+        root.loadPose(frame)
+        for side in ("right", "left"):
+            x, y, z = joints[f"{side}_wrist"].PositionWorld
+            out[f"{side}_arm"].append((x / 100.0, -z / 100.0, y / 100.0))  # Y up, centimetres -> Z up, metres
+    return {k: np.array(v) for k, v in out.items()}
+
+
+def capsule_gap(motion):
+    """Per frame, the smallest distance between the two hands' capsules (surface to surface) [m], shape (T,)."""
+    frames = motion.bone_frames()
+    segments = {}
+    for side in ("right", "left"):
+        segments[side] = (frames[f"{side}_wrist"][:, :3, 3], frames[f"{side}_middle1"][:, :3, 3])
+    radius = limb_capsules("right")[2].radii(motion.character.height)
+    t = np.linspace(0.0, 1.0, 11)
+    (a0, a1), (b0, b1) = segments["right"], segments["left"]
+    pa = a0[:, None] + t[None, :, None] * (a1 - a0)[:, None]
+    pb = b0[:, None] + t[None, :, None] * (b1 - b0)[:, None]
+    d = np.linalg.norm(pa[:, :, None] - pb[:, None, :], axis=-1).min(axis=(1, 2))
+    return d - 2 * float(np.max(radius))
+
+
+def end_postures(motion):
+    """At the end of each gesture, for each arm that had a position target: (elbow over shoulder [m], |wrist flexion| [deg])."""
+    frames = motion.bone_frames()
+    out = []
+    for caption in motion.captions:
+        i = int(np.searchsorted(motion.times, caption.end, side="right")) - 1
+        for side in ("right", "left"):
+            chain = f"{side}_arm"
+            marks = [m for m in motion.targets if m.chain == chain and m.start <= caption.end and m.label != "rest"
+                     and m.end >= caption.end - 1e-9]
+            if not marks:
+                continue
+            rise = frames[f"{side}_elbow"][i, 2, 3] - frames[f"{side}_shoulder"][i, 2, 3]
+            out.append((float(rise), float(abs(np.degrees(motion.q[chain][i, 5])))))
+    return out
+
+
+def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figure=None):
+    """Print the human-likeness measures of every program, pooled, with the human reference beside them."""
+    import tempfile
+
+    programs = human_programs(character, n_random, rng)
+    pooled, motions = [], {}
+    print("## Human-likeness of the reaches (ASMM, neutral expressivity)")
+    print("| program | movements (reach/rest/flowing/path) | path ratio p50 / p90 | jerk gap p50 / p10 | "
+          "peak acc p90 [m/s^2] | wrists < 4 cm [frames] | hands' capsules overlapping [frames] |")
+    print("|---|---|---|---|---|---:|---:|")
+    for name, program in programs.items():
+        m = motions[name] = scheduler.run(program)
+        wrists = None
+        if from_bvh:
+            with tempfile.TemporaryDirectory() as folder:
+                wrists = bvh_wrists(m, folder)
+        moves = movements(m, wrists=wrists)
+        pooled += [(name, x) for x in moves]
+        kinds = [sum(x.kind == k for x in moves) for k in ("reach", "rest", "flowing", "path")]
+        reach = [x.measures for x in moves if x.kind == "reach"]
+        gap = np.linalg.norm(m.control_points("right_arm") - m.control_points("left_arm"), axis=1)
+        ratio = f"{np.median([r.path_ratio for r in reach]):.3f} / {np.quantile([r.path_ratio for r in reach], 0.9):.3f}" if reach else "-"
+        jerk = f"{np.median([r.jerk_gap for r in reach]):.2f} / {np.quantile([r.jerk_gap for r in reach], 0.1):.2f}" if reach else "-"
+        acc = np.quantile([x.measures.peak_acceleration for x in moves], 0.9) if moves else float("nan")
+        print(f"| {name} | {'/'.join(map(str, kinds))} | {ratio} | {jerk} | {acc:.1f} | {int((gap < 0.04).sum())} | "
+              f"{int((capsule_gap(m) < 0).sum())} |")
+    reach = [x.measures for _, x in pooled if x.kind == "reach"]
+    rests = [x.measures for _, x in pooled if x.kind == "rest"]
+    every = [x.measures for _, x in pooled]
+    q = lambda values, share: float(np.quantile(values, share))  # noqa: E731
+    ratio = [r.path_ratio for r in reach]
+    slope, intercept, r2 = fitts_fit([r.distance for r in reach], [r.duration for r in reach], width=0.02)
+    postures = [p for m in motions.values() for p in end_postures(m)]
+    print()
+    print(f"pooled over {len(pooled)} movements ({len(reach)} reaches from rest to rest, {len(rests)} rests):")
+    print("| measure | asmm | people |")
+    print("|---|---|---|")
+    print(f"| hand path length / straight distance (reaches) | median {np.median(ratio):.3f}, 90th percentile {q(ratio, 0.9):.3f} | 1.0-1.1 (Morasso 1981) |")
+    print(f"| largest deviation from the straight line / distance | median {np.median([r.largest_deviation for r in reach]):.3f} | |")
+    print(f"| log dimensionless jerk minus minimum jerk's | median {np.median([r.jerk_gap for r in reach]):.2f}, "
+          f"10th percentile {q([r.jerk_gap for r in reach], 0.1):.2f} | 0 is minimum jerk (Flash & Hogan 1985) |")
+    print(f"| peak wrist acceleration (every movement) | 90th percentile {q([r.peak_acceleration for r in every], 0.9):.1f} m/s^2, "
+          f"largest {max(r.peak_acceleration for r in every):.1f} | |")
+    print(f"| time of peak speed / movement | median {np.median([r.peak_time for r in reach]):.2f}, "
+          f"10th percentile {q([r.peak_time for r in reach], 0.1):.2f} | 0.4-0.5; minimum jerk 0.5 |")
+    if rests:
+        print(f"| rests: share of the movement above 90 % of peak speed | median {np.median([r.flat_share for r in rests]):.2f} | "
+              f"minimum jerk 0.24 |")
+        print(f"| rests: path ratio | median {np.median([r.path_ratio for r in rests]):.3f} | |")
+    print(f"| Fitts' law on durations, W = 2 cm | {intercept:.3f} s + {slope:.3f} s/bit x log2(2D/W), R^2 = {r2:.2f} | "
+          f"slope about 0.1 s/bit |")
+    if postures:
+        rise, flexion = np.array(postures).T
+        print(f"| elbow over its shoulder at the end of gestures | largest {rise.max() * 100:.1f} cm "
+              f"({int((rise > 0.05).sum())} of {rise.size} above 5 cm) | |")
+        print(f"| wrist flexion at the end of gestures | 95th percentile {np.quantile(flexion, 0.95):.0f} deg | |")
+    print()
+    reaches = [x for _, x in pooled if x.kind == "reach"]
+    worst = sorted(((n, x) for n, x in pooled if x.kind == "reach"), key=lambda t: t[1].measures.jerk_gap)[:5]
+    print("jerkiest reaches: " + "; ".join(f"{n}, {x.chain} to {x.label or 'a position'} "
+                                           f"(jerk gap {x.measures.jerk_gap:.2f}, ratio {x.measures.path_ratio:.2f})" for n, x in worst))
+    g = [x.measures for x in movements(gsmm.run(programs["random reaches between places"])) if x.kind == "reach"]
+    print(f"GSMM, the random reaches ({len(g)}): path ratio median {np.median([r.path_ratio for r in g]):.3f}, "
+          f"90th percentile {q([r.path_ratio for r in g], 0.9):.3f}; jerk gap median {np.median([r.jerk_gap for r in g]):.2f}; "
+          f"peak acceleration 90th percentile {q([r.peak_acceleration for r in g], 0.9):.1f} m/s^2")
+    print()
+    if figure is not None:
+        draw_paths(motions["asmm demo"], figure)
+        print(f"figure: {figure}")
+        print()
+    return reaches
+
+
+def draw_paths(motion, path):
+    """The demo's wrist paths (side and top views) beside the straight lines, and its speed profiles beside minimum jerk."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from asmm.motion.quality import minimum_jerk_path
+
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.8))
+    side, top, speed = axes
+    dt = motion.dt
+    for x in movements(motion):
+        if x.kind not in ("reach", "rest"):
+            continue
+        m = x.measures
+        w = motion.control_points(x.chain)[m.start:m.end + 1]
+        colour = "tab:red" if x.chain.startswith("right") else "tab:blue"
+        for ax, (i, j) in ((side, (1, 2)), (top, (0, 1))):
+            ax.plot(w[:, i], w[:, j], color=colour, lw=1.5)
+            ax.plot(w[[0, -1], i], w[[0, -1], j], color="grey", lw=0.8, ls="--")
+        v = np.linalg.norm(np.diff(w, axis=0), axis=1) / dt
+        tau = np.linspace(0.0, 1.0, v.size)
+        speed.plot(tau, v / max(v.max(), 1e-9), color=colour, lw=1, alpha=0.7)
+    mj = np.linalg.norm(np.diff(minimum_jerk_path(np.zeros(3), np.ones(3), 200), axis=0), axis=1)
+    speed.plot(np.linspace(0, 1, mj.size), mj / mj.max(), color="black", lw=2.5, label="minimum jerk")
+    side.set(title="side view (right: red, left: blue; straight lines dashed)", xlabel="forward [m]", ylabel="up [m]")
+    top.set(title="top view", xlabel="right [m]", ylabel="forward [m]")
+    speed.set(title="wrist speed / its peak, over each movement", xlabel="time / movement", ylabel="speed / peak")
+    speed.legend()
+    for ax in (side, top):
+        ax.set_aspect("equal")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def posture_report(character, scheduler, n_gestures, rng):
@@ -206,18 +338,19 @@ def posture_report(character, scheduler, n_gestures, rng):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--random", type=int, default=60, help="random targets besides the places")
+    parser.add_argument("--random", type=int, default=40, help="random reaches between places")
     parser.add_argument("--gestures", type=int, default=200, help="random two-hand gestures for the posture measures")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--from-bvh", action="store_true", help="measure the wrists read back from each program's BVH file")
+    parser.add_argument("--figure", default=None, help="draw the demo's hand paths and speed profiles into this PNG")
     args = parser.parse_args()
     character = Character()
     rng = np.random.default_rng(args.seed)
     maps, _ = wrist_maps(character)
     scheduler = Scheduler(character, maps)
 
-    # ---------------------------------------------------------------- reaches
-    targets = reach_targets(character, args.random, rng)
-    laws = {name: point_to_point(s, targets) for name, s in (("ASMM", scheduler), ("GSMM", Scheduler(character)))}
+    # ---------------------------------------------------------------- human-likeness
+    human_report(character, scheduler, Scheduler(character), args.random, rng, args.from_bvh, args.figure)
 
     # ---------------------------------------------------------------- palm accuracy
     reachable_places = [p for p in places() if reachable(character, place_position(character, p))]
@@ -253,22 +386,6 @@ def main():
         tol = ARM_PARAMETERS.tolerance
         expressive[name] = (v.max(), np.argmax(d < tol) * part.dt if (d < tol).any() else float("nan"), len(peaks))
 
-    for name, law in laws.items():
-        print(f"## Point-to-point reaches of the right wrist ({name}, {len(targets)} reaches, seed {args.seed})")
-        print(f"simulated {law['duration']:.1f} s of motion in {law['elapsed']:.1f} s")
-        print(f"reached within {ARM_PARAMETERS.tolerance:g} m: {law['reached']}/{len(targets)}"
-              + (f"; the others stopped {', '.join(f'{m * 100:.1f}' for m in law['misses'])} cm away" if law['misses'] else ""))
-        single, fractions = law["single"], law["fractions"]
-        print(f"single-peaked speed profiles: {np.mean(single) * 100:.1f} % ({sum(single)}/{len(single)})")
-        print(f"time of peak speed / movement time: median {np.median(fractions):.2f}, "
-              f"quartiles {np.quantile(fractions, 0.25):.2f}-{np.quantile(fractions, 0.75):.2f}")
-        slope, intercept, r2, n = law["fitts"]
-        print(f"Fitts: MT = {intercept:.3f} s + {slope:.3f} s/bit * log2(2D/W), R^2 = {r2:.3f} "
-              f"over {n} (reach, W) pairs, W in {WIDTHS} m")
-        beta, r2_power, n_power = power_law(character, law["scheduler"])
-        print(f"two-thirds power law, an ellipse tracked as a path: speed ~ R^{beta:.3f} (R^2 = {r2_power:.3f}, "
-              f"{n_power} samples of the second lap; people: exponent 1/3)")
-        print()
     print(f"## Position and palm targets ({len(palm_targets)}: the {len(reachable_places)} reachable places of "
           f"{len(places())} x {len(PALM_ORIENTATIONS)} palms, played in that order)")
     print(f"wrist error at the end of each gesture: median {np.median(pos_err) * 1000:.1f} mm, "

@@ -630,7 +630,8 @@ def test_a_long_render_is_refused_once_the_motion_is_known(tmp_path, capsys, mon
     status, err = run(tiny, capsys)
     assert status == 2 and "would take about" in err and "pass --yes" in err, err
     frames = re.search(r"\(([0-9]+) frames of 64x96 px: ([0-9.]+) s of motion at 5 frames/s\)", err)
-    assert frames and int(frames.group(1)) == int(float(frames.group(2)) * 5 + 1e-9) + 1 > 2, err  # the motion's
+    seconds = float(frames.group(2)) if frames else 0.0  # printed to 0.1 s
+    assert frames and int(frames.group(1)) - 1 in {int((seconds + d) * 5 + 1e-9) for d in (-0.05, 0.0, 0.05)} and int(frames.group(1)) > 2, err  # the motion's
     assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["one.yaml"]  # nothing left
     monkeypatch.setattr(cli, "RENDER_NOTICE", 1e-3)
     status, err = run([*tiny, "--yes"], capsys)
@@ -659,8 +660,9 @@ def test_the_render_estimate_and_the_bounds_of_a_program():
     motion = Scheduler(character).run(program)
     assert low <= motion.duration <= high
     estimate = render_estimate(motion.duration, 25, (540, 720), gif=True, stills=9)
-    assert estimate.frames == 502 and 5 < estimate.seconds < 30  # measured: 12 s on 2 shared cores
-    assert 1e6 < estimate.bytes < 20e6 and estimate.memory == 251 * 270 * 360
+    assert estimate.frames == int(motion.duration * 25 + 1e-9) + 1 and 3 < estimate.seconds < 30  # measured: 9 s here
+    gif_frames = int(motion.duration * 12.5 + 1e-9) + 1  # the GIF at half the rate and size
+    assert 1e6 < estimate.bytes < 20e6 and estimate.memory == gif_frames * 270 * 360
     big = render_estimate(600, 120, (4096, 4096))
     assert big.seconds > 3600 * 10 and "h " in big.describe()
     with pytest.raises(InvalidInputError, match="duration must be a finite number"):

@@ -177,4 +177,4 @@ def test_a_moving_target_is_reached_only_at_the_end_of_its_path():
                             Gesture("track", [HandTarget("right", path=path)])])
     motion = Scheduler(CHARACTER).run(program)
     mark = motion.targets[1]
-    assert mark.reached_at is not None and mark.reached_at - mark.start >= 1.5
+    assert mark.reached_at is not None and mark.reached_at - mark.start >= 1.5 - 1e-9

@@ -41,6 +41,7 @@ from .learned_map import ASMMMap
 from .loop import LoopState, RowParameters, SensoryMotorLoop, advance_rows
 from .online import OnlineDirection, OnlineLearning
 from .settings import LoopParameters
+from .trajectory import Plan, minimum_jerk, reach_duration
 
 __all__ = ["AngleController", "ArmController", "step_controllers", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "TRANSPORT_DISTANCE", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
 
@@ -60,6 +61,30 @@ POSTURE_TOLERANCE = np.radians(15.0)
 POSTURE_STALL = 0.3
 #: Distance [m] of the wrist from its target beyond which the palm turns without the swivel (``transport_model``).
 TRANSPORT_DISTANCE = 0.1
+#: Gain of the tracking of a planned trajectory [1/s]: the wanted wrist velocity is the plan's own plus this
+#: times the distance to the plan's point (a time constant of 50 ms, well under a reach's duration).
+TRACKING_GAIN = 20.0
+#: Bounds of the tracking gain's factor from the expressivity (its stiffness over the neutral one): a gain
+#: much above 0.5 / dt makes the discrete loop ring.
+GAIN_RANGE = (0.5, 1.25)
+#: Share of its error the unit direction asked of the direction model is corrected by at each step: the
+#: observed wrist direction's miss, integrated (with a leak of CORRECTION_LEAK per step and at most 0.5 per
+#: coordinate), so that a learned map's systematic bias does not bend the path.  A step whose observed
+#: direction is further than CORRECTION_ALIGNMENT (a cosine) from the one asked is not counted: a direction
+#: the arm cannot take (near a singular posture, a stop, the body) is no bias of the map.
+DIRECTION_CORRECTION = 0.3
+CORRECTION_LEAK = 0.05
+CORRECTION_ALIGNMENT = 0.7
+#: Share of a new observation in the running estimate of the wrist displacement per radian.
+SENSITIVITY_SMOOTHING = 0.1
+#: Largest joint speed of the tracking, in multiples of the loop's ``max_speed``.
+SPEED_CAP = 3.0
+#: A target the wrist comes no nearer to, by HOLD_PROGRESS [m] in HOLD_TIME [s] after its plan has ended, is
+#: given up: the plan stops where the wrist is, and the hand comes to rest there (as near as it gets).
+HOLD_TIME = 0.3
+HOLD_PROGRESS = 0.001
+#: Bounds of the observed wrist displacement per radian of the position joints [m/rad] (the tracking's step size).
+_SENSITIVITY_RANGE = (0.05, 1.0)
 #: Radius of the hand about the wrist centre kept out of the body [m] (at the reference height).
 _HAND_RADIUS = 0.03
 #: Neutral loop parameters of the arm position loop (distances in metres): the defaults of
@@ -356,6 +381,16 @@ class ArmController:
                               PALM_PARAMETERS if palm_params is None else palm_params)
         self.target_position: np.ndarray | Callable | None = None
         self._path_start = 0.0
+        self._time = 0.0  # control time since the controller was made [s]
+        self._clock = 0.0  # the plans' clock [s]: it runs slower while the wrist lags behind its plan
+        self._plan: Plan | None = None  # the planned wrist trajectory (a fixed target), or the rest's in joint space
+        self._path = None  # (clock at the hand-over, the offset of the wrist from the path's start [m], its duration [s])
+        self._sensitivity = ARM_PARAMETERS.sensitivity  # observed wrist displacement per radian of the position joints
+        self._hold = (np.inf, 0.0)  # (best distance to the target [m], when [s]) once the plan has ended
+        self._correction = np.zeros(3)  # added to the unit direction asked of the map: its observed error, integrated
+        self._mode = "track"  # "track" the plan; "reach" with the paper's loop once it leads no nearer; "held" there
+        self._last_wrist = None  # the wrist position at the last tracking step [m]
+        self._asked = None  # the unit wrist direction asked at the last step, shape (3,)
         self._frames = None  # joint frames of the current q, computed when first asked for after a step
         self._q_now = None  # the current q, made when first asked for after a step
         self.target_palm: np.ndarray | None = None
@@ -386,15 +421,38 @@ class ArmController:
         """A new wrist target: a position [m] of shape (3,), or a callable ``elapsed [s] -> position`` (a path).
 
         A path is followed from its start: its time is counted from this call.
+
+        The wrist follows a planned trajectory (:mod:`asmm.control.trajectory`): a straight line
+        with a minimum-jerk speed profile, lasting :func:`~asmm.control.trajectory.reach_duration`
+        of its distance divided by the expressivity's speed (the ratio of the neutral ``onset`` to
+        ``params.onset``).  A target given while the plan still moves adds a sub-movement to it
+        (co-articulation, the velocity continuous); a path starts from where the wrist is and
+        joins the path over the duration of that distance.
         """
         if not callable(target):
             target = as_float_array(target, "target", shape=(3,))
         previous_reached = self.position_reached()
+        was_resting = self.resting
         self.resting = False
         self._posture_best = None
         self.target_position = target
-        self._pos.retarget(self._pos.neutral if params is None else params, previous_reached)
+        params = self._pos.neutral if params is None else params
+        self._pos.retarget(params, previous_reached)
         self._path_start = self._pos.elapsed
+        scale = self._pos.neutral.onset / params.onset  # the expressivity's (and the synchronisation's) time scale
+        wrist = self.wrist_position()
+        self._hold = (np.inf, self._time)
+        self._mode = "track"
+        if callable(target):
+            offset = wrist - np.asarray(target(0.0), dtype=np.float64)
+            self._plan, self._path = None, (self._time, offset, reach_duration(float(np.linalg.norm(offset))) / scale)
+            return
+        self._path = None
+        if self._plan is None or was_resting or self._plan.start.shape != (3,) or not self._plan.moving(self._clock):
+            self._plan = Plan(wrist)
+            self._sensitivity = ARM_PARAMETERS.sensitivity  # a new movement: what the last one's end saw says little
+            self._correction = np.zeros(3)
+        self._plan.add(self._clock, target, reach_duration(float(np.linalg.norm(target - self._plan.end))) / scale)
 
     def set_palm(self, normal, params: LoopParameters | None = None) -> None:
         """A new palm orientation: the unit normal the palm should face, world frame, shape (3,)."""
@@ -417,9 +475,16 @@ class ArmController:
         palm_done = self.rest_reached() or self.palm_reached()
         self.resting = True
         self.target_position = self.target_palm = None
-        self._pos.retarget(self._pos.neutral if position_params is None else position_params, position_done)
+        position_params = self._pos.neutral if position_params is None else position_params
+        self._pos.retarget(position_params, position_done)
         self._palm.retarget(self._palm.neutral if palm_params is None else palm_params, palm_done)
         self._path_start = self._pos.elapsed
+        # every joint on one minimum-jerk schedule, as long as the wrist's way back would take
+        scale = self._pos.neutral.onset / position_params.onset
+        distance = float(np.linalg.norm(self.wrist_position() - self.rest_wrist))
+        self._path = None
+        self._plan = Plan(self.q)
+        self._plan.add(self._clock, np.zeros(7), reach_duration(distance) / scale)
 
     def posture_settled(self) -> bool:
         """Whether the swivel has found the natural posture or comes no nearer.
@@ -440,8 +505,12 @@ class ArmController:
         return float(np.max(np.abs(self.q)))
 
     def rest_reached(self) -> bool:
-        """Whether the arm is resting and every joint is within :data:`REST_TOLERANCE` of its rest angle."""
-        return self.resting and self.rest_error() < REST_TOLERANCE
+        """Whether the arm is resting, its plan has ended and every joint is within :data:`REST_TOLERANCE` of its rest angle."""
+        return self.resting and not self.plan_moving() and self.rest_error() < REST_TOLERANCE
+
+    def plan_moving(self) -> bool:
+        """Whether the planned trajectory of the wrist (or of the rest) is still under way."""
+        return self._plan is not None and self._plan.moving(self._clock)
 
     def rest_settled(self) -> bool:
         """Whether the arm is resting and both sub-loops have come to rest."""
@@ -493,8 +562,9 @@ class ArmController:
         return self.position_distance() ** 2
 
     def position_reached(self) -> bool:
-        """Whether the wrist is within the position tolerance of its target."""
-        return self.target_position is not None and self.position_distance() < self._pos.params.tolerance
+        """Whether the wrist's plan has ended and the wrist is within the position tolerance of its target."""
+        return (self.target_position is not None and not self.plan_moving()
+                and self.position_distance() < self._pos.params.tolerance)
 
     def palm_reached(self) -> bool:
         """Whether the palm normal is within the palm tolerance [rad] of its target."""
@@ -522,11 +592,18 @@ class ArmController:
         if self.resting:
             if self.online_model is not None:
                 self.online_model.break_series()  # the rest loop moves the joints: no step of the map
-            self._pos.step(None, np.zeros(4), self._rest_models[0])
-            self._palm.step(None, np.r_[self._palm.q[0], 0.0, 0.0, 0.0], self._rest_models[1])
+            self._rest_step()
             self._frames = self._q_now = None
+            self._clock += self._pos.params.dt
+            self._time += self._pos.params.dt
             return
-        self._pos.step(None, self.current_target_position())
+        target = self.current_target_position()
+        wrist_before = moved = None
+        if target is None:
+            self._pos.step(None, None)
+        else:
+            wrist_before = self.wrist_position().copy()
+            moved = self._track_step(target, wrist_before)
         swivel_before = self._palm.q[0]
         if self.target_palm is not None:
             far = self.position_distance() > TRANSPORT_DISTANCE  # (NaN without a position target: not far)
@@ -544,10 +621,111 @@ class ArmController:
             else:
                 self._pos.q[:3] = shoulder
         self._frames = self._q_now = None  # the angles have changed
+        self._clock += self._pos.params.dt
+        self._time += self._pos.params.dt
+        if moved is not None and moved > 1e-4 and self._asked is not None:
+            # what the step did, observed: the wrist's displacement per radian of the position joints, and its direction
+            shift = self.wrist_position() - wrist_before
+            length = float(np.sqrt(shift @ shift))
+            lo, hi = _SENSITIVITY_RANGE
+            self._sensitivity = min(max(self._sensitivity + SENSITIVITY_SMOOTHING * (length / moved - self._sensitivity), lo), hi)
+            if length > 1e-5:
+                seen_direction = shift / length
+                # a direction the arm cannot take (near a singular posture, a stop, the body) is not corrected for
+                gain = DIRECTION_CORRECTION if float(self._asked @ seen_direction) > CORRECTION_ALIGNMENT else 0.0
+                self._correction = np.clip((1.0 - CORRECTION_LEAK) * self._correction
+                                           + gain * (self._asked - seen_direction), -0.5, 0.5)
         if self.posture_model is not None and (self.position_reached() or self.position_settled()):
             self._track_posture()
         else:
             self._posture_best = None  # the stall window starts once the wrist is there (or as near as it gets)
+
+    def _planned(self, lead: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """The planned wrist point [m] and velocity [m/s] ``lead`` seconds ahead (on the plans' clock for a plan)."""
+        if self._path is None:
+            return self._plan.point(self._clock + lead)
+        start, offset, duration = self._path
+        elapsed = self._time + lead - start
+        h = 0.5 * self._pos.params.dt
+        ahead = np.asarray(self.target_position(elapsed + h), dtype=np.float64)
+        behind = np.asarray(self.target_position(max(elapsed - h, 0.0)), dtype=np.float64)
+        point = np.asarray(self.target_position(elapsed), dtype=np.float64)
+        velocity = (ahead - behind) / (elapsed + h - max(elapsed - h, 0.0))
+        s, ds, _ = minimum_jerk(elapsed / duration)
+        return point + (1.0 - s) * offset, velocity - (ds / duration) * offset
+
+    def _track_step(self, target: np.ndarray, wrist: np.ndarray) -> float:
+        """One step of the position loop along the planned trajectory; returns how far [rad] its joints moved.
+
+        The wanted wrist velocity is the plan's plus :data:`TRACKING_GAIN` times the distance from the
+        wrist (one step on at its last speed) to the plan's point; the direction model gives the joint
+        direction towards the wrist moved that way (for ASMM, the learned map of that unit direction,
+        corrected by the observed miss of the last steps: :data:`DIRECTION_CORRECTION`), and the joint
+        speed is the wanted wrist speed over the observed wrist displacement per radian.  Nothing but
+        the wrist's observed position is used: no Jacobian.  Once the plan has ended, a target the wrist
+        comes no nearer to (:data:`HOLD_TIME`) is left to the paper's loop (its GO signal from zero),
+        and once that has settled the hand rests where it is.
+        """
+        p = self._pos.params
+        gain = TRACKING_GAIN * min(max(p.stiffness / self._pos.neutral.stiffness, GAIN_RANGE[0]), GAIN_RANGE[1])
+        distance = float(np.linalg.norm(target - wrist))
+        if self._path is None and not self._plan.moving(self._clock) and self._mode != "held":
+            best, since = self._hold
+            if distance < best - HOLD_PROGRESS:
+                self._hold = (distance, self._time)
+            elif self._mode == "track" and self._time - since >= HOLD_TIME and distance > p.tolerance:
+                # the straight path leads no nearer (near a singular posture, say): the paper's loop takes over,
+                # its GO signal from zero (a gentle start) and its own rule for when it has settled
+                self._mode = "reach"
+                self._pos.state.steps[:] = 0
+                self._pos.state.new_target()
+                self._pos.best = (np.inf, 0)
+            elif self._mode == "reach" and (distance < p.tolerance or self._pos.settled()):
+                self._mode = "held"  # reached, or as near as it gets: rest there
+                self._plan.hold(wrist)
+        if self._mode == "reach":
+            self._pos.step(None, target)
+            self._last_wrist = None
+            return None
+        self._pos.saw(distance)
+        point, velocity = self._planned()
+        # the wrist one step on at its last speed: what the step now commanded can still change
+        # (the loop sees the wrist a step late; without this the feedback rings at a few hertz)
+        previous = self._last_wrist if self._last_wrist is not None else wrist
+        self._last_wrist = wrist.copy()
+        wanted = velocity + gain * (point - (2.0 * wrist - previous))
+        speed = float(np.sqrt(wanted @ wanted))
+        state = self._pos.state
+        before = state.q.copy()
+        self._asked = None
+        if speed < 1e-6:
+            direction, joint_speed = np.zeros_like(state.q), 0.0
+        else:
+            unit = wanted / speed
+            if speed > 0.05:  # a movement, not the last millimetres: the observed error of the direction is corrected
+                self._asked = unit
+                ask = unit + self._correction
+            else:
+                ask = unit
+            direction, _ = self.position_model.direction(state.q, (wrist + ask * (speed / gain))[None])
+            joint_speed = min(speed / self._sensitivity, SPEED_CAP * p.max_speed)
+        self._pos.loop.drive(state, direction, np.array([joint_speed]))
+        self._pos.moved()
+        step = state.q[0] - before[0]
+        return float(np.sqrt(step @ step))
+
+    def _rest_step(self) -> None:
+        """One step of both sub-loops along the rest's plan in joint space (every joint to 0 on one schedule)."""
+        p = self._pos.params
+        gain = TRACKING_GAIN * min(max(p.stiffness / self._pos.neutral.stiffness, GAIN_RANGE[0]), GAIN_RANGE[1])
+        point, velocity = self._plan.point(self._clock)
+        self._last_wrist = None  # the next reach's tracking starts with no wrist speed seen
+        wanted = velocity + gain * (point - self.q)  # (7,) [rad/s]
+        for sub, part in ((self._pos, wanted[POSITION_JOINTS]), (self._palm, np.r_[0.0, wanted[DISTAL_JOINTS]])):
+            speed = float(np.sqrt(part @ part))
+            sub.saw(float(np.linalg.norm(self.q)))
+            sub.loop.drive(sub.state, part[None], np.array([speed]))
+            sub.moved()
 
     def _track_posture(self) -> None:
         """Keep (smallest swivel error [rad], when [s], current error [rad]) since the wrist reached its target."""

@@ -358,6 +358,26 @@ class SensoryMotorLoop:
         """
         advance_rows(state, direction, distance, self.params, self.lower, self.upper)
 
+    def drive(self, state: LoopState, direction, speed) -> None:
+        """One control step along ``direction`` at a commanded joint ``speed`` instead of the gain (in place).
+
+        The rest of the loop is the same: the joint limits, the second-order filter, the
+        integration.  A planner that sets the speed itself (a tracked trajectory,
+        :mod:`asmm.control.trajectory`) steps the loop this way.
+
+        Parameters
+        ----------
+        state : LoopState
+            ``n`` rows.
+        direction : ndarray of shape (n, n_dof)
+            Joint directions (normalised here; a zero row brings that row to rest).
+        speed : ndarray of shape (n,)
+            Commanded joint speed [rad/s], >= 0.
+        """
+        state.q, state.w, state.v = advance(state.q, state.w, state.v, direction, np.asarray(speed, dtype=np.float64),
+                                            self.lower, self.upper, self.params)
+        state.steps = state.steps + 1
+
     def step(self, state: LoopState, target) -> np.ndarray:
         """Observe, then move: one control step towards ``target`` (in place).
 

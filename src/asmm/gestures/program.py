@@ -27,6 +27,7 @@ import numpy as np
 
 from ..validation import as_float_array, check_nonnegative, check_positive
 from ..control.settings import LoopParameters
+from ..control.trajectory import SmoothPath
 from ..errors import InvalidInputError
 from ..kinematics.hand import FINGER_NAMES
 from ..kinematics.presets import check_side, mirror_vectors, other_side
@@ -160,7 +161,9 @@ class HandTarget:
     path : ndarray of shape (m, 4) or None
         A moving target instead of ``position``: rows ``(t, x, y, z)``, ``t``
         increasing from 0 [s] relative to ``at``, positions [m]; the target
-        moves linearly between rows and stays at the last one.
+        moves along a smooth curve through the rows, passing each at its time
+        (:class:`~asmm.control.trajectory.SmoothPath`: a cubic spline in time,
+        at rest at the first and last row) and stays at the last one.
     palm : ndarray of shape (3,) or None
         Unit palm normal in the world frame.
     shape : dict of finger name to ndarray (4,), or None
@@ -206,6 +209,7 @@ class HandTarget:
             object.__setattr__(self, "position", as_float_array(self.position, "position", shape=(3,)))
         if self.path is not None:
             object.__setattr__(self, "path", _check_path(self.path))
+            object.__setattr__(self, "_curve", SmoothPath(self.path))
         if self.palm is not None:
             object.__setattr__(self, "palm", palm_direction(self.palm, self.side))
         if self.shape is not None:
@@ -226,8 +230,7 @@ class HandTarget:
         """Target wrist position [m] ``elapsed`` seconds after the target was handed over."""
         if self.path is None:
             return self.position
-        t = self.path[:, 0]
-        return np.array([np.interp(elapsed, t, self.path[:, i]) for i in (1, 2, 3)])
+        return self._curve.point(elapsed)[0]
 
     @property
     def path_end(self) -> float:

@@ -45,17 +45,22 @@ from ..control.controllers import (ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAM
 from ..errors import InvalidInputError
 from ..kinematics.body import SIDES, Character
 from ..kinematics.presets import chain_name
-from ..kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+from ..kinematics.volumes import OBSTACLE_PARTS, REFERENCE_HEIGHT, body_ellipsoids
 from ..kinematics.hand import FINGER_NAMES, PALM_NORMALS
 from ..motion import Caption, Motion, TargetMark
 from .program import Expressivity, Gesture, HandTarget, MotorProgram
 from .targets import hand_shape
 
-__all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE"]
+__all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE", "HAND_SEPARATION"]
 
 #: Synchronisation slows a sub-loop by at most this factor: one that is already at its target (a palm
 #: that already faces the right way) keeps enough speed to hold it while the arm moves.
 MIN_TIME_SCALE = 0.2
+
+#: Least distance [m] across the body between the wrist targets of two hands handed over together (at the
+#: reference height): twice the radius of a hand's capsule (:func:`~asmm.kinematics.volumes.limb_capsules`)
+#: and 1 cm, so the hands meet side by side, palms about 1 cm apart, instead of at one point.
+HAND_SEPARATION = 0.07
 
 #: Accepted control periods [s]: finer is slow for nothing, coarser makes the loops overshoot.
 DT_RANGE = (0.001, 0.05)
@@ -246,7 +251,7 @@ class Scheduler:
         t0 = self._times[0]
         marks = tuple(
             TargetMark(m["chain"], max(m["start"], t0) - t0, m.get("end", end) - t0, m["position"], m["label"],
-                       None if m.get("reached_at") is None else m["reached_at"] - t0)
+                       None if m.get("reached_at") is None else m["reached_at"] - t0, m.get("moving", False))
             for m in self._marks if m.get("end", end) >= t0
         )
         captions = tuple(Caption(max(c.start, t0) - t0, c.end - t0, c.text) for c in self._captions if c.end >= t0)
@@ -330,12 +335,14 @@ class Scheduler:
         for unit in units:  # two targets of one hand handed over together: the later one wins
             kept = [u for u in kept if not (u.slots & unit.slots)] + [unit]
         units = kept
+        _keep_hands_apart(units, HAND_SEPARATION * self.character.height / REFERENCE_HEIGHT)
         self._synchronise(units, ctrl, horizon)
         if self.listener is not None:
             self.listener(self._t, list(due), gesture_expressivity, None)
         for unit in units:  # each target handed over once, with its synchronised parameters
             if unit.part in ("position", "rest"):
-                self._open_mark(unit.chain, unit.source, ctrl[unit.chain])
+                self._open_mark(unit.chain, unit.source, ctrl[unit.chain],
+                                position=unit.target if unit.part == "position" and not callable(unit.target) else None)
             _apply(ctrl[unit.chain], unit, unit.params)
         return units
 
@@ -368,7 +375,7 @@ class Scheduler:
         params = expressivity.apply(arm.neutral_params[0])
         if self.listener is not None:
             self.listener(self._t, [source], expressivity, tracker)
-        self._open_mark(arm_name, source, arm)
+        self._open_mark(arm_name, source, arm, moving=True)
         _apply(arm, _Unit(arm_name, "position", "track", params, tracker, 0.0, source), params)
         return True
 
@@ -392,13 +399,15 @@ class Scheduler:
                 if t is not None and 0 < t < latest:
                     u.scaled(max(t / latest, MIN_TIME_SCALE))
 
-    def _open_mark(self, chain: str, target: HandTarget, arm) -> None:
+    def _open_mark(self, chain: str, target: HandTarget, arm, moving: bool | None = None, position=None) -> None:
         for m in self._marks:
             if m["chain"] == chain and "end" not in m:
                 m["end"] = self._t
-        position = arm.rest_wrist if target.rest else target.final_position
+        if position is None:
+            position = arm.rest_wrist if target.rest else target.final_position
+        moving = target.moving if moving is None else moving
         self._marks.append({"chain": chain, "start": self._t, "position": np.array(position),
-                            "label": target.label, "path_end": target.path_end})
+                            "label": target.label, "path_end": target.path_end, "moving": moving})
 
 
 class _Track:
@@ -409,6 +418,22 @@ class _Track:
 
     def __call__(self, elapsed: float) -> np.ndarray:
         return self.position
+
+
+def _keep_hands_apart(units: list, separation: float) -> None:
+    """Fixed wrist targets of both hands handed over together, nearer than ``separation`` [m] across the body,
+    are moved apart along it, each to its own side: hands sent to one place meet there, side by side, instead
+    of passing through each other."""
+    fixed = {u.chain: u for u in units if u.part == "position" and not callable(u.target)}
+    right, left = fixed.get(chain_name("right", "arm")), fixed.get(chain_name("left", "arm"))
+    if right is None or left is None:
+        return
+    gap = float(right.target[0] - left.target[0])  # the right hand is on the +x side
+    if gap >= separation:
+        return
+    shift = np.array([(separation - gap) / 2.0, 0.0, 0.0])
+    right.target = right.target + shift
+    left.target = left.target - shift
 
 
 def _with_dt(params, dt):

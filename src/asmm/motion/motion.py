@@ -38,6 +38,8 @@ class TargetMark:
         What the gesture file called it (a place name, a shape name...).
     reached_at : float or None
         When the wrist first came within the tolerance of it [s] (for a moving target, of its end).
+    moving : bool
+        Whether the target moved (a path, or a target dragged live).
     """
 
     chain: str
@@ -46,6 +48,7 @@ class TargetMark:
     position: np.ndarray
     label: str = ""
     reached_at: float | None = None
+    moving: bool = False
 
     def __post_init__(self):
         object.__setattr__(self, "position", as_float_array(self.position, "position", shape=(3,)))

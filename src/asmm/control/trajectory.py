@@ -1,0 +1,181 @@
+"""Planned trajectories: the moving virtual target that a loop tracks (minimum jerk, Fitts durations).
+
+People plan the path of the hand, not of the joints: a reach follows a nearly
+straight line with a bell-shaped speed that minimises the jerk (Flash & Hogan,
+J. Neurosci. 5(7), 1985), and it lasts longer the farther it goes (Fitts,
+J. Exp. Psychol. 47(6), 1954).  A :class:`Plan` holds such a trajectory in any
+space (the wrist's 3 coordinates, or joint angles) as a sum of minimum-jerk
+*sub-movements*: a new target given while the plan still moves adds a
+sub-movement from where the plan would have ended to the new target, started
+now, instead of turning the movement at once (the superposition of Flash &
+Henis, J. Cogn. Neurosci. 3(3), 1991), so co-articulation keeps the velocity
+continuous.  :class:`SmoothPath` turns a path of timed points into a C2 curve
+through them.
+
+The sensory-motor loop tracks the plan's point ``x*(t)`` (its velocity fed
+forward); with ASMM the direction still comes from the learned map alone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..errors import InvalidInputError
+from ..validation import as_float_array, check_nonnegative, check_positive
+
+__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "reach_duration", "Plan", "SmoothPath"]
+
+#: Intercept ``a`` of the planned duration ``a + b log2(2 D / W)`` [s].
+FITTS_INTERCEPT = 0.3
+#: Slope ``b`` of the planned duration [s/bit]: 0.12 s/bit, within the slopes reported for aimed arm
+#: movements (about 0.07 to 0.2 s/bit; MacKenzie, Human-Computer Interaction 7, 1992, table 3).
+FITTS_SLOPE = 0.12
+#: Width ``W`` of a target in the planned duration [m]: the arm's position tolerance.
+FITTS_WIDTH = 0.02
+
+
+def minimum_jerk(phase) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The minimum-jerk profile ``s = 10 p^3 - 15 p^4 + 6 p^5`` and its first two derivatives in ``p``.
+
+    Parameters
+    ----------
+    phase : array_like
+        Time over duration; clipped to [0, 1] (at rest before and after).
+
+    Returns
+    -------
+    s, ds, dds : ndarray
+        Position share (0 to 1), its rate and its acceleration per unit of phase.
+
+    Examples
+    --------
+    >>> s, ds, dds = minimum_jerk([0.0, 0.5, 1.0])
+    >>> s.tolist(), ds.tolist()
+    ([0.0, 0.5, 1.0], [0.0, 1.875, 0.0])
+    """
+    p = np.clip(np.asarray(phase, dtype=np.float64), 0.0, 1.0)
+    p2 = p * p
+    s = p2 * p * (10.0 - 15.0 * p + 6.0 * p2)
+    ds = 30.0 * p2 * (1.0 - p) ** 2
+    dds = 60.0 * p * (1.0 - p) * (1.0 - 2.0 * p)
+    return s, ds, dds
+
+
+def reach_duration(distance: float, width: float = FITTS_WIDTH, intercept: float = FITTS_INTERCEPT,
+                   slope: float = FITTS_SLOPE) -> float:
+    """Planned duration of a movement of ``distance`` [m]: ``intercept + slope * log2(2 D / W)`` [s].
+
+    A movement shorter than half the width takes the intercept alone (its index of difficulty is below 1 bit).
+
+    Examples
+    --------
+    >>> round(reach_duration(0.4), 3)   # 40 cm: log2(40) = 5.32 bits
+    0.939
+    >>> round(reach_duration(0.05), 3)
+    0.579
+    """
+    distance = check_nonnegative(distance, "distance")
+    width = check_positive(width, "width")
+    bits = np.log2(max(2.0 * distance / width, 1.0))
+    return float(check_nonnegative(intercept, "intercept") + check_nonnegative(slope, "slope") * bits)
+
+
+class Plan:
+    """A trajectory as a sum of minimum-jerk sub-movements from a start point.
+
+    ``x*(t) = start + sum_k delta_k s((t - t_k) / T_k)`` with ``s`` the minimum-jerk profile
+    (:func:`minimum_jerk`).
+
+    Parameters
+    ----------
+    start : array_like of shape (d,)
+        Where the plan starts (at rest).
+
+    Examples
+    --------
+    >>> plan = Plan([0.0, 0.0, 0.0])
+    >>> plan.add(0.0, [0.3, 0.0, 0.0], 1.0)
+    >>> plan.point(0.5)[0].tolist(), plan.point(0.5)[1].round(3).tolist()
+    ([0.15, 0.0, 0.0], [0.562, 0.0, 0.0])
+    >>> plan.add(0.5, [0.3, 0.2, 0.0], 1.0)   # taken up on the way: the first sub-movement goes on
+    >>> plan.end.tolist(), plan.end_time
+    ([0.3, 0.2, 0.0], 1.5)
+    """
+
+    def __init__(self, start):
+        self.start = as_float_array(start, "start", shape=(None,))
+        self._t0: list = []
+        self._duration: list = []
+        self._delta: list = []
+
+    @property
+    def end(self) -> np.ndarray:
+        """Where the plan ends, shape (d,)."""
+        return self.start + (np.sum(self._delta, axis=0) if self._delta else 0.0)
+
+    @property
+    def end_time(self) -> float:
+        """When its last sub-movement ends [s] (-inf for a plan that does not move)."""
+        return max((t + d for t, d in zip(self._t0, self._duration)), default=-np.inf)
+
+    def add(self, time: float, target, duration: float) -> None:
+        """Add a sub-movement from :attr:`end` to ``target``, starting at ``time`` [s], lasting ``duration`` [s]."""
+        target = as_float_array(target, "target", shape=self.start.shape)
+        self._t0.append(float(time))
+        self._duration.append(check_positive(duration, "duration"))
+        self._delta.append(target - self.end)
+
+    def hold(self, point) -> None:
+        """Stop the plan at ``point`` (shape (d,)): it stays there from now on (a target given up)."""
+        self.start = as_float_array(point, "point", shape=self.start.shape)
+        self._t0, self._duration, self._delta = [], [], []
+
+    def point(self, time: float) -> tuple[np.ndarray, np.ndarray]:
+        """The planned point and velocity at ``time`` [s]: two arrays of shape (d,) [units, units/s]."""
+        x = self.start.copy()
+        v = np.zeros_like(x)
+        for t0, duration, delta in zip(self._t0, self._duration, self._delta):
+            s, ds, _ = minimum_jerk((time - t0) / duration)
+            x += s * delta
+            v += (ds / duration) * delta
+        return x, v
+
+    def moving(self, time: float) -> bool:
+        """Whether some sub-movement is still under way at ``time``."""
+        return time < self.end_time
+
+
+class SmoothPath:
+    """A C2 curve through timed points, at rest at both ends: a moving target with no corners.
+
+    The points are joined by a cubic spline in time with zero velocity at the first and last
+    point, so the target passes through every point at its time, its velocity and acceleration
+    continuous (a polyline's velocity jumps at each corner).  It stays at the last point.
+
+    Parameters
+    ----------
+    rows : array_like of shape (m, 1 + d)
+        ``(t, x...)`` rows, times increasing from 0 [s].
+    """
+
+    def __init__(self, rows):
+        rows = as_float_array(rows, "rows", shape=(None, None))
+        if rows.shape[0] < 1 or rows.shape[1] < 2:
+            raise InvalidInputError(f"rows must be (t, x...) rows, at least one, got shape {rows.shape}")
+        if np.any(np.diff(rows[:, 0]) <= 0):
+            raise InvalidInputError("rows must have increasing times")
+        self.rows = rows
+        self._spline = None if rows.shape[0] == 1 else CubicSpline(rows[:, 0], rows[:, 1:], axis=0, bc_type="clamped")
+
+    @property
+    def end_time(self) -> float:
+        """The time of the last point [s]."""
+        return float(self.rows[-1, 0])
+
+    def point(self, time: float) -> tuple[np.ndarray, np.ndarray]:
+        """The point and velocity at ``time`` [s], two arrays of shape (d,)."""
+        if self._spline is None or time >= self.end_time:
+            return self.rows[-1, 1:].copy(), np.zeros(self.rows.shape[1] - 1)
+        time = max(float(time), 0.0)
+        return self._spline(time), self._spline(time, 1)
