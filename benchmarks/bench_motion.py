@@ -393,6 +393,11 @@ def main():
     print(f"palm error: median {np.median(palm_err):.1f} deg, 90th percentile {np.quantile(palm_err, 0.9):.1f} deg, "
           f"within 10 deg: {np.mean(palm_err < 10) * 100:.0f} %")
     print("median palm error by orientation: " + ", ".join(f"{o} {e:.1f} deg" for o, e in by_orientation.items()))
+    rise, flexion = np.array(end_postures(palm_motion)).T
+    high = [(p, o, r) for (p, o), r in zip(palm_targets, rise) if r > 0.05]
+    print(f"end postures of these gestures: elbow over its shoulder largest {rise.max() * 100:.1f} cm "
+          f"({len(high)} of {rise.size} above 5 cm" + (": " + ", ".join(f"{p} palm {o} {r * 100:.0f} cm" for p, o, r in high) if high else "")
+          + f"); wrist flexion 95th percentile {np.quantile(flexion, 0.95):.0f} deg, largest {flexion.max():.0f} deg")
     print()
     print(f"## Expressivity: waist right near -> shoulder right far "
           f"({np.linalg.norm(goal_place - start_place):.2f} m)")

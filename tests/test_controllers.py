@@ -94,3 +94,101 @@ def test_rows_stepped_together_must_share_all_but_their_time_scale():
     assert rows.alpha.shape == (2, 1)
     with pytest.raises(InvalidInputError, match="limit_margin"):
         RowParameters.stack([FINGER_PARAMETERS, FINGER_PARAMETERS.replace(limit_margin=0.1)])
+
+
+# ---------------------------------------------------------------- planned reaches (docs/motion.md)
+def _run(ctrl, steps):
+    wrists = [ctrl.wrist_position().copy()]
+    for _ in range(steps):
+        ctrl.step()
+        wrists.append(ctrl.wrist_position().copy())
+    return np.array(wrists)
+
+
+def _between(a, b, palm=None):
+    """A GSMM arm with the body, at rest at ``a``, then sent to ``b``: the wrist positions of the second reach."""
+    from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+
+    arm = CHARACTER.arm("right")
+    ctrl = ArmController(arm, None, PALM_NORMALS["right"], body=body_ellipsoids(CHARACTER.height, OBSTACLE_PARTS))
+    ctrl.set_position(place_position(CHARACTER, a))
+    _run(ctrl, 90)
+    ctrl.set_position(place_position(CHARACTER, b))
+    return ctrl, _run(ctrl, 90)
+
+
+@pytest.mark.parametrize("a, b", [("chest right far", "shoulder centre far"), ("waist right near", "head right far")])
+def test_a_reach_follows_a_straight_minimum_jerk_path(a, b):
+    from asmm.control.trajectory import reach_duration
+    from asmm.motion.quality import measure_movement
+
+    ctrl, wrists = _between(a, b)
+    m = measure_movement(wrists, 0.02)
+    assert m.path_ratio < 1.05 and m.largest_deviation < 0.06  # the loop with the true gradient used to bow out
+    assert 0.4 <= m.peak_time <= 0.6
+    planned = reach_duration(np.linalg.norm(place_position(CHARACTER, b) - place_position(CHARACTER, a)))
+    assert m.duration == pytest.approx(0.88 * planned, abs=0.12)  # minimum jerk's speed is above 5 % for 88 % of it
+    assert ctrl.position_reached() and ctrl.position_distance() < 0.005
+
+
+def test_durations_grow_with_the_distance():
+    from asmm.motion.quality import measure_movement
+
+    arm = CHARACTER.arm("right")
+    durations = []
+    for d in (0.04, 0.32):
+        ctrl = ArmController(arm, None, PALM_NORMALS["right"])
+        start = place_position(CHARACTER, "chest right far")
+        ctrl.set_position(start)
+        _run(ctrl, 80)
+        ctrl.set_position(start + [0.0, 0.0, d])
+        durations.append(measure_movement(_run(ctrl, 80), 0.02).duration)
+    assert durations[1] - durations[0] == pytest.approx(0.88 * 0.12 * np.log2(0.32 / 0.04), abs=0.12)  # 3 bits more
+
+
+def test_a_target_taken_up_on_the_way_bends_the_path_without_a_corner():
+    arm = CHARACTER.arm("right")
+    ctrl = ArmController(arm, None, PALM_NORMALS["right"])
+    ctrl.set_position(place_position(CHARACTER, "shoulder right far"))
+    first = _run(ctrl, 25)  # half-way
+    ctrl.set_position(place_position(CHARACTER, "chest centre far"))
+    wrists = np.concatenate([first, _run(ctrl, 80)[1:]])
+    v = np.diff(wrists, axis=0) / 0.02
+    turn = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", v[24:30], v[25:31])
+                                        / np.maximum(np.linalg.norm(v[24:30], axis=1) * np.linalg.norm(v[25:31], axis=1), 1e-12), -1, 1)))
+    assert turn.max() < 20.0  # the velocity turns over several steps (it used to turn 90 deg within 40 ms)
+    assert np.linalg.norm(v[25:35], axis=1).min() > 0.2  # and the hand does not stop at the corner
+    assert ctrl.position_distance() < 0.01
+
+
+def test_at_a_target_out_of_reach_the_hand_comes_to_rest():
+    from scipy.signal import butter, sosfiltfilt
+
+    arm = CHARACTER.arm("right")
+    ctrl = ArmController(arm, None, PALM_NORMALS["right"])
+    far = arm.base[:3, 3] + [0.9, 0.4, 0.0]  # beyond the arm's length
+    ctrl.set_position(far)
+    wrists = _run(ctrl, 250)
+    assert ctrl.position_settled() and ctrl.position_distance() > 0.1
+    tail = wrists[-100:]
+    high = sosfiltfilt(butter(2, 5.0 / 25.0, btype="high", output="sos"), tail, axis=0)
+    assert np.sqrt(np.mean(np.sum(high**2, axis=1))) < 0.001  # no tremor above 5 Hz
+    assert np.linalg.norm(tail[-1] - tail[0]) < 0.005  # no glide
+
+
+def test_a_rest_goes_back_to_the_rest_posture_with_one_speed_peak():
+    from scipy.signal import find_peaks
+
+    from asmm.kinematics.presets import ARM_REST
+
+    arm = CHARACTER.arm("right")
+    ctrl = ArmController(arm, None, PALM_NORMALS["right"])
+    np.testing.assert_allclose(ctrl.q, ARM_REST)  # it starts there
+    ctrl.set_position(place_position(CHARACTER, "head right far"))
+    _run(ctrl, 100)
+    ctrl.set_rest()
+    wrists = _run(ctrl, 100)
+    assert ctrl.rest_reached() and ctrl.rest_error() < np.radians(2.0)
+    speed = np.linalg.norm(np.diff(wrists, axis=0), axis=1) / 0.02
+    peaks, _ = find_peaks(np.r_[0.0, speed, 0.0], prominence=0.05 * speed.max())
+    assert len(peaks) == 1

@@ -58,6 +58,6 @@ def test_a_limb_through_the_body_is_counted(demo):
     q["right_arm"][:] = np.radians([0.0, -5.0, 70.0, 100.0, 0.0, 0.0, 0.0])  # the forearm across the chest
     crossed = type(motion)(motion.character, motion.times, q)
     assert intrusion_frames(crossed).all()
-    assert rest_error(crossed, 0.5)["right"] == pytest.approx(np.radians(100.0))
+    assert rest_error(crossed, 0.5)["right"] == pytest.approx(np.radians(100.0 - 15.0))  # the elbow rests at 15 deg
     with pytest.raises(InvalidInputError, match="time must be within the motion"):
         rest_error(crossed, 5.0)

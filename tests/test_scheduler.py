@@ -7,7 +7,7 @@ from asmm.gestures.program import EXPRESSIVITY_PRESETS, Expressivity, Gesture, H
 from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import hand_shape, palm_direction, place_position
 from asmm.kinematics.body import Character
-from asmm.kinematics.presets import arm_wrist_chain
+from asmm.kinematics.presets import ARM_REST, arm_wrist_chain
 
 CHARACTER = Character()
 
@@ -30,7 +30,7 @@ def test_a_reach_arrives_and_the_motion_holds_every_chain():
     assert np.linalg.norm(wrist_path(motion)[-1] - place("chest right near")) < 0.02
     fist = hand_shape("fist")
     assert np.linalg.norm(motion.q["right_index"][-1] - fist["index"]) < np.radians(5)
-    assert np.allclose(motion.q["left_arm"], 0.0)  # the other arm was given nothing
+    assert np.allclose(motion.q["left_arm"], ARM_REST)  # the other arm was given nothing: it stays at rest
 
 
 def test_coarticulation_takes_up_the_next_target_before_the_previous_is_reached():
@@ -178,3 +178,17 @@ def test_a_moving_target_is_reached_only_at_the_end_of_its_path():
     motion = Scheduler(CHARACTER).run(program)
     mark = motion.targets[1]
     assert mark.reached_at is not None and mark.reached_at - mark.start >= 1.5 - 1e-9
+
+
+def test_both_hands_sent_to_one_place_meet_side_by_side():
+    from asmm.gestures.hands import HAND_SEPARATION
+
+    target = HandTarget("right", position=place("chest centre far"), sync="both")
+    motion = Scheduler(CHARACTER).run(MotorProgram([Gesture("meet", [target, target.mirrored()])]))
+    right, left = motion.control_points("right_arm"), motion.control_points("left_arm")
+    gap = np.linalg.norm(right - left, axis=1)
+    assert gap.min() > 0.04  # never through each other (both wrists used to end on one point)
+    assert right[-1, 0] > left[-1, 0]  # each hand on its own side
+    assert gap[-1] == pytest.approx(HAND_SEPARATION, abs=0.01)
+    marks = {m.chain: m.position for m in motion.targets}
+    assert marks["right_arm"][0] - marks["left_arm"][0] == pytest.approx(HAND_SEPARATION)

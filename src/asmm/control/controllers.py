@@ -32,7 +32,8 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..kinematics.chain import KinematicChain
-from ..kinematics.presets import DISTAL_JOINTS, POSITION_JOINTS, WRIST_FRAME, arm_wrist_chain, check_arm, swivel_shoulder
+from ..kinematics.presets import (ARM_REST, DISTAL_JOINTS, POSITION_JOINTS, WRIST_FRAME, arm_wrist_chain, check_arm,
+                                  swivel_shoulder)
 from ..validation import as_float_array
 from ..kinematics.volumes import REFERENCE_HEIGHT
 from .direction import AngleGradient, DirectionModel, LearnedDirection, PalmNormalGradient, gradient_model
@@ -41,7 +42,7 @@ from .learned_map import ASMMMap
 from .loop import LoopState, RowParameters, SensoryMotorLoop, advance_rows
 from .online import OnlineDirection, OnlineLearning
 from .settings import LoopParameters
-from .trajectory import Plan, minimum_jerk, reach_duration
+from .trajectory import ArcTimedLine, Plan, minimum_jerk, reach_duration
 
 __all__ = ["AngleController", "ArmController", "step_controllers", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "TRANSPORT_DISTANCE", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
 
@@ -323,7 +324,7 @@ class ArmController:
     position_params, palm_params : LoopParameters, optional
         Neutral parameters (:data:`ARM_PARAMETERS`, :data:`PALM_PARAMETERS`).
     q0 : array_like of shape (7,), optional
-        Initial angles [rad] (zeros).
+        Initial angles [rad] (the rest posture, :data:`~asmm.kinematics.presets.ARM_REST`).
     body : sequence of Ellipsoid, optional
         The body volumes the arm keeps out of (none by default; the scheduler
         gives the character's :data:`~asmm.kinematics.volumes.OBSTACLE_PARTS`).
@@ -372,8 +373,8 @@ class ArmController:
         self.resting = False
         self._posture_best = None  # (smallest swivel error [rad], when [s], current error [rad]), see _track_posture
         #: Where the wrist centre is at rest [m], shape (3,).
-        self.rest_wrist = arm.frames(np.zeros(7))[WRIST_FRAME, :3, 3]
-        q0 = np.zeros(7) if q0 is None else as_float_array(q0, "q0", shape=(7,))
+        self.rest_wrist = arm.frames(ARM_REST)[WRIST_FRAME, :3, 3]
+        q0 = ARM_REST.copy() if q0 is None else as_float_array(q0, "q0", shape=(7,))
         q0 = np.clip(q0, arm.lower, arm.upper)
         self._pos = _SubLoop(self.position_model, q0[POSITION_JOINTS], ARM_PARAMETERS if position_params is None else position_params)
         # the palm sub-loop moves the swivel angle (a virtual, unbounded coordinate) and the distal joints
@@ -383,13 +384,13 @@ class ArmController:
         self._path_start = 0.0
         self._time = 0.0  # control time since the controller was made [s]
         self._clock = 0.0  # the plans' clock [s]: it runs slower while the wrist lags behind its plan
-        self._plan: Plan | None = None  # the planned wrist trajectory (a fixed target), or the rest's in joint space
+        self._plan = None  # the planned wrist trajectory (a Plan, for a fixed target), or the rest's (an ArcTimedLine)
         self._path = None  # (clock at the hand-over, the offset of the wrist from the path's start [m], its duration [s])
         self._sensitivity = ARM_PARAMETERS.sensitivity  # observed wrist displacement per radian of the position joints
         self._hold = (np.inf, 0.0)  # (best distance to the target [m], when [s]) once the plan has ended
         self._correction = np.zeros(3)  # added to the unit direction asked of the map: its observed error, integrated
         self._mode = "track"  # "track" the plan; "reach" with the paper's loop once it leads no nearer; "held" there
-        self._last_wrist = None  # the wrist position at the last tracking step [m]
+        self._last_wrist = None  # the wrist positions at the last two tracking steps [m], the older first
         self._asked = None  # the unit wrist direction asked at the last step, shape (3,)
         self._frames = None  # joint frames of the current q, computed when first asked for after a step
         self._q_now = None  # the current q, made when first asked for after a step
@@ -466,10 +467,11 @@ class ArmController:
         self._palm.retarget(self._palm.neutral if params is None else params, previous_reached)
 
     def set_rest(self, position_params: LoopParameters | None = None, palm_params: LoopParameters | None = None) -> None:
-        """Go back to the rest posture (every joint at 0: the arm hanging), driven joint by joint.
+        """Go back to the rest posture (:data:`~asmm.kinematics.presets.ARM_REST`: the arm hanging, the elbow a little bent).
 
-        Both sub-loops become angle-driven loops towards the rest angles; a
-        later position or palm target ends the rest.
+        Every joint moves on one straight line in joint space to its rest angle, timed so that the
+        wrist's speed is minimum jerk (:class:`~asmm.control.trajectory.ArcTimedLine`) over the
+        duration of the wrist's distance; a later position or palm target ends the rest.
         """
         position_done = self.rest_reached() or self.position_reached()
         palm_done = self.rest_reached() or self.palm_reached()
@@ -479,12 +481,14 @@ class ArmController:
         self._pos.retarget(position_params, position_done)
         self._palm.retarget(self._palm.neutral if palm_params is None else palm_params, palm_done)
         self._path_start = self._pos.elapsed
-        # every joint on one minimum-jerk schedule, as long as the wrist's way back would take
+        # every joint on one straight line, timed so that the wrist's speed is minimum jerk, as long as its way back takes
         scale = self._pos.neutral.onset / position_params.onset
         distance = float(np.linalg.norm(self.wrist_position() - self.rest_wrist))
         self._path = None
-        self._plan = Plan(self.q)
-        self._plan.add(self._clock, np.zeros(7), reach_duration(distance) / scale)
+        share = np.linspace(0.0, 1.0, 33)[:, None]
+        line = self.q[None] + share * (ARM_REST - self.q)[None]  # every joint on one straight line to its rest angle
+        wrists = self.arm.frames(line)[:, WRIST_FRAME, :3, 3]
+        self._plan = ArcTimedLine(self.q, ARM_REST, wrists, self._clock, reach_duration(distance) / scale)
 
     def posture_settled(self) -> bool:
         """Whether the swivel has found the natural posture or comes no nearer.
@@ -501,8 +505,8 @@ class ArmController:
         return error < POSTURE_TOLERANCE or self._palm.settled() or self._pos.elapsed - since >= POSTURE_STALL
 
     def rest_error(self) -> float:
-        """Largest distance of a joint from its rest angle [rad]."""
-        return float(np.max(np.abs(self.q)))
+        """Largest distance of a joint from its rest angle (:data:`~asmm.kinematics.presets.ARM_REST`) [rad]."""
+        return float(np.max(np.abs(self.q - ARM_REST)))
 
     def rest_reached(self) -> bool:
         """Whether the arm is resting, its plan has ended and every joint is within :data:`REST_TOLERANCE` of its rest angle."""
@@ -608,7 +612,7 @@ class ArmController:
         if self.target_palm is not None:
             far = self.position_distance() > TRANSPORT_DISTANCE  # (NaN without a position target: not far)
             self._palm.step(q, self.target_palm, self.transport_model if far else None)
-        elif self.posture_model is not None:
+        elif self.posture_model is not None and self.target_position is not None:
             self._palm.step(q, self.posture_model.goal, self.posture_model)
         else:
             self._palm.step(q, None)
@@ -674,14 +678,15 @@ class ArmController:
             if distance < best - HOLD_PROGRESS:
                 self._hold = (distance, self._time)
             elif self._mode == "track" and self._time - since >= HOLD_TIME and distance > p.tolerance:
-                # the straight path leads no nearer (near a singular posture, say): the paper's loop takes over,
+                # the straight path leads no nearer (near a singular posture, or the target out of reach): the paper's loop takes over,
                 # its GO signal from zero (a gentle start) and its own rule for when it has settled
                 self._mode = "reach"
                 self._pos.state.steps[:] = 0
                 self._pos.state.new_target()
                 self._pos.best = (np.inf, 0)
-            elif self._mode == "reach" and (distance < p.tolerance or self._pos.settled()):
-                self._mode = "held"  # reached, or as near as it gets: rest there
+            elif self._mode == "reach" and (distance < p.tolerance or self._pos.settled() or (
+                    self._pos.elapsed > 0.5 * p.onset and self._time - since >= HOLD_TIME)):
+                self._mode = "held"  # reached, or as near as it gets (no nearer since its GO signal is up): rest there
                 self._plan.hold(wrist)
         if self._mode == "reach":
             self._pos.step(None, target)
@@ -689,11 +694,12 @@ class ArmController:
             return None
         self._pos.saw(distance)
         point, velocity = self._planned()
-        # the wrist one step on at its last speed: what the step now commanded can still change
-        # (the loop sees the wrist a step late; without this the feedback rings at a few hertz)
-        previous = self._last_wrist if self._last_wrist is not None else wrist
-        self._last_wrist = wrist.copy()
-        wanted = velocity + gain * (point - (2.0 * wrist - previous))
+        # the wrist one step on at its speed over the last two steps: what the step now commanded can still
+        # change (the loop sees the wrist a step late; without this the feedback rings at a few hertz, and
+        # with the last step's speed alone at 25 Hz, every other step)
+        older = wrist if self._last_wrist is None else self._last_wrist[0]
+        self._last_wrist = (wrist.copy() if self._last_wrist is None else self._last_wrist[1], wrist.copy())
+        wanted = velocity + gain * (point - (wrist + 0.5 * (wrist - older)))
         speed = float(np.sqrt(wanted @ wanted))
         state = self._pos.state
         before = state.q.copy()

@@ -24,7 +24,7 @@ from scipy.interpolate import CubicSpline
 from ..errors import InvalidInputError
 from ..validation import as_float_array, check_nonnegative, check_positive
 
-__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "reach_duration", "Plan", "SmoothPath"]
+__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "reach_duration", "Plan", "ArcTimedLine", "SmoothPath"]
 
 #: Intercept ``a`` of the planned duration ``a + b log2(2 D / W)`` [s].
 FITTS_INTERCEPT = 0.3
@@ -144,6 +144,66 @@ class Plan:
     def moving(self, time: float) -> bool:
         """Whether some sub-movement is still under way at ``time``."""
         return time < self.end_time
+
+
+class ArcTimedLine:
+    """A straight line in one space timed so that a point it moves goes at minimum-jerk speed along its own path.
+
+    A rest drives every joint of an arm on one straight line in joint space, ``q(l) = start + l (end - start)``;
+    timed as minimum jerk in ``l``, the hand's speed would be skewed and flat-topped (a radian of
+    the shoulder moves the hand more as the arm straightens).  Here ``l(t)`` is chosen so that the
+    hand's distance travelled along its path follows the minimum-jerk profile instead: a single
+    bell-shaped speed, peaking half-way.
+
+    Parameters
+    ----------
+    start, end : array_like of shape (d,)
+        The line's ends (joint angles [rad]).
+    points : array_like of shape (m, 3)
+        Where the moved point is at ``m >= 2`` evenly spaced places along the line, first at ``start``
+        and last at ``end`` [m].
+    time : float
+        When the movement starts [s].
+    duration : float
+        How long it lasts [s].
+    """
+
+    def __init__(self, start, end, points, time: float, duration: float):
+        self.start = as_float_array(start, "start", shape=(None,))
+        self._end = as_float_array(end, "end", shape=self.start.shape)
+        points = as_float_array(points, "points", shape=(None, 3))
+        if points.shape[0] < 2:
+            raise InvalidInputError(f"points must give at least 2 places along the line, got {points.shape[0]}")
+        arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+        self._share = np.linspace(0.0, 1.0, points.shape[0])
+        # the arc length as a share of the whole, strictly increasing (a point that barely moves: the line itself)
+        total = arc[-1]
+        self._arc = arc / total if total > 1e-9 else self._share.copy()
+        self._arc = np.maximum.accumulate(self._arc + 1e-9 * self._share)
+        self._arc /= self._arc[-1]
+        self._t0 = float(time)
+        self._duration = check_positive(duration, "duration")
+
+    @property
+    def end(self) -> np.ndarray:
+        return self._end.copy()
+
+    @property
+    def end_time(self) -> float:
+        return self._t0 + self._duration
+
+    def moving(self, time: float) -> bool:
+        return time < self.end_time
+
+    def point(self, time: float) -> tuple[np.ndarray, np.ndarray]:
+        """The point on the line and its velocity at ``time`` [s], two arrays of shape (d,)."""
+        s, ds, _ = minimum_jerk((time - self._t0) / self._duration)
+        share = float(np.interp(s, self._arc, self._share))
+        k = min(int(np.searchsorted(self._arc, s, side="right")), self._arc.size - 1)
+        slope = (self._share[k] - self._share[k - 1]) / max(self._arc[k] - self._arc[k - 1], 1e-12)  # d l / d arc
+        rate = slope * ds / self._duration
+        delta = self._end - self.start
+        return self.start + share * delta, rate * delta
 
 
 class SmoothPath:

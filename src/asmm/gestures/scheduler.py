@@ -45,22 +45,18 @@ from ..control.controllers import (ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAM
 from ..errors import InvalidInputError
 from ..kinematics.body import SIDES, Character
 from ..kinematics.presets import chain_name
-from ..kinematics.volumes import OBSTACLE_PARTS, REFERENCE_HEIGHT, body_ellipsoids
+from ..kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
 from ..kinematics.hand import FINGER_NAMES, PALM_NORMALS
 from ..motion import Caption, Motion, TargetMark
 from .program import Expressivity, Gesture, HandTarget, MotorProgram
-from .targets import hand_shape
+from .hands import meeting_targets
+from .targets import hand_shape, palm_direction
 
-__all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE", "HAND_SEPARATION"]
+__all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE"]
 
 #: Synchronisation slows a sub-loop by at most this factor: one that is already at its target (a palm
 #: that already faces the right way) keeps enough speed to hold it while the arm moves.
 MIN_TIME_SCALE = 0.2
-
-#: Least distance [m] across the body between the wrist targets of two hands handed over together (at the
-#: reference height): twice the radius of a hand's capsule (:func:`~asmm.kinematics.volumes.limb_capsules`)
-#: and 1 cm, so the hands meet side by side, palms about 1 cm apart, instead of at one point.
-HAND_SEPARATION = 0.07
 
 #: Accepted control periods [s]: finer is slow for nothing, coarser makes the loops overshoot.
 DT_RANGE = (0.001, 0.05)
@@ -335,7 +331,15 @@ class Scheduler:
         for unit in units:  # two targets of one hand handed over together: the later one wins
             kept = [u for u in kept if not (u.slots & unit.slots)] + [unit]
         units = kept
-        _keep_hands_apart(units, HAND_SEPARATION * self.character.height / REFERENCE_HEIGHT)
+        if _keep_hands_apart(units, self.character.height):
+            # hands that meet and were given no palm face each other, palms about 1 cm apart (a hand's own
+            # direction, the forearm's, would cross the other's)
+            for unit in [u for u in units if u.part == "position"]:
+                if not any(u.chain == unit.chain and u.part == "palm" for u in units):
+                    side = "right" if unit.chain == chain_name("right", "arm") else "left"
+                    expressivity = gesture_expressivity if unit.source.expressivity is None else unit.source.expressivity
+                    units.append(_Unit(unit.chain, "palm", unit.group,
+                                       expressivity.apply(ctrl[unit.chain].neutral_params[1]), palm_direction("inward", side)))
         self._synchronise(units, ctrl, horizon)
         if self.listener is not None:
             self.listener(self._t, list(due), gesture_expressivity, None)
@@ -420,20 +424,14 @@ class _Track:
         return self.position
 
 
-def _keep_hands_apart(units: list, separation: float) -> None:
-    """Fixed wrist targets of both hands handed over together, nearer than ``separation`` [m] across the body,
-    are moved apart along it, each to its own side: hands sent to one place meet there, side by side, instead
-    of passing through each other."""
+def _keep_hands_apart(units: list, height: float) -> bool:
+    """Move the fixed wrist targets of both hands among ``units`` apart when they meet (:func:`meeting_targets`)."""
     fixed = {u.chain: u for u in units if u.part == "position" and not callable(u.target)}
     right, left = fixed.get(chain_name("right", "arm")), fixed.get(chain_name("left", "arm"))
-    if right is None or left is None:
-        return
-    gap = float(right.target[0] - left.target[0])  # the right hand is on the +x side
-    if gap >= separation:
-        return
-    shift = np.array([(separation - gap) / 2.0, 0.0, 0.0])
-    right.target = right.target + shift
-    left.target = left.target - shift
+    moved = None if right is None or left is None else meeting_targets(right.target, left.target, height)
+    if moved is not None:
+        right.target, left.target = moved
+    return moved is not None
 
 
 def _with_dt(params, dt):

@@ -35,7 +35,7 @@ from threadpoolctl import threadpool_limits
 from ..control.controllers import REST_TOLERANCE
 from ..errors import InvalidInputError
 from ..kinematics.hand import FINGER_NAMES
-from ..kinematics.presets import SIDES, chain_name
+from ..kinematics.presets import ARM_REST, SIDES, chain_name
 from ..motion import Motion
 from .program import Expressivity, Gesture, HandTarget, MotorProgram
 from .scheduler import Scheduler
@@ -168,7 +168,7 @@ class Recording:
         for side in SIDES:
             arm = motion.q[chain_name(side, "arm")][0]
             shape = {f: motion.q[chain_name(side, f)][0] for f in FINGER_NAMES}
-            if np.max(np.abs(arm)) < REST_TOLERANCE and all(np.allclose(shape[f], relaxed[f], atol=1e-3)
+            if np.max(np.abs(arm - ARM_REST)) < REST_TOLERANCE and all(np.allclose(shape[f], relaxed[f], atol=1e-3)
                                                             for f in FINGER_NAMES):
                 continue
             out.append(HandTarget(side, position=motion.control_points(chain_name(side, "arm"))[0],

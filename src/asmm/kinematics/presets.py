@@ -49,6 +49,8 @@ __all__ = [
     "mirror_vectors",
     "ARM_JOINT_NAMES",
     "ARM_RANGES_DEG",
+    "ARM_REST_DEG",
+    "ARM_REST",
     "SIDES",
     "MIRROR",
     "WRIST_FRAME",
@@ -85,6 +87,14 @@ ARM_RANGES_DEG = (
     (-70.0, 80.0),
     (-30.0, 20.0),
 )
+
+#: The rest posture of an arm, the start of every animation and where a ``rest`` target goes back to [deg]:
+#: hanging along the body, the elbow a little bent as a relaxed arm's is (not straight against its stop,
+#: where no small joint motion can lift the hand: a reach from there would start sideways).
+ARM_REST_DEG = (0.0, 0.0, 0.0, 15.0, 0.0, 0.0, 0.0)
+#: :data:`ARM_REST_DEG` in radians, shape (7,).
+ARM_REST = np.radians(ARM_REST_DEG)
+ARM_REST.flags.writeable = False
 
 #: The two sides of the body, the character's own right and left.
 SIDES = ("right", "left")

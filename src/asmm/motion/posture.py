@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..kinematics.presets import SIDES, chain_name, mirror_vectors
+from ..kinematics.presets import ARM_REST, SIDES, chain_name, mirror_vectors
 from ..kinematics.volumes import CORE_MARGIN, limb_intrusions
 from .motion import Motion
 
@@ -68,4 +68,4 @@ def elbow_asymmetry(motion: Motion, time: float) -> float:
 def rest_error(motion: Motion, time: float) -> dict:
     """Largest distance of a joint of each arm from its rest angle at ``time`` [s]: side -> [rad]."""
     i = _frame(_check(motion), time)
-    return {side: float(np.max(np.abs(motion.q[chain_name(side, "arm")][i]))) for side in SIDES}
+    return {side: float(np.max(np.abs(motion.q[chain_name(side, "arm")][i] - ARM_REST))) for side in SIDES}
