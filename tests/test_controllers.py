@@ -192,3 +192,20 @@ def test_a_rest_goes_back_to_the_rest_posture_with_one_speed_peak():
     speed = np.linalg.norm(np.diff(wrists, axis=0), axis=1) / 0.02
     peaks, _ = find_peaks(np.r_[0.0, speed, 0.0], prominence=0.05 * speed.max())
     assert len(peaks) == 1
+
+
+@pytest.mark.parametrize("place", ["chest right near", "chin right far", "head right near"])
+def test_a_reach_from_rest_leaves_it_smoothly(place):
+    # from the hanging arm a straight line cannot be followed (the first steps went sideways, then back: jerk
+    # gap about -2.2 below minimum jerk, path ratio 1.3 with the true gradient); the arm now follows a smooth
+    # joint-space way to the posture its own loop finds on a copy
+    from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+    from asmm.motion.quality import measure_movement
+
+    arm = CHARACTER.arm("right")
+    ctrl = ArmController(arm, None, PALM_NORMALS["right"], body=body_ellipsoids(CHARACTER.height, OBSTACLE_PARTS))
+    ctrl.set_position(place_position(CHARACTER, place))
+    assert ctrl._leave is not None
+    m = measure_movement(np.concatenate([np.repeat(ctrl.wrist_position()[None], 5, axis=0), _run(ctrl, 90)]), 0.02)
+    assert m.jerk_gap > -1.5 and m.path_ratio < 1.2 and m.peak_acceleration < 7.0
+    assert 0.4 <= m.peak_time <= 0.6 and ctrl.position_distance() < 0.005

@@ -80,12 +80,20 @@ CORRECTION_ALIGNMENT = 0.7
 SENSITIVITY_SMOOTHING = 0.1
 #: Largest joint speed of the tracking, in multiples of the loop's ``max_speed``.
 SPEED_CAP = 3.0
-#: A target the wrist comes no nearer to, by HOLD_PROGRESS [m] in HOLD_TIME [s] after its plan has ended, is
+#: A reach from the rest posture leaves it on a smooth joint-space way to the posture the loop reaches the
+#: target in (found on a copy of the arm), its middle this share of the way from the middle of the straight
+#: joint-space line towards the middle of the copy's own way (1: the copy's way; 0: the straight line).
+LEAVE_BLEND = 0.5#: A target the wrist comes no nearer to, by HOLD_PROGRESS [m] in HOLD_TIME [s] after its plan has ended, is
 #: given up: the plan stops where the wrist is, and the hand comes to rest there (as near as it gets).
 HOLD_TIME = 0.3
 HOLD_PROGRESS = 0.001
 #: Bounds of the observed wrist displacement per radian of the position joints [m/rad] (the tracking's step size).
 _SENSITIVITY_RANGE = (0.05, 1.0)
+#: Comfortable postures (traded against the palm's accuracy): the palm's swivel may not raise the elbow more than
+#: this over the shoulder [m] (at the reference height), and the palm uses the wrist's flexion and extension up to
+#: COMFORT_WRIST_FLEXION [rad] only.
+COMFORT_ELBOW_RISE = 0.04
+COMFORT_WRIST_FLEXION = np.radians(60.0)
 #: Radius of the hand about the wrist centre kept out of the body [m] (at the reference height).
 _HAND_RADIUS = 0.03
 #: Neutral loop parameters of the arm position loop (distances in metres): the defaults of
@@ -364,11 +372,12 @@ class ArmController:
         if body:
             self.position_model = BodyAvoidance(self.position_model, body, radius=_HAND_RADIUS * height / REFERENCE_HEIGHT, height=height)
         self.posture_model = SwivelPosture(arm, body, height) if natural_posture else None
-        self.palm_model = PalmNormalGradient(arm, palm_normal, posture=self.posture_model)
+        self.palm_model = PalmNormalGradient(arm, palm_normal, posture=self.posture_model, wrist_flexion=COMFORT_WRIST_FLEXION)
         #: The palm while the wrist is carried to a far target: the distal joints turn it, the swivel keeps
         #: the natural posture of the wrist where it is (a swivel chosen for the palm on the way would be
         #: one for the wrong place, and may leave the shoulder against a stop there).
-        self.transport_model = PalmNormalGradient(arm, palm_normal, posture=self.posture_model, swivel=False)
+        self.transport_model = PalmNormalGradient(arm, palm_normal, posture=self.posture_model, swivel=False,
+                                                  wrist_flexion=COMFORT_WRIST_FLEXION)
         self._rest_models = (AngleGradient(self.wrist), AngleGradient(self.palm_model))
         self.resting = False
         self._posture_best = None  # (smallest swivel error [rad], when [s], current error [rad]), see _track_posture
@@ -376,6 +385,7 @@ class ArmController:
         self.rest_wrist = arm.frames(ARM_REST)[WRIST_FRAME, :3, 3]
         q0 = ARM_REST.copy() if q0 is None else as_float_array(q0, "q0", shape=(7,))
         q0 = np.clip(q0, arm.lower, arm.upper)
+        self._comfort_rise = COMFORT_ELBOW_RISE * height / REFERENCE_HEIGHT
         self._pos = _SubLoop(self.position_model, q0[POSITION_JOINTS], ARM_PARAMETERS if position_params is None else position_params)
         # the palm sub-loop moves the swivel angle (a virtual, unbounded coordinate) and the distal joints
         self._palm = _SubLoop(self.palm_model, np.r_[0.0, q0[DISTAL_JOINTS]],
@@ -390,6 +400,9 @@ class ArmController:
         self._hold = (np.inf, 0.0)  # (best distance to the target [m], when [s]) once the plan has ended
         self._correction = np.zeros(3)  # added to the unit direction asked of the map: its observed error, integrated
         self._mode = "track"  # "track" the plan; "reach" with the paper's loop once it leads no nearer; "held" there
+        self._leave = None  # the joint-space way out of the rest posture (see _leaving_rest)
+        self._wrist_velocity = np.zeros(3)  # over the last step [m/s]
+        self._dry = False  # a copy run ahead by _leaving_rest
         self._last_wrist = None  # the wrist positions at the last two tracking steps [m], the older first
         self._asked = None  # the unit wrist direction asked at the last step, shape (3,)
         self._frames = None  # joint frames of the current q, computed when first asked for after a step
@@ -449,11 +462,23 @@ class ArmController:
             self._plan, self._path = None, (self._time, offset, reach_duration(float(np.linalg.norm(offset))) / scale)
             return
         self._path = None
-        if self._plan is None or was_resting or self._plan.start.shape != (3,) or not self._plan.moving(self._clock):
+        if self._leave is not None and self._leave.moving(self._clock):
+            # taken up while the arm leaves rest on its joint-space way: the way's velocity carries on, fading,
+            # and the new sub-movement starts from where that ends (velocity continuous, as a superposition)
+            self._plan = Plan(wrist)
+            self._plan.glide(self._clock, self._wrist_velocity, max(self._leave.end_time - self._clock, 2 * params.dt))
+            self._sensitivity = ARM_PARAMETERS.sensitivity
+            self._correction = np.zeros(3)
+        elif self._plan is None or was_resting or self._plan.start.shape != (3,) or not self._plan.moving(self._clock):
             self._plan = Plan(wrist)
             self._sensitivity = ARM_PARAMETERS.sensitivity  # a new movement: what the last one's end saw says little
             self._correction = np.zeros(3)
-        self._plan.add(self._clock, target, reach_duration(float(np.linalg.norm(target - self._plan.end))) / scale)
+        duration = reach_duration(float(np.linalg.norm(target - self._plan.end))) / scale
+        self._plan.add(self._clock, target, duration)
+        self._leave = None
+        if (not self._dry and self.online_model is None and self._plan.n_movements == 1
+                and self.rest_error() < np.radians(3.0)):  # (a map that learns online drives its reaches itself)
+            self._leave = self._leaving_rest(target, params, duration)
 
     def set_palm(self, normal, params: LoopParameters | None = None) -> None:
         """A new palm orientation: the unit normal the palm should face, world frame, shape (3,)."""
@@ -617,9 +642,14 @@ class ArmController:
         else:
             self._palm.step(q, None)
         turn = self._palm.q[0] - swivel_before
+        if self._leave is not None and self._leave.moving(self._clock) and abs(turn) > 0.0:
+            self._palm.q[0] = swivel_before  # the shoulder follows the joint-space line while the arm leaves rest
+            turn = 0.0
         if abs(turn) > _SMALLEST_TURN:
             shoulder = swivel_shoulder(self.arm, self._pos.q, turn)
-            if shoulder is None:  # the turn would leave the shoulder's range: the swivel stops there
+            if shoulder is not None and self._elbow_too_high(shoulder):
+                shoulder = None  # a comfortable elbow comes before the palm
+            if shoulder is None:  # the turn would leave the shoulder's range (or raise the elbow): the swivel stops there
                 self._palm.q[0] = swivel_before
                 self._palm.state.stop([0])
             else:
@@ -627,6 +657,8 @@ class ArmController:
         self._frames = self._q_now = None  # the angles have changed
         self._clock += self._pos.params.dt
         self._time += self._pos.params.dt
+        if wrist_before is not None:
+            self._wrist_velocity = (self.wrist_position() - wrist_before) / self._pos.params.dt
         if moved is not None and moved > 1e-4 and self._asked is not None:
             # what the step did, observed: the wrist's displacement per radian of the position joints, and its direction
             shift = self.wrist_position() - wrist_before
@@ -643,6 +675,46 @@ class ArmController:
             self._track_posture()
         else:
             self._posture_best = None  # the stall window starts once the wrist is there (or as near as it gets)
+
+    def _leaving_rest(self, target: np.ndarray, params: LoopParameters, duration: float):
+        """The way out of the rest posture to ``target``, or None if the copy of the arm does not get there.
+
+        From the rest posture the straight line is a way the map cannot give (the hanging arm can
+        only swing forward at first: its first steps go 70-85 deg away from the direction asked), so
+        the loop runs ahead on a copy of the arm (the internal model, as the synchronisation's dry
+        run), and the arm follows a smooth way in joint space to the posture the copy ends in, through
+        a middle drawn half-way from the copy's own (:data:`LEAVE_BLEND`), the wrist's speed along it
+        timed as minimum jerk over the plan's duration (:class:`~asmm.control.trajectory.ArcTimedLine`).
+        """
+        twin = self.copy()
+        twin._dry = True
+        twin.set_position(target, params)
+        angles = [twin._pos.q.copy()]
+        for _ in range(int(np.ceil((duration + 1.0) / params.dt))):
+            twin.step()
+            angles.append(twin._pos.q.copy())
+            if twin.position_reached():
+                break
+        if not twin.position_distance() < params.tolerance:
+            return None
+        if len(angles) < 2:
+            return None
+        angles = np.array(angles)
+        start, goal = angles[0], angles[-1]
+        # the middle of the copy's way, drawn towards the middle of the joint-space line (its wobbles smoothed out)
+        arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(self.wrist.forward(angles), axis=0), axis=1))]
+        middle = angles[int(np.searchsorted(arc, 0.5 * arc[-1]))]
+        way = np.stack([start, LEAVE_BLEND * middle + (1.0 - LEAVE_BLEND) * 0.5 * (start + goal), goal])
+        return ArcTimedLine(way, None, self.wrist.forward(way), self._clock, duration, forward=self.wrist.forward)
+
+    def _elbow_too_high(self, shoulder: np.ndarray) -> bool:
+        """Whether the shoulder angles ``shoulder`` (3,) would raise the elbow more than :data:`COMFORT_ELBOW_RISE`
+        over the shoulder, higher than it is now (a swivel of the palm's may not wing the elbow)."""
+        before = self.frames()[3, 2, 3]
+        rise = self._comfort_rise
+        if before - self.arm.base[2, 3] > rise:  # already high (the wrist's own posture): only no higher
+            return self.arm.frames(np.r_[shoulder, self._pos.q[3], self._palm.q[1:]])[3, 2, 3] > before + 1e-4
+        return self.arm.frames(np.r_[shoulder, self._pos.q[3], self._palm.q[1:]])[3, 2, 3] - self.arm.base[2, 3] > rise
 
     def _planned(self, lead: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """The planned wrist point [m] and velocity [m/s] ``lead`` seconds ahead (on the plans' clock for a plan)."""
@@ -693,6 +765,15 @@ class ArmController:
             self._last_wrist = None
             return None
         self._pos.saw(distance)
+        if self._leave is not None and self._leave.moving(self._clock):
+            q_point, q_velocity = self._leave.point(self._clock)
+            wanted = q_velocity + gain * (q_point - self._pos.q)
+            before = self._pos.state.q.copy()
+            self._pos.loop.drive(self._pos.state, wanted[None], np.array([float(np.sqrt(wanted @ wanted))]))
+            self._pos.moved()
+            self._last_wrist = None
+            step = self._pos.state.q[0] - before[0]
+            return float(np.sqrt(step @ step))
         point, velocity = self._planned()
         # the wrist one step on at its speed over the last two steps: what the step now commanded can still
         # change (the loop sees the wrist a step late; without this the feedback rings at a few hertz, and

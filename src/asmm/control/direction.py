@@ -404,6 +404,9 @@ class PalmNormalGradient(DirectionModel):
     swivel : bool
         Whether the palm may turn the swivel; False leaves it to ``posture`` (the palm then turns with
         the distal joints alone), as while the wrist is carried to a far target (the controller's choice).
+    wrist_flexion : float, optional
+        Largest wrist flexion and extension the palm may use [rad] (within the arm's range; all of
+        it by default): a comfortable range, traded against the palm's accuracy.
 
     Attributes
     ----------
@@ -418,7 +421,8 @@ class PalmNormalGradient(DirectionModel):
     n_inputs = 7
     n_dof = 4
 
-    def __init__(self, arm, palm_normal, posture=None, elbow_direction=None, swivel: bool = True):
+    def __init__(self, arm, palm_normal, posture=None, elbow_direction=None, swivel: bool = True,
+                 wrist_flexion: float | None = None):
         check_arm(arm)
         if not isinstance(swivel, (bool, np.bool_)):
             raise InvalidInputError(f"swivel must be True or False, got {swivel!r}")
@@ -441,9 +445,12 @@ class PalmNormalGradient(DirectionModel):
         self.palm_local = normal / np.linalg.norm(normal)
         self.lower = np.r_[-np.inf, arm.lower[DISTAL_JOINTS]]
         self.upper = np.r_[np.inf, arm.upper[DISTAL_JOINTS]]
+        if wrist_flexion is not None:
+            limit = check_positive(wrist_flexion, "wrist_flexion")
+            self.lower[2], self.upper[2] = max(self.lower[2], -limit), min(self.upper[2], limit)
         # the look-ahead's distal postures and their palm normals in the frame of the elbow
         grid = [np.linspace(lo + _STOP_MARGIN, hi - _STOP_MARGIN, k)
-                for lo, hi, k in zip(arm.lower[DISTAL_JOINTS], arm.upper[DISTAL_JOINTS], _LOOK_GRID)]
+                for lo, hi, k in zip(self.lower[1:], self.upper[1:], _LOOK_GRID)]
         self._look_q = np.stack(np.meshgrid(*grid, indexing="ij"), axis=-1).reshape(-1, 3)
         rot = rotation_matrices(arm.axes[DISTAL_JOINTS][None], self._look_q)  # (m, 3, 3, 3)
         self._look_normals = rot[:, 0] @ rot[:, 1] @ rot[:, 2] @ self.palm_local  # (m, 3)

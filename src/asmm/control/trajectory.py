@@ -108,16 +108,28 @@ class Plan:
         self._t0: list = []
         self._duration: list = []
         self._delta: list = []
+        self._glides: list = []  # (t0, duration, velocity): a velocity that fades out (see glide)
 
     @property
     def end(self) -> np.ndarray:
         """Where the plan ends, shape (d,)."""
-        return self.start + (np.sum(self._delta, axis=0) if self._delta else 0.0)
+        glided = sum((0.5 * duration * velocity for _, duration, velocity in self._glides), np.zeros_like(self.start))
+        return self.start + glided + (np.sum(self._delta, axis=0) if self._delta else 0.0)
 
     @property
     def end_time(self) -> float:
         """When its last sub-movement ends [s] (-inf for a plan that does not move)."""
-        return max((t + d for t, d in zip(self._t0, self._duration)), default=-np.inf)
+        ends = [t + d for t, d in zip(self._t0, self._duration)] + [t + d for t, d, _ in self._glides]
+        return max(ends, default=-np.inf)
+
+    def glide(self, time: float, velocity, duration: float) -> None:
+        """Carry on at ``velocity`` [units/s] from ``time`` [s], fading out as the minimum-jerk profile over ``duration``.
+
+        The velocity of a movement under way when the plan is made anew (it goes ``duration / 2`` times
+        ``velocity`` further): the sub-movements added after it start from where it ends.
+        """
+        velocity = as_float_array(velocity, "velocity", shape=self.start.shape)
+        self._glides.append((float(time), check_positive(duration, "duration"), velocity))
 
     def add(self, time: float, target, duration: float) -> None:
         """Add a sub-movement from :attr:`end` to ``target``, starting at ``time`` [s], lasting ``duration`` [s]."""
@@ -126,10 +138,15 @@ class Plan:
         self._duration.append(check_positive(duration, "duration"))
         self._delta.append(target - self.end)
 
+    @property
+    def n_movements(self) -> int:
+        """How many sub-movements (and glides) the plan holds."""
+        return len(self._t0) + len(self._glides)
+
     def hold(self, point) -> None:
         """Stop the plan at ``point`` (shape (d,)): it stays there from now on (a target given up)."""
         self.start = as_float_array(point, "point", shape=self.start.shape)
-        self._t0, self._duration, self._delta = [], [], []
+        self._t0, self._duration, self._delta, self._glides = [], [], [], []
 
     def point(self, time: float) -> tuple[np.ndarray, np.ndarray]:
         """The planned point and velocity at ``time`` [s]: two arrays of shape (d,) [units, units/s]."""
@@ -139,6 +156,11 @@ class Plan:
             s, ds, _ = minimum_jerk((time - t0) / duration)
             x += s * delta
             v += (ds / duration) * delta
+        for t0, duration, velocity in self._glides:
+            p = min(max((time - t0) / duration, 0.0), 1.0)
+            s, _, _ = minimum_jerk(p)
+            x += velocity * duration * (p - p**4 * (2.5 - 3.0 * p + p * p))  # the integral of 1 - s
+            v += velocity * (1.0 - s)
         return x, v
 
     def moving(self, time: float) -> bool:
@@ -147,36 +169,55 @@ class Plan:
 
 
 class ArcTimedLine:
-    """A straight line in one space timed so that a point it moves goes at minimum-jerk speed along its own path.
+    """A path in one space (joint angles) timed so that the point it moves goes at minimum-jerk speed along its way.
 
-    A rest drives every joint of an arm on one straight line in joint space, ``q(l) = start + l (end - start)``;
-    timed as minimum jerk in ``l``, the hand's speed would be skewed and flat-topped (a radian of
-    the shoulder moves the hand more as the arm straightens).  Here ``l(t)`` is chosen so that the
-    hand's distance travelled along its path follows the minimum-jerk profile instead: a single
+    A rest drives every joint of an arm on one straight line in joint space; timed as minimum jerk
+    along that line, the hand's speed would be skewed and flat-topped (a radian of the shoulder moves
+    the hand more as the arm straightens).  Here the path's parameter is chosen at each time so
+    that the hand's distance travelled follows the minimum-jerk profile instead: a single
     bell-shaped speed, peaking half-way.
 
     Parameters
     ----------
     start, end : array_like of shape (d,)
-        The line's ends (joint angles [rad]).
+        The ends of a straight line (joint angles [rad]); or ``start`` of shape (m, d), ``m >= 2``
+        places along a path (``end`` its last, or None), joined by a smooth curve.
     points : array_like of shape (m, 3)
-        Where the moved point is at ``m >= 2`` evenly spaced places along the line, first at ``start``
-        and last at ``end`` [m].
+        Where the moved point is at ``m >= 2`` places along the path: evenly spaced along a line
+        from ``start`` to ``end``, or at the places given [m].
     time : float
         When the movement starts [s].
     duration : float
         How long it lasts [s].
+    forward : callable, optional
+        ``forward(places) -> points`` of shape (k, 3): where the moved point is for places along a
+        curved path (places of shape (k, d)), to time the curve by its own points; without it the
+        ``points`` given are interpolated.
     """
 
-    def __init__(self, start, end, points, time: float, duration: float):
-        self.start = as_float_array(start, "start", shape=(None,))
-        self._end = as_float_array(end, "end", shape=self.start.shape)
+    def __init__(self, start, end, points, time: float, duration: float, forward=None):
+        start = np.asarray(start, dtype=np.float64)
         points = as_float_array(points, "points", shape=(None, 3))
         if points.shape[0] < 2:
-            raise InvalidInputError(f"points must give at least 2 places along the line, got {points.shape[0]}")
+            raise InvalidInputError(f"points must give at least 2 places along the path, got {points.shape[0]}")
+        if start.ndim == 2:  # places along a path: a smooth curve through them
+            places = as_float_array(start, "start", shape=(points.shape[0], None))
+            knots = np.linspace(0.0, 1.0, places.shape[0])
+            curve = CubicSpline(knots, places, axis=0, bc_type="clamped")
+            fine = np.linspace(0.0, 1.0, 65)
+            self._places = curve(fine)
+            points = np.asarray(forward(self._places), dtype=np.float64) if forward is not None else \
+                np.column_stack([np.interp(fine, knots, points[:, i]) for i in range(3)])
+            self.start = self._places[0].copy()
+            self._end = self._places[-1].copy()
+        else:
+            self.start = as_float_array(start, "start", shape=(None,))
+            self._end = as_float_array(end, "end", shape=self.start.shape)
+            share = np.linspace(0.0, 1.0, points.shape[0])
+            self._places = self.start[None] + share[:, None] * (self._end - self.start)[None]
         arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
         self._share = np.linspace(0.0, 1.0, points.shape[0])
-        # the arc length as a share of the whole, strictly increasing (a point that barely moves: the line itself)
+        # the arc length as a share of the whole, strictly increasing (a point that barely moves: the path itself)
         total = arc[-1]
         self._arc = arc / total if total > 1e-9 else self._share.copy()
         self._arc = np.maximum.accumulate(self._arc + 1e-9 * self._share)
@@ -196,14 +237,13 @@ class ArcTimedLine:
         return time < self.end_time
 
     def point(self, time: float) -> tuple[np.ndarray, np.ndarray]:
-        """The point on the line and its velocity at ``time`` [s], two arrays of shape (d,)."""
+        """The point on the path and its velocity at ``time`` [s], two arrays of shape (d,)."""
         s, ds, _ = minimum_jerk((time - self._t0) / self._duration)
-        share = float(np.interp(s, self._arc, self._share))
-        k = min(int(np.searchsorted(self._arc, s, side="right")), self._arc.size - 1)
-        slope = (self._share[k] - self._share[k - 1]) / max(self._arc[k] - self._arc[k - 1], 1e-12)  # d l / d arc
-        rate = slope * ds / self._duration
-        delta = self._end - self.start
-        return self.start + share * delta, rate * delta
+        k = min(max(int(np.searchsorted(self._arc, s, side="right")), 1), self._arc.size - 1)
+        width = max(self._arc[k] - self._arc[k - 1], 1e-12)
+        x = min(max((s - self._arc[k - 1]) / width, 0.0), 1.0)
+        a, b = self._places[k - 1], self._places[k]
+        return a + x * (b - a), (b - a) * (ds / self._duration) / width
 
 
 class SmoothPath:

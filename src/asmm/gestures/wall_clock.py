@@ -139,13 +139,10 @@ class Recording:
                 own = target.expressivity if target.expressivity is not None else event.expressivity
                 own = None if own == first else own
                 if event.tracker is not None:
-                    points = [(t, p) for t, p in event.path]
-                    if len(points) > 1:
-                        path = np.array([[t, *p] for t, p in points])
-                        target = HandTarget(target.side, event.at, path=path, label="dragged", expressivity=own)
-                    else:
-                        target = HandTarget(target.side, event.at, position=points[0][1] if points else target.position,
-                                            label="dragged", expressivity=own)
+                    # a path even of one point: a dragged target is tracked from where the hand is, as it was live
+                    points = [(t, p) for t, p in event.path] or [(0.0, target.position)]
+                    path = np.array([[t, *p] for t, p in points])
+                    target = HandTarget(target.side, event.at, path=path, label="dragged", expressivity=own)
                 else:
                     target = HandTarget(target.side, event.at, position=target.position, path=target.path,
                                         palm=None if target.rest else target.palm, shape=target.shape,
