@@ -56,7 +56,7 @@ from asmm.gestures.targets import (
 from asmm.kinematics.body import Character
 from asmm.kinematics.volumes import limb_capsules
 from asmm.motion.posture import elbow_asymmetry, intrusion_frames, rest_error
-from asmm.motion.quality import fitts_fit, movements
+from asmm.motion.quality import fitts_fit, measure_movement, movements
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -155,16 +155,17 @@ def bvh_wrists(motion, folder):
     import bvhio
 
     from asmm.export import write_bvh
+    from asmm.export.bvh import BVH_FROM_WORLD
 
-    path = write_bvh(motion, Path(folder) / "motion.bvh")
+    scale = 100.0  # write_bvh's centimetres
+    path = write_bvh(motion, Path(folder) / "motion.bvh", scale=scale)
     root = bvhio.readAsHierarchy(str(path))
     joints = {j.Name: j for j, _, _ in root.layout()}
     out = {f"{side}_arm": [] for side in ("right", "left")}
     for frame in range(motion.n_frames):
         root.loadPose(frame)
         for side in ("right", "left"):
-            x, y, z = joints[f"{side}_wrist"].PositionWorld
-            out[f"{side}_arm"].append((x / 100.0, -z / 100.0, y / 100.0))  # Y up, centimetres -> Z up, metres
+            out[f"{side}_arm"].append(BVH_FROM_WORLD.T @ np.array(list(joints[f"{side}_wrist"].PositionWorld)) / scale)
     return {k: np.array(v) for k, v in out.items()}
 
 
@@ -257,7 +258,6 @@ def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figu
               f"({int((rise > 0.05).sum())} of {rise.size} above 5 cm) | |")
         print(f"| wrist flexion at the end of gestures | 95th percentile {np.quantile(flexion, 0.95):.0f} deg | |")
     print()
-    reaches = [x for _, x in pooled if x.kind == "reach"]
     worst = sorted(((n, x) for n, x in pooled if x.kind == "reach"), key=lambda t: t[1].measures.jerk_gap)[:5]
     print("jerkiest reaches: " + "; ".join(f"{n}, {x.chain} to {x.label or 'a position'} "
                                            f"(jerk gap {x.measures.jerk_gap:.2f}, ratio {x.measures.path_ratio:.2f})" for n, x in worst))
@@ -266,11 +266,63 @@ def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figu
           f"90th percentile {q([r.path_ratio for r in g], 0.9):.3f}; jerk gap median {np.median([r.jerk_gap for r in g]):.2f}; "
           f"peak acceleration 90th percentile {q([r.peak_acceleration for r in g], 0.9):.1f} m/s^2")
     print()
+    leaving_rest_report(character, scheduler)
     if figure is not None:
         draw_paths(motions["asmm demo"], figure)
         print(f"figure: {figure}")
         print()
-    return reaches
+    return motions
+
+
+def leaving_rest_report(character, scheduler):
+    """Reaches from the rest posture to every reachable place, with and without the joint-space way out of rest.
+
+    Without it (``ArmController(leave_rest=False)``) the wrist tracks the straight line from rest; also printed:
+    how closely its first 0.3 s follow the direction asked (the cosine between the direction to the target and
+    the wrist's displacement over each step), and the time a hand-over from rest takes with the copy run ahead.
+    """
+    from asmm.control.controllers import ArmController
+    from asmm.kinematics.hand import PALM_NORMALS
+
+    arm = character.arm("right")
+    reachable_places = [p for p in places() if reachable(character, place_position(character, p))]
+    rows = {}
+    for leave in (False, True):
+        measures, cosines, seconds = [], [], []
+        for p in reachable_places:
+            ctrl = ArmController(arm, scheduler.wrist_maps.get("right"), PALM_NORMALS["right"], body=scheduler.body,
+                                 height=character.height, leave_rest=leave)
+            goal = place_position(character, p)
+            start = time.perf_counter()
+            ctrl.set_position(goal)
+            seconds.append(time.perf_counter() - start)
+            wrists = [ctrl.wrist_position().copy()] * 5
+            for _ in range(100):
+                ctrl.step()
+                wrists.append(ctrl.wrist_position().copy())
+            w = np.array(wrists)
+            steps = np.diff(w[4:20], axis=0)  # the first 0.3 s
+            towards = goal - w[4:19]
+            moving = np.linalg.norm(steps, axis=1) > 1e-5
+            cosines += list(np.einsum("ij,ij->i", steps[moving], towards[moving])
+                            / (np.linalg.norm(steps[moving], axis=1) * np.linalg.norm(towards[moving], axis=1)))
+            m = measure_movement(w, scheduler.dt)
+            if m is not None:
+                measures.append(m)
+        rows[leave] = (measures, cosines, seconds)
+    print(f"## Reaches from the rest posture ({len(reachable_places)} places, ASMM, the right arm alone)")
+    print("| way | path ratio p50 / max | jerk gap p50 / min | peak acc max [m/s^2] | cosine, direction to the target vs "
+          "the wrist's step, first 0.3 s (median) | hand-over [ms] (median / max) |")
+    print("|---|---|---|---|---|---|")
+    for leave, name in ((False, "the straight line tracked"), (True, "the joint-space way out of rest")):
+        measures, cosines, seconds = rows[leave]
+        ratio = [m.path_ratio for m in measures]
+        jerk = [m.jerk_gap for m in measures]
+        print(f"| {name} | {np.median(ratio):.3f} / {max(ratio):.3f} | {np.median(jerk):.2f} / {min(jerk):.2f} | "
+              f"{max(m.peak_acceleration for m in measures):.1f} | {np.median(cosines):.2f} | "
+              f"{np.median(seconds) * 1000:.0f} / {max(seconds) * 1000:.0f} |")
+    print()
+
 
 
 def draw_paths(motion, path):
@@ -310,18 +362,18 @@ def draw_paths(motion, path):
     plt.close(fig)
 
 
-def posture_report(character, scheduler, n_gestures, rng):
-    """Print the posture measures: limbs inside the body, mirror asymmetry, rest error."""
-    programs = {"asmm demo": demo_program(character)}
-    programs.update({f"examples/{f.name}": load_gesture_file(f, character)[0] for f in sorted(EXAMPLES.glob("*.yaml"))})
+def posture_report(character, scheduler, n_gestures, rng, played):
+    """Print the posture measures: limbs inside the body, mirror asymmetry, rest error.
+
+    ``played`` holds the motions of ``asmm demo`` and of the examples, already played by :func:`human_report`.
+    """
     program, kinds = random_gestures(character, n_gestures, rng)
-    programs[f"{n_gestures} random two-hand gestures"] = program
     print("## Postures")
     print("| program | frames | with an upper arm or forearm inside the body |")
     print("|---|---:|---:|")
-    motions = {}
-    for name, prog in programs.items():
-        motions[name] = m = scheduler.run(prog)
+    motions = {name: m for name, m in played.items() if name == "asmm demo" or name.startswith("examples/")}
+    motions[f"{n_gestures} random two-hand gestures"] = scheduler.run(program)
+    for name, m in motions.items():
         inside = intrusion_frames(m)
         print(f"| {name} | {m.n_frames} | {inside.sum()} ({inside.mean() * 100:.1f} %) |")
     m = motions[f"{n_gestures} random two-hand gestures"]
@@ -350,7 +402,7 @@ def main():
     scheduler = Scheduler(character, maps)
 
     # ---------------------------------------------------------------- human-likeness
-    human_report(character, scheduler, Scheduler(character), args.random, rng, args.from_bvh, args.figure)
+    played = human_report(character, scheduler, Scheduler(character), args.random, rng, args.from_bvh, args.figure)
 
     # ---------------------------------------------------------------- palm accuracy
     reachable_places = [p for p in places() if reachable(character, place_position(character, p))]
@@ -405,7 +457,7 @@ def main():
         print(f"{name:10s} peak wrist speed {peak:.2f} m/s, within {ARM_PARAMETERS.tolerance:g} m after {duration:.2f} s, "
               f"{n_peaks} speed peak(s)")
     print()
-    posture_report(character, scheduler, args.gestures, rng)
+    posture_report(character, scheduler, args.gestures, rng, played)
 
 
 if __name__ == "__main__":

@@ -184,9 +184,7 @@ def test_palm_up_from_palm_down_is_reached_as_near_as_the_oracle(place):
     ctrl, wrist = _palm_up_after_palm_down(character, place)
     best = palm_oracle(character, "right", wrist, palm_direction("up"), starts=8)
     assert np.linalg.norm(ctrl.wrist_position() - wrist) < 0.02  # the palm did not move the wrist away
-    # within 6 deg of the oracle (at chest centre far the planned straight reach ends in a posture whose forearm
-    # stop leaves 5.1 deg; the look-ahead's point is the turn with room: it used to end 90 deg off)
-    assert np.degrees(ctrl.palm_angle()) < best.palm_error + 6.0
+    assert np.degrees(ctrl.palm_angle()) < best.palm_error + 5.0
 
 
 def test_the_look_ahead_keeps_the_wrist_and_beats_the_current_posture():

@@ -86,3 +86,33 @@ def test_a_smooth_path_passes_its_points_with_no_corner():
     assert SmoothPath(rows[:1]).point(0.5)[0].tolist() == [0.0, 0.0, 0.0]
     with pytest.raises(InvalidInputError, match="increasing"):
         SmoothPath(rows[::-1])
+
+
+def test_an_arc_timed_path_moves_its_point_at_minimum_jerk_speed():
+    from asmm.control.trajectory import ArcTimedPath
+    from asmm.motion.quality import measure_movement
+
+    # a two-joint planar arm: equal joint steps move the hand unevenly, the timing evens them out
+    def forward(q):
+        q = np.atleast_2d(q)
+        elbow = np.c_[np.cos(q[:, 0]), np.sin(q[:, 0])] * 0.3
+        hand = elbow + np.c_[np.cos(q[:, 0] + q[:, 1]), np.sin(q[:, 0] + q[:, 1])] * 0.25
+        return np.c_[hand, np.zeros(len(q))]
+
+    path = ArcTimedPath([[0.0, 0.1], [1.2, 2.0]], forward, 0.5, 1.0)
+    times = np.arange(0.0, 2.0, 0.02)
+    places = np.array([path.point(t)[0] for t in times])
+    np.testing.assert_allclose(places[0], [0.0, 0.1]) and np.testing.assert_allclose(places[-1], [1.2, 2.0])
+    np.testing.assert_allclose((places[:, 1] - 0.1) / 1.9, places[:, 0] / 1.2, atol=1e-9)  # on the straight line
+    velocity = np.array([path.point(t)[1] for t in times])
+    np.testing.assert_allclose(np.gradient(places, times, axis=0)[30:70], velocity[30:70], atol=0.05)
+    hand = forward(places)
+    speed = np.linalg.norm(np.gradient(hand, times, axis=0), axis=1)
+    length = np.sum(np.linalg.norm(np.diff(hand, axis=0), axis=1))
+    _, ds, _ = minimum_jerk((times - 0.5) / 1.0)
+    np.testing.assert_allclose(speed, length * ds, atol=0.04 * speed.max())  # the hand's speed is minimum jerk's
+    joints = np.linalg.norm(velocity, axis=1)
+    assert np.abs(joints / joints.max() - ds / ds.max()).max() > 0.1  # (the joints' is not)
+    assert measure_movement(hand, 0.02).peak_time == pytest.approx(0.5, abs=0.03)
+    with pytest.raises(InvalidInputError, match="places"):
+        ArcTimedPath([[0.0, 0.0]], forward, 0.0, 1.0)

@@ -42,7 +42,7 @@ from .learned_map import ASMMMap
 from .loop import LoopState, RowParameters, SensoryMotorLoop, advance_rows
 from .online import OnlineDirection, OnlineLearning
 from .settings import LoopParameters
-from .trajectory import ArcTimedLine, Plan, minimum_jerk, reach_duration
+from .trajectory import ArcTimedPath, Plan, minimum_jerk, reach_duration
 
 __all__ = ["AngleController", "ArmController", "step_controllers", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "TRANSPORT_DISTANCE", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
 
@@ -83,8 +83,9 @@ SPEED_CAP = 3.0
 #: A reach from the rest posture leaves it on a smooth joint-space way to the posture the loop reaches the
 #: target in (found on a copy of the arm), its middle this share of the way from the middle of the straight
 #: joint-space line towards the middle of the copy's own way (1: the copy's way; 0: the straight line).
-LEAVE_BLEND = 0.5#: A target the wrist comes no nearer to, by HOLD_PROGRESS [m] in HOLD_TIME [s] after its plan has ended, is
-#: given up: the plan stops where the wrist is, and the hand comes to rest there (as near as it gets).
+LEAVE_BLEND = 0.5
+#: A target the wrist comes no nearer to, by HOLD_PROGRESS [m] in HOLD_TIME [s] after its plan has ended, is left
+#: to the paper's loop; once that comes no nearer either, the plan stops where the wrist is (as near as it gets).
 HOLD_TIME = 0.3
 HOLD_PROGRESS = 0.001
 #: Bounds of the observed wrist displacement per radian of the position joints [m/rad] (the tracking's step size).
@@ -184,6 +185,12 @@ class _SubLoop:
         """After a step: count the steps slower than :data:`SETTLED_SPEED`."""
         v = self.state.v[0]
         self.slow_steps = self.slow_steps + 1 if float(np.sqrt(v @ v)) < SETTLED_SPEED else 0
+
+
+def _drive_joints(sub: _SubLoop, velocity: np.ndarray) -> None:
+    """One step of ``sub`` at the joint ``velocity`` [rad/s] of shape (n_dof,) (a joint-space plan tracked)."""
+    sub.loop.drive(sub.state, velocity[None], np.array([float(np.sqrt(velocity @ velocity))]))
+    sub.moved()
 
 
 def step_controllers(controllers) -> None:
@@ -344,6 +351,9 @@ class ArmController:
     online : OnlineLearning, optional
         Let the wrist map keep learning from every step of the position loop
         (:mod:`asmm.control.online`; needs ``wrist_map``).  None (the default) leaves the map as learned.
+    leave_rest : bool
+        A reach from the rest posture follows the joint-space way the loop finds on a copy of the arm
+        (see :meth:`set_position`); False tracks the straight line from rest too.
 
     Attributes
     ----------
@@ -357,7 +367,7 @@ class ArmController:
 
     def __init__(self, arm: KinematicChain, wrist_map: ASMMMap | None, palm_normal, position_params=None,
                  palm_params=None, q0=None, body=(), height: float = REFERENCE_HEIGHT, natural_posture: bool = True,
-                 online: OnlineLearning | None = None):
+                 online: OnlineLearning | None = None, leave_rest: bool = True):
         self.arm = check_arm(arm)
         self.wrist = arm_wrist_chain(arm)
         body = tuple(body)
@@ -365,6 +375,9 @@ class ArmController:
             raise InvalidInputError("online learning needs a wrist map (wrist_map): GSMM has nothing to learn")
         #: The online-learning wrist direction (None when the map does not learn).
         self.online_model = None if online is None else OnlineDirection(self.wrist, wrist_map, online)
+        if not isinstance(leave_rest, (bool, np.bool_)):
+            raise InvalidInputError(f"leave_rest must be True or False, got {leave_rest!r}")
+        self.leave_rest = bool(leave_rest)
         if self.online_model is not None:
             self.position_model = self.online_model
         else:
@@ -378,7 +391,6 @@ class ArmController:
         #: one for the wrong place, and may leave the shoulder against a stop there).
         self.transport_model = PalmNormalGradient(arm, palm_normal, posture=self.posture_model, swivel=False,
                                                   wrist_flexion=COMFORT_WRIST_FLEXION)
-        self._rest_models = (AngleGradient(self.wrist), AngleGradient(self.palm_model))
         self.resting = False
         self._posture_best = None  # (smallest swivel error [rad], when [s], current error [rad]), see _track_posture
         #: Where the wrist centre is at rest [m], shape (3,).
@@ -392,9 +404,8 @@ class ArmController:
                               PALM_PARAMETERS if palm_params is None else palm_params)
         self.target_position: np.ndarray | Callable | None = None
         self._path_start = 0.0
-        self._time = 0.0  # control time since the controller was made [s]
-        self._clock = 0.0  # the plans' clock [s]: it runs slower while the wrist lags behind its plan
-        self._plan = None  # the planned wrist trajectory (a Plan, for a fixed target), or the rest's (an ArcTimedLine)
+        self._clock = 0.0  # control time since the controller was made [s]: the plans' clock
+        self._plan = None  # the planned wrist trajectory (a Plan, for a fixed target), or the rest's (an ArcTimedPath)
         self._path = None  # (clock at the hand-over, the offset of the wrist from the path's start [m], its duration [s])
         self._sensitivity = ARM_PARAMETERS.sensitivity  # observed wrist displacement per radian of the position joints
         self._hold = (np.inf, 0.0)  # (best distance to the target [m], when [s]) once the plan has ended
@@ -402,7 +413,6 @@ class ArmController:
         self._mode = "track"  # "track" the plan; "reach" with the paper's loop once it leads no nearer; "held" there
         self._leave = None  # the joint-space way out of the rest posture (see _leaving_rest)
         self._wrist_velocity = np.zeros(3)  # over the last step [m/s]
-        self._dry = False  # a copy run ahead by _leaving_rest
         self._last_wrist = None  # the wrist positions at the last two tracking steps [m], the older first
         self._asked = None  # the unit wrist direction asked at the last step, shape (3,)
         self._frames = None  # joint frames of the current q, computed when first asked for after a step
@@ -441,7 +451,8 @@ class ArmController:
         of its distance divided by the expressivity's speed (the ratio of the neutral ``onset`` to
         ``params.onset``).  A target given while the plan still moves adds a sub-movement to it
         (co-articulation, the velocity continuous); a path starts from where the wrist is and
-        joins the path over the duration of that distance.
+        joins the path over the duration of that distance.  From the rest posture (with
+        ``leave_rest``) the arm first follows the joint-space way the loop finds on a copy of itself.
         """
         if not callable(target):
             target = as_float_array(target, "target", shape=(3,))
@@ -455,11 +466,11 @@ class ArmController:
         self._path_start = self._pos.elapsed
         scale = self._pos.neutral.onset / params.onset  # the expressivity's (and the synchronisation's) time scale
         wrist = self.wrist_position()
-        self._hold = (np.inf, self._time)
+        self._hold = (np.inf, self._clock)
         self._mode = "track"
         if callable(target):
             offset = wrist - np.asarray(target(0.0), dtype=np.float64)
-            self._plan, self._path = None, (self._time, offset, reach_duration(float(np.linalg.norm(offset))) / scale)
+            self._plan, self._path = None, (self._clock, offset, reach_duration(float(np.linalg.norm(offset))) / scale)
             return
         self._path = None
         if self._leave is not None and self._leave.moving(self._clock):
@@ -476,7 +487,7 @@ class ArmController:
         duration = reach_duration(float(np.linalg.norm(target - self._plan.end))) / scale
         self._plan.add(self._clock, target, duration)
         self._leave = None
-        if (not self._dry and self.online_model is None and self._plan.n_movements == 1
+        if (self.leave_rest and self.online_model is None and self._plan.n_movements == 1
                 and self.rest_error() < np.radians(3.0)):  # (a map that learns online drives its reaches itself)
             self._leave = self._leaving_rest(target, params, duration)
 
@@ -495,7 +506,7 @@ class ArmController:
         """Go back to the rest posture (:data:`~asmm.kinematics.presets.ARM_REST`: the arm hanging, the elbow a little bent).
 
         Every joint moves on one straight line in joint space to its rest angle, timed so that the
-        wrist's speed is minimum jerk (:class:`~asmm.control.trajectory.ArcTimedLine`) over the
+        wrist's speed is minimum jerk (:class:`~asmm.control.trajectory.ArcTimedPath`) over the
         duration of the wrist's distance; a later position or palm target ends the rest.
         """
         position_done = self.rest_reached() or self.position_reached()
@@ -510,10 +521,8 @@ class ArmController:
         scale = self._pos.neutral.onset / position_params.onset
         distance = float(np.linalg.norm(self.wrist_position() - self.rest_wrist))
         self._path = None
-        share = np.linspace(0.0, 1.0, 33)[:, None]
-        line = self.q[None] + share * (ARM_REST - self.q)[None]  # every joint on one straight line to its rest angle
-        wrists = self.arm.frames(line)[:, WRIST_FRAME, :3, 3]
-        self._plan = ArcTimedLine(self.q, ARM_REST, wrists, self._clock, reach_duration(distance) / scale)
+        self._plan = ArcTimedPath(np.stack([self.q, ARM_REST]), lambda q: self.arm.frames(q)[:, WRIST_FRAME, :3, 3],
+                                  self._clock, reach_duration(distance) / scale)
 
     def posture_settled(self) -> bool:
         """Whether the swivel has found the natural posture or comes no nearer.
@@ -624,7 +633,6 @@ class ArmController:
             self._rest_step()
             self._frames = self._q_now = None
             self._clock += self._pos.params.dt
-            self._time += self._pos.params.dt
             return
         target = self.current_target_position()
         wrist_before = moved = None
@@ -656,12 +664,11 @@ class ArmController:
                 self._pos.q[:3] = shoulder
         self._frames = self._q_now = None  # the angles have changed
         self._clock += self._pos.params.dt
-        self._time += self._pos.params.dt
         if wrist_before is not None:
-            self._wrist_velocity = (self.wrist_position() - wrist_before) / self._pos.params.dt
+            shift = self.wrist_position() - wrist_before
+            self._wrist_velocity = shift / self._pos.params.dt
         if moved is not None and moved > 1e-4 and self._asked is not None:
             # what the step did, observed: the wrist's displacement per radian of the position joints, and its direction
-            shift = self.wrist_position() - wrist_before
             length = float(np.sqrt(shift @ shift))
             lo, hi = _SENSITIVITY_RANGE
             self._sensitivity = min(max(self._sensitivity + SENSITIVITY_SMOOTHING * (length / moved - self._sensitivity), lo), hi)
@@ -679,15 +686,15 @@ class ArmController:
     def _leaving_rest(self, target: np.ndarray, params: LoopParameters, duration: float):
         """The way out of the rest posture to ``target``, or None if the copy of the arm does not get there.
 
-        From the rest posture the straight line is a way the map cannot give (the hanging arm can
-        only swing forward at first: its first steps go 70-85 deg away from the direction asked), so
+        From the rest posture the straight line is a way the map gives poorly (the hanging arm can
+        only swing forward at first: its first steps go well away from the direction asked), so
         the loop runs ahead on a copy of the arm (the internal model, as the synchronisation's dry
         run), and the arm follows a smooth way in joint space to the posture the copy ends in, through
         a middle drawn half-way from the copy's own (:data:`LEAVE_BLEND`), the wrist's speed along it
-        timed as minimum jerk over the plan's duration (:class:`~asmm.control.trajectory.ArcTimedLine`).
+        timed as minimum jerk over the plan's duration (:class:`~asmm.control.trajectory.ArcTimedPath`).
         """
         twin = self.copy()
-        twin._dry = True
+        twin.leave_rest = False
         twin.set_position(target, params)
         angles = [twin._pos.q.copy()]
         for _ in range(int(np.ceil((duration + 1.0) / params.dt))):
@@ -697,31 +704,29 @@ class ArmController:
                 break
         if not twin.position_distance() < params.tolerance:
             return None
-        if len(angles) < 2:
-            return None
         angles = np.array(angles)
         start, goal = angles[0], angles[-1]
         # the middle of the copy's way, drawn towards the middle of the joint-space line (its wobbles smoothed out)
         arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(self.wrist.forward(angles), axis=0), axis=1))]
         middle = angles[int(np.searchsorted(arc, 0.5 * arc[-1]))]
         way = np.stack([start, LEAVE_BLEND * middle + (1.0 - LEAVE_BLEND) * 0.5 * (start + goal), goal])
-        return ArcTimedLine(way, None, self.wrist.forward(way), self._clock, duration, forward=self.wrist.forward)
+        return ArcTimedPath(way, self.wrist.forward, self._clock, duration)
 
     def _elbow_too_high(self, shoulder: np.ndarray) -> bool:
         """Whether the shoulder angles ``shoulder`` (3,) would raise the elbow more than :data:`COMFORT_ELBOW_RISE`
         over the shoulder, higher than it is now (a swivel of the palm's may not wing the elbow)."""
         before = self.frames()[3, 2, 3]
-        rise = self._comfort_rise
-        if before - self.arm.base[2, 3] > rise:  # already high (the wrist's own posture): only no higher
-            return self.arm.frames(np.r_[shoulder, self._pos.q[3], self._palm.q[1:]])[3, 2, 3] > before + 1e-4
-        return self.arm.frames(np.r_[shoulder, self._pos.q[3], self._palm.q[1:]])[3, 2, 3] - self.arm.base[2, 3] > rise
+        after = self.arm.frames(np.r_[shoulder, self._pos.q[3], self._palm.q[1:]])[3, 2, 3]
+        if before - self.arm.base[2, 3] > self._comfort_rise:  # already high (the wrist's own posture): only no higher
+            return after > before + 1e-4
+        return after - self.arm.base[2, 3] > self._comfort_rise
 
-    def _planned(self, lead: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """The planned wrist point [m] and velocity [m/s] ``lead`` seconds ahead (on the plans' clock for a plan)."""
+    def _planned(self) -> tuple[np.ndarray, np.ndarray]:
+        """The planned wrist point [m] and velocity [m/s] now: the plan's, or the path's joined from the wrist."""
         if self._path is None:
-            return self._plan.point(self._clock + lead)
+            return self._plan.point(self._clock)
         start, offset, duration = self._path
-        elapsed = self._time + lead - start
+        elapsed = self._clock - start
         h = 0.5 * self._pos.params.dt
         ahead = np.asarray(self.target_position(elapsed + h), dtype=np.float64)
         behind = np.asarray(self.target_position(max(elapsed - h, 0.0)), dtype=np.float64)
@@ -743,13 +748,13 @@ class ArmController:
         and once that has settled the hand rests where it is.
         """
         p = self._pos.params
-        gain = TRACKING_GAIN * min(max(p.stiffness / self._pos.neutral.stiffness, GAIN_RANGE[0]), GAIN_RANGE[1])
+        gain = self._tracking_gain()
         distance = float(np.linalg.norm(target - wrist))
         if self._path is None and not self._plan.moving(self._clock) and self._mode != "held":
             best, since = self._hold
             if distance < best - HOLD_PROGRESS:
-                self._hold = (distance, self._time)
-            elif self._mode == "track" and self._time - since >= HOLD_TIME and distance > p.tolerance:
+                self._hold = (distance, self._clock)
+            elif self._mode == "track" and self._clock - since >= HOLD_TIME and distance > p.tolerance:
                 # the straight path leads no nearer (near a singular posture, or the target out of reach): the paper's loop takes over,
                 # its GO signal from zero (a gentle start) and its own rule for when it has settled
                 self._mode = "reach"
@@ -757,7 +762,7 @@ class ArmController:
                 self._pos.state.new_target()
                 self._pos.best = (np.inf, 0)
             elif self._mode == "reach" and (distance < p.tolerance or self._pos.settled() or (
-                    self._pos.elapsed > 0.5 * p.onset and self._time - since >= HOLD_TIME)):
+                    self._pos.elapsed > 0.5 * p.onset and self._clock - since >= HOLD_TIME)):
                 self._mode = "held"  # reached, or as near as it gets (no nearer since its GO signal is up): rest there
                 self._plan.hold(wrist)
         if self._mode == "reach":
@@ -767,12 +772,10 @@ class ArmController:
         self._pos.saw(distance)
         if self._leave is not None and self._leave.moving(self._clock):
             q_point, q_velocity = self._leave.point(self._clock)
-            wanted = q_velocity + gain * (q_point - self._pos.q)
-            before = self._pos.state.q.copy()
-            self._pos.loop.drive(self._pos.state, wanted[None], np.array([float(np.sqrt(wanted @ wanted))]))
-            self._pos.moved()
+            before = self._pos.q.copy()
+            _drive_joints(self._pos, q_velocity + gain * (q_point - self._pos.q))
             self._last_wrist = None
-            step = self._pos.state.q[0] - before[0]
+            step = self._pos.q - before
             return float(np.sqrt(step @ step))
         point, velocity = self._planned()
         # the wrist one step on at its speed over the last two steps: what the step now commanded can still
@@ -801,18 +804,21 @@ class ArmController:
         step = state.q[0] - before[0]
         return float(np.sqrt(step @ step))
 
+    def _tracking_gain(self) -> float:
+        """:data:`TRACKING_GAIN` [1/s] scaled by the expressivity's stiffness (within :data:`GAIN_RANGE`)."""
+        factor = self._pos.params.stiffness / self._pos.neutral.stiffness
+        return TRACKING_GAIN * min(max(factor, GAIN_RANGE[0]), GAIN_RANGE[1])
+
     def _rest_step(self) -> None:
-        """One step of both sub-loops along the rest's plan in joint space (every joint to 0 on one schedule)."""
-        p = self._pos.params
-        gain = TRACKING_GAIN * min(max(p.stiffness / self._pos.neutral.stiffness, GAIN_RANGE[0]), GAIN_RANGE[1])
+        """One step of both sub-loops along the rest's plan in joint space (every joint to its rest angle on one schedule)."""
         point, velocity = self._plan.point(self._clock)
         self._last_wrist = None  # the next reach's tracking starts with no wrist speed seen
-        wanted = velocity + gain * (point - self.q)  # (7,) [rad/s]
-        for sub, part in ((self._pos, wanted[POSITION_JOINTS]), (self._palm, np.r_[0.0, wanted[DISTAL_JOINTS]])):
-            speed = float(np.sqrt(part @ part))
-            sub.saw(float(np.linalg.norm(self.q)))
-            sub.loop.drive(sub.state, part[None], np.array([speed]))
-            sub.moved()
+        wanted = velocity + self._tracking_gain() * (point - self.q)  # (7,) [rad/s]
+        away = self.q - ARM_REST
+        for sub, part, joints in ((self._pos, wanted[POSITION_JOINTS], POSITION_JOINTS),
+                                  (self._palm, np.r_[0.0, wanted[DISTAL_JOINTS]], DISTAL_JOINTS)):
+            sub.saw(float(np.linalg.norm(away[joints])))  # (the stall rule's distance)
+            _drive_joints(sub, part)
 
     def _track_posture(self) -> None:
         """Keep (smallest swivel error [rad], when [s], current error [rad]) since the wrist reached its target."""
@@ -829,8 +835,7 @@ class ArmController:
         too (a scoring depends on the wrist position, not on who asked).  A wrist map learning online
         does not learn in the copy: the copy reads the same memory without changing it.
         """
-        shared = (self.position_model, self.palm_model, self.transport_model, self.posture_model, *self._rest_models,
-                  self.arm, self.wrist)
+        shared = (self.position_model, self.palm_model, self.transport_model, self.posture_model, self.arm, self.wrist)
         memo = {id(m): m for m in shared}
         if self.online_model is not None:
             memo.pop(id(self.position_model))  # copied (a BodyAvoidance around the frozen direction)...

@@ -24,7 +24,7 @@ from scipy.interpolate import CubicSpline
 from ..errors import InvalidInputError
 from ..validation import as_float_array, check_nonnegative, check_positive
 
-__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "reach_duration", "Plan", "ArcTimedLine", "SmoothPath"]
+__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "reach_duration", "Plan", "ArcTimedPath", "SmoothPath"]
 
 #: Intercept ``a`` of the planned duration ``a + b log2(2 D / W)`` [s].
 FITTS_INTERCEPT = 0.3
@@ -168,8 +168,8 @@ class Plan:
         return time < self.end_time
 
 
-class ArcTimedLine:
-    """A path in one space (joint angles) timed so that the point it moves goes at minimum-jerk speed along its way.
+class ArcTimedPath:
+    """A smooth path in one space (joint angles) timed so that a point it moves goes at minimum-jerk speed along its way.
 
     A rest drives every joint of an arm on one straight line in joint space; timed as minimum jerk
     along that line, the hand's speed would be skewed and flat-topped (a radian of the shoulder moves
@@ -179,71 +179,61 @@ class ArcTimedLine:
 
     Parameters
     ----------
-    start, end : array_like of shape (d,)
-        The ends of a straight line (joint angles [rad]); or ``start`` of shape (m, d), ``m >= 2``
-        places along a path (``end`` its last, or None), joined by a smooth curve.
-    points : array_like of shape (m, 3)
-        Where the moved point is at ``m >= 2`` places along the path: evenly spaced along a line
-        from ``start`` to ``end``, or at the places given [m].
+    places : array_like of shape (m, d)
+        ``m >= 2`` places the path goes through (joint angles [rad]), joined by a cubic spline at rest
+        at both ends (two places: the straight line between them).
+    forward : callable
+        ``forward(places) -> points``: where the moved point is [m], shape (k, 3), for places (k, d).
     time : float
         When the movement starts [s].
     duration : float
         How long it lasts [s].
-    forward : callable, optional
-        ``forward(places) -> points`` of shape (k, 3): where the moved point is for places along a
-        curved path (places of shape (k, d)), to time the curve by its own points; without it the
-        ``points`` given are interpolated.
+
+    Examples
+    --------
+    >>> path = ArcTimedPath([[0.0, 0.0], [1.0, 2.0]], lambda q: np.c_[q, np.zeros(len(q))], 0.0, 1.0)
+    >>> path.point(0.5)[0].round(3).tolist(), path.moving(1.0)
+    ([0.5, 1.0], False)
     """
 
-    def __init__(self, start, end, points, time: float, duration: float, forward=None):
-        start = np.asarray(start, dtype=np.float64)
-        points = as_float_array(points, "points", shape=(None, 3))
-        if points.shape[0] < 2:
-            raise InvalidInputError(f"points must give at least 2 places along the path, got {points.shape[0]}")
-        if start.ndim == 2:  # places along a path: a smooth curve through them
-            places = as_float_array(start, "start", shape=(points.shape[0], None))
-            knots = np.linspace(0.0, 1.0, places.shape[0])
-            curve = CubicSpline(knots, places, axis=0, bc_type="clamped")
-            fine = np.linspace(0.0, 1.0, 65)
-            self._places = curve(fine)
-            points = np.asarray(forward(self._places), dtype=np.float64) if forward is not None else \
-                np.column_stack([np.interp(fine, knots, points[:, i]) for i in range(3)])
-            self.start = self._places[0].copy()
-            self._end = self._places[-1].copy()
-        else:
-            self.start = as_float_array(start, "start", shape=(None,))
-            self._end = as_float_array(end, "end", shape=self.start.shape)
-            share = np.linspace(0.0, 1.0, points.shape[0])
-            self._places = self.start[None] + share[:, None] * (self._end - self.start)[None]
+    def __init__(self, places, forward, time: float, duration: float):
+        places = as_float_array(places, "places", shape=(None, None))
+        if places.shape[0] < 2:
+            raise InvalidInputError(f"places must give at least 2 places along the path, got {places.shape[0]}")
+        knots = np.linspace(0.0, 1.0, places.shape[0])
+        self._places = CubicSpline(knots, places, axis=0, bc_type="clamped")(np.linspace(0.0, 1.0, _ARC_SAMPLES))
+        points = as_float_array(forward(self._places), "forward(places)", shape=(_ARC_SAMPLES, 3))
         arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
-        self._share = np.linspace(0.0, 1.0, points.shape[0])
+        share = np.linspace(0.0, 1.0, _ARC_SAMPLES)
         # the arc length as a share of the whole, strictly increasing (a point that barely moves: the path itself)
-        total = arc[-1]
-        self._arc = arc / total if total > 1e-9 else self._share.copy()
-        self._arc = np.maximum.accumulate(self._arc + 1e-9 * self._share)
-        self._arc /= self._arc[-1]
+        arc = arc / arc[-1] if arc[-1] > 1e-9 else share.copy()
+        arc = np.maximum.accumulate(arc + 1e-9 * share)
+        self._arc = arc / arc[-1]
+        self.start = self._places[0].copy()
         self._t0 = float(time)
         self._duration = check_positive(duration, "duration")
 
     @property
-    def end(self) -> np.ndarray:
-        return self._end.copy()
-
-    @property
     def end_time(self) -> float:
+        """When the movement ends [s]."""
         return self._t0 + self._duration
 
     def moving(self, time: float) -> bool:
+        """Whether the movement is still under way at ``time``."""
         return time < self.end_time
 
     def point(self, time: float) -> tuple[np.ndarray, np.ndarray]:
-        """The point on the path and its velocity at ``time`` [s], two arrays of shape (d,)."""
+        """The place on the path and its velocity at ``time`` [s], two arrays of shape (d,)."""
         s, ds, _ = minimum_jerk((time - self._t0) / self._duration)
         k = min(max(int(np.searchsorted(self._arc, s, side="right")), 1), self._arc.size - 1)
         width = max(self._arc[k] - self._arc[k - 1], 1e-12)
         x = min(max((s - self._arc[k - 1]) / width, 0.0), 1.0)
         a, b = self._places[k - 1], self._places[k]
         return a + x * (b - a), (b - a) * (ds / self._duration) / width
+
+
+#: Places along an ArcTimedPath at which its moved point is computed (the timing's resolution).
+_ARC_SAMPLES = 65
 
 
 class SmoothPath:

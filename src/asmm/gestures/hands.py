@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kinematics.volumes import REFERENCE_HEIGHT
+from ..kinematics.volumes import REFERENCE_HEIGHT, limb_capsules
 from ..validation import as_float_array, check_positive
 
 __all__ = ["HAND_SEPARATION", "meeting_targets"]
@@ -20,7 +20,7 @@ __all__ = ["HAND_SEPARATION", "meeting_targets"]
 #: Least distance [m] across the body between the wrist targets of two hands handed over together (at the
 #: reference height): twice the radius of a hand's capsule (:func:`~asmm.kinematics.volumes.limb_capsules`)
 #: and 1 cm, so the hands meet side by side, palms about 1 cm apart, instead of at one point.
-HAND_SEPARATION = 0.07
+HAND_SEPARATION = 2.0 * max(limb_capsules("right")[2].radii(REFERENCE_HEIGHT)) + 0.01
 
 
 def meeting_targets(right, left, height: float = REFERENCE_HEIGHT) -> tuple[np.ndarray, np.ndarray] | None:

@@ -331,15 +331,7 @@ class Scheduler:
         for unit in units:  # two targets of one hand handed over together: the later one wins
             kept = [u for u in kept if not (u.slots & unit.slots)] + [unit]
         units = kept
-        if _keep_hands_apart(units, self.character.height):
-            # hands that meet and were given no palm face each other, palms about 1 cm apart (a hand's own
-            # direction, the forearm's, would cross the other's)
-            for unit in [u for u in units if u.part == "position"]:
-                if not any(u.chain == unit.chain and u.part == "palm" for u in units):
-                    side = "right" if unit.chain == chain_name("right", "arm") else "left"
-                    expressivity = gesture_expressivity if unit.source.expressivity is None else unit.source.expressivity
-                    units.append(_Unit(unit.chain, "palm", unit.group,
-                                       expressivity.apply(ctrl[unit.chain].neutral_params[1]), palm_direction("inward", side)))
+        _meet_hands(units, ctrl, self.character.height, gesture_expressivity)
         self._synchronise(units, ctrl, horizon)
         if self.listener is not None:
             self.listener(self._t, list(due), gesture_expressivity, None)
@@ -424,14 +416,20 @@ class _Track:
         return self.position
 
 
-def _keep_hands_apart(units: list, height: float) -> bool:
-    """Move the fixed wrist targets of both hands among ``units`` apart when they meet (:func:`meeting_targets`)."""
+def _meet_hands(units: list, ctrl, height: float, expressivity: Expressivity) -> None:
+    """Fixed wrist targets of both hands among ``units`` that meet are moved apart (:func:`meeting_targets`), and a
+    hand given no palm then faces the other (its own direction, the forearm's, would cross the other's)."""
     fixed = {u.chain: u for u in units if u.part == "position" and not callable(u.target)}
     right, left = fixed.get(chain_name("right", "arm")), fixed.get(chain_name("left", "arm"))
     moved = None if right is None or left is None else meeting_targets(right.target, left.target, height)
-    if moved is not None:
-        right.target, left.target = moved
-    return moved is not None
+    if moved is None:
+        return
+    right.target, left.target = moved
+    for side, unit in (("right", right), ("left", left)):
+        if not any(u.chain == unit.chain and u.part == "palm" for u in units):
+            own = expressivity if unit.source.expressivity is None else unit.source.expressivity
+            units.append(_Unit(unit.chain, "palm", unit.group, own.apply(ctrl[unit.chain].neutral_params[1]),
+                               palm_direction("inward", side)))
 
 
 def _with_dt(params, dt):

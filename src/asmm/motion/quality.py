@@ -20,7 +20,7 @@ of the controllers, so a BVH file read back gives the same numbers.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
@@ -152,7 +152,11 @@ def log_dimensionless_jerk(points, dt: float, span: tuple[int, int] | None = Non
     float
         Larger (less negative) is smoother; the minimum-jerk movement gives about -5.3.
     """
-    points = lowpass(_points(points, least=5), dt, cutoff)
+    return _ldj(lowpass(_points(points, least=5), dt, cutoff), dt, span)
+
+
+def _ldj(points: np.ndarray, dt: float, span) -> float:
+    """:func:`log_dimensionless_jerk` of positions already low-passed."""
     first, last = (0, points.shape[0] - 1) if span is None else (int(span[0]), int(span[1]))
     if not 0 <= first < last < points.shape[0]:
         raise InvalidInputError(f"span must be two increasing sample indices within 0..{points.shape[0] - 1}, got {span!r}")
@@ -177,7 +181,12 @@ def jerk_gap(points, dt: float, span: tuple[int, int] | None = None, cutoff: flo
     minimum-jerk movement measured this way gives 0.
     """
     points = _points(points, least=5)
-    measured = log_dimensionless_jerk(points, dt, span, cutoff)
+    return _jerk_gap(points, lowpass(points, dt, cutoff), dt, span, cutoff)
+
+
+def _jerk_gap(points: np.ndarray, smooth: np.ndarray, dt: float, span, cutoff: float) -> float:
+    """:func:`jerk_gap` given the positions and the same low-passed (the reference is low-passed here)."""
+    measured = _ldj(smooth, dt, span)
     if span is None:
         return measured - log_dimensionless_jerk(minimum_jerk_path(points[0], points[-1], points.shape[0]), dt, None, cutoff)
     first, last = int(span[0]), int(span[1])
@@ -188,8 +197,8 @@ def jerk_gap(points, dt: float, span: tuple[int, int] | None = None, cutoff: flo
     full = minimum_jerk_path(start - (end - start) * shape / (1 - 2 * shape), end + (end - start) * shape / (1 - 2 * shape), n)
     pad = n // 2 + 12
     window = np.concatenate([np.repeat(full[:1], pad, axis=0), full, np.repeat(full[-1:], pad, axis=0)])
-    reference_span = movement_span(_speed(lowpass(window, dt, cutoff), dt))
-    return measured - log_dimensionless_jerk(window, dt, reference_span, cutoff)
+    reference = lowpass(window, dt, cutoff)
+    return measured - _ldj(reference, dt, movement_span(_speed(reference, dt)))
 
 
 #: Where the minimum-jerk speed ``30 s^2 (1 - s)^2`` first rises above SPAN_SHARE of its peak, as a share of its duration.
@@ -213,8 +222,11 @@ def flat_share(speed, level: float = 0.9) -> float:
 
 def peak_acceleration(points, dt: float, cutoff: float = LOWPASS_HZ) -> float:
     """Largest acceleration of the positions low-passed at ``cutoff`` [m/s^2]."""
-    points = lowpass(_points(points, least=3), dt, cutoff)
-    acceleration = np.gradient(np.gradient(points, dt, axis=0), dt, axis=0)
+    return _peak_acceleration(lowpass(_points(points, least=3), dt, cutoff), dt)
+
+
+def _peak_acceleration(smooth: np.ndarray, dt: float) -> float:
+    acceleration = np.gradient(np.gradient(smooth, dt, axis=0), dt, axis=0)
     return float(np.linalg.norm(acceleration, axis=1).max())
 
 
@@ -292,9 +304,10 @@ def measure_movement(points, dt: float) -> MovementMeasures | None:
         return None
     return MovementMeasures(
         start=first, end=last, distance=distance, duration=(last - first) * dt,
-        path_ratio=path_ratio(part), largest_deviation=largest_deviation(part), jerk_gap=jerk_gap(points, dt, (first, last)),
-        peak_time=peak_time(speed[first:last + 1]), flat_share=flat_share(speed[first:last + 1]),
-        peak_acceleration=peak_acceleration(points, dt), peak_speed=float(speed.max()))
+        path_ratio=path_ratio(part), largest_deviation=largest_deviation(part),
+        jerk_gap=_jerk_gap(points, smooth, dt, (first, last), LOWPASS_HZ),
+        peak_time=peak_time(speed), flat_share=flat_share(speed),
+        peak_acceleration=_peak_acceleration(smooth, dt), peak_speed=float(speed.max()))
 
 
 @dataclass(frozen=True)
@@ -359,6 +372,6 @@ def movements(motion, chains=None, share: float = SPAN_SHARE, wrists: dict | Non
                 kind = "rest" if mark.label == "rest" else "reach"
             else:
                 kind = "flowing"
-            measures = MovementMeasures(**{**measures.__dict__, "start": measures.start + i0, "end": measures.end + i0})
+            measures = replace(measures, start=measures.start + i0, end=measures.end + i0)
             out.append(Movement(chain, mark.label, kind, measures))
     return out
