@@ -250,8 +250,13 @@ def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figu
         print(f"| rests: share of the movement above 90 % of peak speed | median {np.median([r.flat_share for r in rests]):.2f} | "
               f"minimum jerk 0.24 |")
         print(f"| rests: path ratio | median {np.median([r.path_ratio for r in rests]):.3f} | |")
-    print(f"| Fitts' law on durations, W = 2 cm | {intercept:.3f} s + {slope:.3f} s/bit x log2(2D/W), R^2 = {r2:.2f} | "
+    neutral = [x.measures for _, x in pooled if x.kind == "reach" and abs(x.time_scale - 1.0) < 1e-6]
+    n_slope, n_intercept, n_r2 = fitts_fit([r.distance for r in neutral], [r.duration for r in neutral], width=0.02)
+    print(f"| Fitts' law on durations, W = 2 cm, the {len(neutral)} reaches at neutral speed (not scaled by an "
+          f"expressivity or a synchronisation) | {n_intercept:.3f} s + {n_slope:.3f} s/bit x log2(2D/W), R^2 = {n_r2:.2f} | "
           f"slope about 0.1 s/bit |")
+    print(f"| Fitts' law on durations, W = 2 cm, every reach | {intercept:.3f} s + {slope:.3f} s/bit x log2(2D/W), "
+          f"R^2 = {r2:.2f} | |")
     if postures:
         rise, flexion = np.array(postures).T
         print(f"| elbow over its shoulder at the end of gestures | largest {rise.max() * 100:.1f} cm "
@@ -266,12 +271,34 @@ def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figu
           f"90th percentile {q([r.path_ratio for r in g], 0.9):.3f}; jerk gap median {np.median([r.jerk_gap for r in g]):.2f}; "
           f"peak acceleration 90th percentile {q([r.peak_acceleration for r in g], 0.9):.1f} m/s^2")
     print()
+    power_law_report(motions["examples/drawing.yaml"], programs["examples/drawing.yaml"])
     leaving_rest_report(character, scheduler)
     if figure is not None:
         draw_paths(motions["asmm demo"], figure)
         print(f"figure: {figure}")
         print()
     return motions
+
+
+def power_law_report(motion, program):
+    """The two-thirds power law on ``examples/drawing.yaml``: the exponent of the target's and of the wrist's speed."""
+    from asmm.motion.quality import power_law_fit
+
+    target = next(t for g in program.gestures for t in g.targets if t.path is not None)
+    mark = next(m for m in motion.targets if m.moving)
+    part = motion.slice(mark.start, mark.end)
+    wrist = part.control_points("right_arm")
+    t = np.arange(0.0, target.path[-1, 0] + 1e-9, motion.dt)
+    planned = np.column_stack([np.interp(t, target.path[:, 0], target.path[:, k]) for k in (1, 2, 3)])
+    print("## The two-thirds power law (examples/drawing.yaml: an ellipse 30 x 15 cm through 8 via-points, no times)")
+    print("| | exponent beta of v = K R^beta | R^2 | width x height [cm] |")
+    print("|---|---:|---:|---|")
+    for name, points in (("the target (the plan)", planned), ("the wrist", wrist)):
+        beta, r2 = power_law_fit(points, motion.dt)
+        size = f"{np.ptp(points[:, 0]) * 100:.1f} x {np.ptp(points[:, 2]) * 100:.1f}"
+        print(f"| {name} | {beta:.3f} | {r2:.2f} | {size} |")
+    print("| people (Lacquaniti et al. 1983; Viviani & Flash 1995) | about 1/3 | | |")
+    print()
 
 
 def leaving_rest_report(character, scheduler):
@@ -380,6 +407,9 @@ def posture_report(character, scheduler, n_gestures, rng, played):
     ends = [c.end - m.dt for c in m.captions]
     asym = [elbow_asymmetry(m, t) for t, k in zip(ends, kinds) if k == "mirrored"]
     rest = [max(rest_error(m, t).values()) for t, k in zip(ends, kinds) if k == "rest"]
+    gap = capsule_gap(m)
+    print(f"the {n_gestures} random two-hand gestures: {int((gap < 0).sum())} frames with the hands' capsules inside each "
+          f"other (deepest {max(0.0, -gap.min()) * 100:.1f} cm)")
     print(f"elbows at the end of {len(asym)} mirrored two-hand gestures, distance from mirror symmetry: "
           f"median {np.median(asym) * 100:.1f} cm, largest {np.max(asym) * 100:.1f} cm, within 5 cm: {np.mean(np.array(asym) < 0.05) * 100:.0f} %")
     demo = motions["asmm demo"]

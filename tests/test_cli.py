@@ -307,8 +307,8 @@ class _FakeViewer:
 
     made = []
 
-    def __init__(self, character, *, host, port, gesture_dirs, out_dir):
-        self.made.append({"host": host, "port": port, "folders": list(gesture_dirs)})
+    def __init__(self, character, *, host, port, gesture_dirs, out_dir, allowed_origins=()):
+        self.made.append({"host": host, "port": port, "folders": list(gesture_dirs), "origins": list(allowed_origins)})
         self.url, self.gestures = f"http://{host}:{port}/", {}
 
     def start_controllers(self, maps):
@@ -328,10 +328,12 @@ def test_live_binds_the_loopback_address_unless_host_says_otherwise(monkeypatch,
     assert made["host"] == "127.0.0.1" and made["port"] == 8080 and made["closed"]
     assert tmp_path in made["folders"] or str(tmp_path) in map(str, made["folders"])
     assert "open http://127.0.0.1:8080/" in out and "warning" not in err and "stopped" in err
-    assert main(["live", "--gsmm", "--host", "192.0.2.7", "--port", "9000"]) == 0
+    assert main(["live", "--gsmm", "--host", "0.0.0.0", "--port", "9000", "--allow-origin", "http://studio:9000"]) == 0
     err = capsys.readouterr().err
-    assert _FakeViewer.made[-1]["host"] == "192.0.2.7"
-    assert "warning: binding 192.0.2.7" in err
+    assert _FakeViewer.made[-1]["host"] == "0.0.0.0" and _FakeViewer.made[-1]["origins"] == ["http://studio:9000"]
+    assert "warning: binding 0.0.0.0" in err
+    assert main(["live", "--gsmm", "--host", "192.0.2.7"]) == 2  # no address of this machine: refused before the viewer
+    assert "cannot be bound" in capsys.readouterr().err
 
 
 def test_live_without_viser_says_what_to_install(monkeypatch, capsys):
@@ -340,3 +342,27 @@ def test_live_without_viser_says_what_to_install(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "viser", None)
     assert main(["live", "--gsmm", "--port", "0"]) == 2
     assert "pip install 'asmm[live]'" in capsys.readouterr().err
+
+
+def test_reach_does_not_write_over_the_urdf_its_map_needs(tmp_path, capsys):
+    pytest.importorskip("yourdfpy")
+    from asmm.control import LearningSettings, learn_asmm_map
+    from asmm.kinematics.presets import human_arm
+    from asmm.kinematics.urdf import load_urdf, write_urdf
+
+    urdf = write_urdf(human_arm(), tmp_path / "robot.urdf")
+    before = urdf.read_bytes()
+    model = learn_asmm_map(load_urdf(urdf, tip="tip"), LearningSettings(n_samples=200), rng=0).save(tmp_path / "r.npz")
+    status = main(["reach", "--model", str(model), "--target", "0.3", "0.35", "1.2", "--out", str(urdf)])
+    assert status == 2 and "which is the map's URDF robot" in capsys.readouterr().err
+    assert urdf.read_bytes() == before
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--samples", "1000000"], "--samples asks for a map of 1,000,000 samples"),
+    (["--reaches", "10000,10000,10000", "--runs", "1000"], "simulates 480,000,000 reaches"),
+])
+def test_a_costly_adaptation_experiment_needs_yes(tmp_path, capsys, args, message):
+    assert main(["adapt", *args, "--out", str(tmp_path / "a")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "pass --yes" in err and not (tmp_path / "a").exists()

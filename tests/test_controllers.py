@@ -209,3 +209,33 @@ def test_a_reach_from_rest_leaves_it_smoothly(place):
     m = measure_movement(np.concatenate([np.repeat(ctrl.wrist_position()[None], 5, axis=0), _run(ctrl, 90)]), 0.02)
     assert m.jerk_gap > -1.5 and m.path_ratio < 1.2 and m.peak_acceleration < 7.0
     assert 0.4 <= m.peak_time <= 0.6 and ctrl.position_distance() < 0.005
+
+
+def _hands_to_one_point(together: bool):
+    """Both GSMM arms sent to one point in front of the chest; the smallest gap between their capsules [m]."""
+    from asmm.control.controllers import step_controllers
+    from asmm.kinematics.volumes import capsule_contact
+
+    arms = {side: ArmController(CHARACTER.arm(side), None, PALM_NORMALS[side]) for side in ("right", "left")}
+    for arm in arms.values():
+        arm.set_position(place_position(CHARACTER, "chest centre far"))
+    smallest = np.inf
+    for _ in range(120):
+        if together:
+            step_controllers(arms.values())
+        else:
+            for arm in arms.values():
+                arm.step()
+        for own in arms["right"].capsules():
+            for other in arms["left"].capsules():
+                smallest = min(smallest, capsule_contact(own, other)[0])
+    return smallest, arms
+
+
+def test_each_arm_keeps_out_of_the_other():
+    alone, _ = _hands_to_one_point(together=False)
+    assert alone < -0.03  # each arm blind to the other: the hands go through each other
+    together, arms = _hands_to_one_point(together=True)
+    assert together > -0.002  # stepped together, each keeps out of the other's forearm and hand
+    assert all(arm.position_settled() for arm in arms.values())  # and they rest against each other
+    assert all(len(arm.others) == 2 for arm in arms.values())

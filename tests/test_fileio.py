@@ -43,3 +43,19 @@ def test_the_stale_temporaries_of_a_whole_folder_go_in_one_scan(tmp_path):
         path.write_text("x")
     assert remove_stale(tmp_path) == [dead]
     assert sorted(tmp_path.iterdir()) == sorted([alive, mine])
+
+
+def test_a_failed_write_names_the_file(tmp_path, monkeypatch):
+    import errno
+
+    from asmm.fileio import atomic_write
+
+    def full(fd):
+        raise OSError(errno.EFBIG, "File too large")  # what a full disk or a size limit says, naming no file
+
+    monkeypatch.setattr("os.fsync", full)
+    target = tmp_path / "out.txt"
+    with pytest.raises(OSError, match=r"\[Errno 27\] File too large \(writing '.*out\.txt'\)"):
+        with atomic_write(target) as handle:
+            handle.write("x")
+    assert not target.exists() and list(tmp_path.iterdir()) == []  # and nothing half-written is left

@@ -38,6 +38,7 @@ EXPECTED_EXAMPLES = {
     "calm_energetic.yaml": [2, 2],
     "tracking.yaml": [1, 1],
     "both_hands.yaml": [2, 2, 2],
+    "drawing.yaml": [1, 1],
 }
 
 
@@ -155,6 +156,22 @@ gestures:
     np.testing.assert_array_equal(left.path[:, 2:], right.path[:, 2:])
     np.testing.assert_allclose(left.path[0, 1:], place_position(CHARACTER, "chest left near"))
     assert left.label == "path of 2 points, chest left near to position (-0.1, 0.3, 1.3)"
+
+
+def test_a_path_of_via_points_is_timed_by_the_two_thirds_power_law():
+    from asmm.control.trajectory import power_law_path
+
+    program, warnings = parse("""
+gestures:
+  - targets:
+      - hand: both
+        path: [{place: chest right near}, {place: chin right far}, {position: [0.1, 0.3, 1.3]}]
+""")
+    right, left = program.gestures[0].targets
+    points = [place_position(CHARACTER, "chest right near"), place_position(CHARACTER, "chin right far"), [0.1, 0.3, 1.3]]
+    np.testing.assert_allclose(right.path, power_law_path(points))
+    np.testing.assert_allclose(left.path[:, 1], -right.path[:, 1])
+    assert right.label == "path through 3 points, chest right near to position (0.1, 0.3, 1.3)" and warnings == []
 
 
 def test_defaults():
@@ -331,6 +348,12 @@ BAD_FILES = [
      2, 10, r"gestures\[0\]\.hold", r"a duration", r"nothing \(null\)"),
     ("two documents", "gestures: []\n---\ngestures: []\n",
      2, 1, r"YAML syntax error", r"a single document", r"another document"),
+    ("a time after via-points", G + "      - {hand: right, path: [{place: chest right near}, {t: 1, place: chin right far}]}\n",
+     3, 58, r"gestures\[0\]\.targets\[0\]\.path\[1\]", r"no time, as the first point has none", r"a time"),
+    ("via-points after a time", G + "      - {hand: right, path: [{t: 0, place: chest right near}, {place: chin right far}]}\n",
+     3, 63, r"gestures\[0\]\.targets\[0\]\.path\[1\]", r"a 't' key", r"a mapping with only place"),
+    ("one via-point", G + "      - {hand: right, path: [{place: chest right near}]}\n",
+     3, 29, r"gestures\[0\]\.targets\[0\]\.path", r"at least two different via-points", r"1 point"),
 ]
 
 

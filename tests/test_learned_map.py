@@ -168,3 +168,24 @@ def test_a_map_whose_joint_factors_do_not_match_its_joints_is_refused():
     ASMMMap(**good, settings=dataclasses.replace(settings, joint_scale=(1.0,) * 7))
     with pytest.raises(InvalidInputError, match="joint_scale must have 7 factors"):
         ASMMMap(**good, settings=dataclasses.replace(settings, joint_scale=(0.0,)))
+
+
+def test_a_map_of_a_robot_refuses_the_robot_changed_since(tmp_path):
+    pytest.importorskip("yourdfpy")
+    from dataclasses import replace
+
+    from asmm.errors import ModelFileError
+    from asmm.kinematics.presets import human_arm
+    from asmm.kinematics.urdf import load_urdf, write_urdf
+
+    path = write_urdf(human_arm(), tmp_path / "robot.urdf")
+    robot = load_urdf(path, tip="tip")
+    learned = learn_asmm_map(robot, LearningSettings(n_samples=200), rng=0)
+    assert learned.chain_source["geometry"] == robot.geometry_digest()
+    saved = learned.save(tmp_path / "robot.npz")
+    again = ASMMMap.load(saved)
+    assert again.chain(saved).geometry_digest() == robot.geometry_digest() and again.mismatch(robot) is None
+    write_urdf(replace(human_arm(), offsets=2.0 * human_arm().offsets), path)  # the robot's links doubled after learning
+    with pytest.raises(ModelFileError, match="has changed since the map was learned"):
+        again.chain(saved)
+    assert "has changed since the map was learned" in again.mismatch(load_urdf(path, tip="tip"))

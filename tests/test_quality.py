@@ -67,3 +67,21 @@ def test_bad_input_is_named():
     with pytest.raises(InvalidInputError, match="span"):
         q.log_dimensionless_jerk(np.random.default_rng(0).normal(size=(10, 3)), DT, span=(5, 2))
     assert q.measure_movement(np.zeros((20, 3)), DT) is None  # no movement
+    from asmm.motion import TargetMark
+
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(InvalidInputError, match="time_scale"):
+            TargetMark("right_arm", 0.0, 1.0, np.zeros(3), time_scale=bad)
+
+
+def test_power_law_fit_tells_the_two_thirds_law_from_a_constant_speed():
+    angle = np.linspace(0.0, 2.0 * np.pi, 101)  # harmonic motion on an ellipse obeys the law exactly
+    harmonic = np.c_[0.15 * np.cos(angle), np.zeros(101), 0.075 * np.sin(angle)]
+    beta, r2 = q.power_law_fit(harmonic, DT)
+    assert beta == pytest.approx(1 / 3, abs=0.02) and r2 > 0.99
+    dense = np.linspace(0.0, 2.0 * np.pi, 20001)  # the same ellipse at constant speed
+    points = np.c_[0.15 * np.cos(dense), np.zeros(dense.size), 0.075 * np.sin(dense)]
+    arc = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    at = np.interp(np.linspace(0.0, arc[-1], 101), arc, dense)
+    constant = np.c_[0.15 * np.cos(at), np.zeros(101), 0.075 * np.sin(at)]
+    assert abs(q.power_law_fit(constant, DT)[0]) < 0.05

@@ -103,6 +103,23 @@ def test_expressivity_changes_timing_not_destination():
     assert durations["energetic"] < 0.6 * durations["calm"]
 
 
+def test_a_mark_says_how_much_faster_than_neutral_its_movement_was_planned():
+    from asmm.control.controllers import ARM_PARAMETERS
+
+    calm = EXPRESSIVITY_PRESETS["calm"]
+    program = MotorProgram([
+        Gesture("neutral", [HandTarget("right", position=place("chest right far"))], hold=0.0),
+        Gesture("calm", [HandTarget("right", position=place("chin right far"))], expressivity=calm, hold=0.0),
+        Gesture("both", [HandTarget("right", position=place("waist right near"), sync="s"),
+                         HandTarget("left", position=place("shoulder right far", mirror=True), sync="s")], hold=0.0),
+    ])
+    marks = Scheduler(CHARACTER).run(program).targets
+    assert marks[0].time_scale == 1.0
+    assert marks[1].time_scale == pytest.approx(ARM_PARAMETERS.onset / calm.apply(ARM_PARAMETERS).onset) and marks[1].time_scale < 1.0
+    by_chain = {m.chain: m.time_scale for m in marks[2:]}
+    assert min(by_chain.values()) < 1.0 and max(by_chain.values()) == 1.0  # the shorter reach slowed to arrive with the other
+
+
 def test_a_target_with_its_own_expressivity_is_reached_with_it():
     goal = place("chin right far")
     times = {}

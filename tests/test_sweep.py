@@ -1,8 +1,11 @@
 """asmm sweep: the grid's parsing and checks, the table, resuming after a stop, and the folder's fixed settings."""
 
+import contextlib
 import csv
 import json
+import logging
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -15,11 +18,15 @@ from asmm.errors import InvalidInputError
 from asmm.experiments import ReproduceSettings, run_protocol
 from asmm.experiments import sweep as sweep_module
 from asmm.experiments.sweep import (
+    MAX_STATE_BYTES,
     TABLE_COLUMNS,
+    SweepCost,
     SweepSettings,
     parse_grid,
     parse_param,
     sweep,
+    sweep_cost,
+    sweepable,
 )
 
 #: The smallest protocol the settings allow that still reaches a few targets: seconds for a grid.
@@ -81,9 +88,31 @@ def test_the_grid_keeps_its_order_and_normalises_the_values():
       "joint_weight and direction_weight must not both be 0")),
     (["epsilon=0.1,0.2"], ["--epsilon", "0.3"], "param (--param) epsilon is swept with --param and fixed with --epsilon"),
     ([f"epsilon={','.join(str(0.01 * i) for i in range(1, 200))}"], ["--runs", "1000"],
-     "grid must have at most 100,000 points (settings x runs"),
+     "grid must have at most 1,000 points (settings x runs; each point learns a map"),
+    ([f"epsilon={','.join(str(0.001 * i) for i in range(1, 20001))}"], [],  # 20,000 values: refused at once
+     "run a part of the grid at a time into the same --out, whose points are kept), got 20,000 settings x 2 runs"),
     ([f"epsilon={','.join(str(0.01 * i) for i in range(1, 102))}"], ["--sizes", "100000", "--runs", "1"],
      "101 points (settings x 1 runs) of maps of up to 100,000 samples, 10,100,000 samples learned in all"),
+    # every swept value is bounded: no run of unbounded memory, no overflow, no traceback from deep inside
+    (["batch_size=20000000"], [], "param (--param) batch_size must be <= 4,096 (the learning compares every two "
+                                  "candidates of a batch"),
+    (["batch_size=100000000000"], [], "param (--param) batch_size must be <= 4,096"),
+    (["batch_size=1e11"], [], "param (--param) batch_size must be integers separated by commas, got '1e11'"),
+    (["step=1e-300"], [], "param (--param) step must be between 1e-09 and 1 rad (a probe must move the end point"),
+    (["step=0.01,5"], [], "param (--param) step must be between 1e-09 and 1 rad"),
+    (["epsilon=0.1,3"], [], "param (--param) epsilon must be between 0 and 2 (a candidate's novelty is a distance"),
+    (["onset=1e300"], [], "param (--param) onset must be between 0.001 and 1000 s"),
+    (["dt=1e300"], [], "param (--param) dt must be between 0.0001 and 1 s"),
+    (["go_exponent=1e300"], [], "param (--param) go_exponent must be between 1 and 16"),
+    (["stall_steps=1000000000000000000"], [], "param (--param) stall_steps must be <= 100,000"),
+    (["bandwidth=1e-300"], [], "param (--param) bandwidth must be between 0.001 and 1000"),
+    (["joint_weight=1e300"], [], "param (--param) joint_weight must be between 0 and 1e+06"),
+    (["tolerance=1e300"], [], "param (--param) tolerance must be between 0 and 0.9"),
+    (["joint_scale=1:1"], [], "param (--param) joint_scale must have 7 factors joined by ':' (one per joint of the "
+                              "chain), got 2: 1.0:1.0"),
+    (["joint_scale=1:1:1:1:1:1:1e300"], [], "param (--param) joint_scale must be between 0 and 1e+06"),
+    (["epsilon=0.1"], ["--sizes", ",".join(str(n) for n in range(50, 151))],
+     "sizes (--sizes) must be at most 100 numbers for a sweep (every point is evaluated at each"),
     (["epsilon=0.1"], ["--workers", "0"], "workers (--workers) must be >= 1, got 0"),
     (["epsilon=0.1"], ["--scheduler", "nowhere"], "scheduler (--scheduler) must be 'local' or a Dask scheduler address"),
 ])
@@ -291,3 +320,159 @@ def test_sweep_settings_refuse_what_is_not_a_grid():
         SweepSettings({"epsilon": 0.1}, TINY_PROTOCOL)
     with pytest.raises(InvalidInputError, match="learner must be 'grnn' for a sweep"):
         SweepSettings({"epsilon": (0.1,)}, ReproduceSettings(runs=1, n_targets=2, sizes=(50,), learner="mlp"))
+
+
+def test_every_sweepable_setting_has_a_range():
+    bounded_by_their_settings = {"novelty", "max_steps", "joint_scale"}  # a choice, MAX_STEPS, per-joint factors
+    assert set(sweep_module._RANGES) | bounded_by_their_settings == set(sweepable())
+    with pytest.raises(InvalidInputError, match="param batch_size must be <= 4,096"):
+        SweepSettings({"batch_size": (1024, 20_000_000)}, TINY_PROTOCOL)
+    values = SweepSettings({"step": (1e-9, 1.0), "batch_size": (1, 4096)}, TINY_PROTOCOL).grid  # the ends are in
+    assert values == {"step": (1e-9, 1.0), "batch_size": (1, 4096)}
+
+
+def test_the_cost_of_a_sweep_counts_every_point():
+    settings = SweepSettings({"epsilon": (0.1, 0.2, 0.3)}, TINY_PROTOCOL)  # 3 settings x 2 runs, N = 50 and 100
+    assert sweep_cost(settings) == SweepCost(points=6, samples=6 * 100, reaches=6 * 2 * 4)
+
+
+# ---------------------------------------------------------------------- the state files
+ONE_POINT = ["sweep", "--param", "direction_weight=2", "--runs", "1", "--targets", "4", "--sizes", "50,100",
+             "--workers", "1"]
+
+
+@pytest.fixture(scope="module")
+def one_point(tmp_path_factory):
+    """A finished sweep of one point: its folder and ``sweep.csv``."""
+    out = tmp_path_factory.mktemp("one") / "s"
+    assert main([*ONE_POINT, "--out", str(out)]) == 0
+    return out, (out / "sweep.csv").read_text()
+
+
+def _copy(one_point, tmp_path):
+    """A copy of the one-point sweep's folder, and the name of its point file."""
+    out = tmp_path / "s"
+    shutil.copytree(one_point[0], out, symlinks=True)
+    name = next(p.name for p in (out / "points").iterdir() if p.name != "settings.json")
+    return out, out / "points" / name
+
+
+@contextlib.contextmanager
+def _within(seconds):
+    """Fail instead of hanging (or eating memory) for more than ``seconds`` (where there are alarms)."""
+    if not hasattr(signal, "SIGALRM"):
+        yield
+        return
+
+    def expired(signum, frame):
+        raise AssertionError(f"the sweep did not end within {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, expired)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _set_record(field, value):
+    def edit(data):
+        data["records"][0][field] = value
+        return json.dumps(data)
+    return edit
+
+
+@pytest.mark.parametrize("edit, why", [
+    (_set_record("error_rate", -7), "error_rate of the record of N=50 must be a number from 0 to 1, got -7"),
+    (_set_record("error_rate", float("nan")), "error_rate of the record of N=50 must be a number from 0 to 1, got NaN"),
+    (_set_record("error_rate", float("inf")), "must be a number from 0 to 1, got Infinity"),
+    (_set_record("error_rate", None), "error_rate of the record of N=50 must be a number from 0 to 1, got null"),
+    (_set_record("error_rate", "0.5"), 'error_rate of the record of N=50 must be a number from 0 to 1, got "0.5"'),
+    (_set_record("error_rate", True), "must be a number from 0 to 1, got true"),
+    (_set_record("error_rate", 10 ** 400), "must be a number from 0 to 1, got 1000000"),
+    (_set_record("error_rate", 0.3), "error_rate of the record of N=50 must be a share of its 4 targets, got 0.3"),
+    (_set_record("mean_residual_distance", -1.0), "mean_residual_distance of the record of N=50 must be null or a "
+                                                  "number >= 0, got -1.0"),
+    (_set_record("mean_time_to_target", 1e9), "mean_time_to_target of the record of N=50 must be null or a number "
+                                              "from 0 to 400"),
+    (_set_record("n_targets", 5), "n_targets of the record of N=50 must be 4, got 5"),
+    (lambda data: json.dumps({**data, "run": "0"}), 'run must be 0, got "0"'),
+    (lambda data: json.dumps({**data, "records": data["records"][:1]}), "records must be a list of 2 (one per size N)"),
+    (lambda data: "[" * 100_000, "not JSON asmm wrote: nested too deeply"),
+    (lambda data: " " * (MAX_STATE_BYTES + 1), "must be a regular file of at most 1,048,576 bytes"),
+    (lambda data: "\udcff", "not JSON"),
+])
+def test_a_point_file_with_a_bad_value_is_computed_again(one_point, tmp_path, capsys, caplog, edit, why):
+    out, point = _copy(one_point, tmp_path)
+    written = point.read_text()
+    point.write_bytes(edit(json.loads(written)).encode("utf-8", "surrogateescape"))
+    capsys.readouterr()
+    with caplog.at_level(logging.WARNING, logger="asmm.experiments.sweep"), _within(60):
+        assert main([*ONE_POINT, "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert f"points/{point.name} did not hold its point: computed again" in captured.err
+    assert "1 points: 1 computed, 0 already in" in captured.out and "Traceback" not in captured.err
+    assert why in caplog.text and "computed again" in caplog.text
+    assert why in json.loads((out / "sweep.json").read_text())["damaged_points_why"][point.name]
+    assert (out / "sweep.csv").read_text() == one_point[1]  # the point computed again: valid values only
+    assert json.loads(point.read_text())["records"] == json.loads(written)["records"]  # written again
+    rows = _rows(out / "sweep.csv")
+    assert all(0.0 <= float(r[rows[0].index("error_rate")]) <= 1.0 for r in rows[1:])
+
+
+def _put(path, kind):
+    path.unlink()
+    if kind == "fifo":
+        os.mkfifo(path)
+    else:
+        os.symlink({"zero": "/dev/zero", "dangling": str(path) + ".nowhere"}[kind], path)
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs and /dev/zero are POSIX")
+@pytest.mark.parametrize("kind, got", [("fifo", "got a FIFO"), ("zero", "got a symbolic link"),
+                                       ("dangling", "got a symbolic link")])
+@pytest.mark.parametrize("which", ["point", "settings.json"])
+def test_a_fifo_or_a_link_among_the_state_files_is_refused_within_seconds(one_point, tmp_path, capsys, kind, got, which):
+    out, point = _copy(one_point, tmp_path)
+    path = point if which == "point" else out / "points" / "settings.json"
+    _put(path, kind)
+    capsys.readouterr()
+    started = time.monotonic()
+    with _within(20):
+        assert main([*ONE_POINT, "--out", str(out)]) == 2
+    assert time.monotonic() - started < 10
+    err = capsys.readouterr().err
+    expected = ("out (--out) must hold only the point files asmm wrote in points/" if which == "point" else
+                "out (--out) has a settings.json that cannot be read in")
+    assert expected in err and "Traceback" not in err
+    assert f"must be a regular file of at most 1,048,576 bytes (a symbolic link is not followed), {got}" in err
+    assert "Traceback" not in err
+    assert os.path.lexists(path) and path.is_symlink() == (kind != "fifo")  # neither read nor replaced
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs and /dev/zero are POSIX")
+def test_a_fifo_or_a_link_of_another_name_in_points_is_left_alone(one_point, tmp_path, capsys):
+    out, _point = _copy(one_point, tmp_path)
+    os.mkfifo(out / "points" / "other.json")
+    os.symlink("/dev/zero", out / "points" / "zero.json")
+    capsys.readouterr()
+    with _within(60):
+        assert main([*ONE_POINT, "--out", str(out)]) == 0
+    assert "1 points: 0 computed, 1 already in" in capsys.readouterr().out
+    assert (out / "sweep.csv").read_text() == one_point[1]
+
+
+@pytest.mark.parametrize("text, why", [
+    ("[" * 100_000, "nested too deeply"),
+    (" " * (MAX_STATE_BYTES + 1), "of more than 1,048,576 bytes"),
+    ('{"format": 1, "fixed": []}', "expected the fixed settings of a sweep in format 1"),
+    ("{", "not JSON"),
+])
+def test_an_unreadable_settings_file_is_refused(one_point, tmp_path, capsys, text, why):
+    out, _point = _copy(one_point, tmp_path)
+    (out / "points" / "settings.json").write_text(text)
+    capsys.readouterr()
+    assert main([*ONE_POINT, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "out (--out) has a settings.json that cannot be read in" in err and why in err and "Traceback" not in err

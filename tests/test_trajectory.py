@@ -116,3 +116,41 @@ def test_an_arc_timed_path_moves_its_point_at_minimum_jerk_speed():
     assert measure_movement(hand, 0.02).peak_time == pytest.approx(0.5, abs=0.03)
     with pytest.raises(InvalidInputError, match="places"):
         ArcTimedPath([[0.0, 0.0]], forward, 0.0, 1.0)
+
+
+def _ellipse(n=9, a=0.15, b=0.075):
+    angle = np.linspace(0.0, 2.0 * np.pi, n)
+    return np.c_[a * np.cos(angle), np.full(n, 0.4), 1.2 + b * np.sin(angle)]
+
+
+def _resampled(rows, dt=0.02):
+    t = np.arange(0.0, rows[-1, 0] + 1e-9, dt)
+    return np.column_stack([np.interp(t, rows[:, 0], rows[:, k]) for k in (1, 2, 3)])
+
+
+def test_an_untimed_path_follows_the_two_thirds_power_law_from_rest_to_rest():
+    from asmm.control.trajectory import power_law_path
+    from asmm.motion.quality import power_law_fit
+
+    rows = power_law_path(_ellipse())
+    assert rows[0, 0] == 0.0 and rows[-1, 0] == pytest.approx(reach_duration(0.73), abs=0.05)  # as long as a reach that long
+    np.testing.assert_allclose(rows[0, 1:], rows[-1, 1:], atol=1e-9)  # a closed figure ends where it started
+    beta, r2 = power_law_fit(_resampled(rows), 0.02)
+    assert beta == pytest.approx(1 / 3, abs=0.03) and r2 > 0.95
+    speed = np.linalg.norm(np.diff(rows[:, 1:], axis=0), axis=1) / np.diff(rows[:, 0])
+    assert speed[0] < 0.02 * speed.max() and speed[-1] < 0.02 * speed.max()  # at rest at both ends
+    # a straight path: constant speed between the ramps, the duration as given
+    line = power_law_path([[0.0, 0.4, 1.0], [0.3, 0.4, 1.0]], duration=2.0)
+    v = np.linalg.norm(np.diff(line[:, 1:], axis=0), axis=1) / np.diff(line[:, 0])
+    assert line[-1, 0] == 2.0 and np.ptp(v[len(v) // 4: 3 * len(v) // 4]) < 0.01 * v.max()
+
+
+def test_power_law_path_bad_input():
+    from asmm.control.trajectory import power_law_path
+
+    with pytest.raises(InvalidInputError, match="two distinct"):
+        power_law_path([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    with pytest.raises(InvalidInputError, match="duration"):
+        power_law_path(_ellipse(), duration=-1.0)
+    with pytest.raises(InvalidInputError, match="points"):
+        power_law_path([[0.0, 0.0], [1.0, 1.0]])

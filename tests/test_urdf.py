@@ -124,9 +124,191 @@ def test_a_map_records_the_robot_it_was_learned_on(tmp_path):
     chain = load_urdf(_path("kuka_iiwa/model.urdf"), tip="lbr_iiwa_link_7")
     assert chain.source == {"urdf": os.path.realpath(_path("kuka_iiwa/model.urdf")), "tip": "lbr_iiwa_link_7", "base": "lbr_iiwa_link_0"}
     learned = ASMMMap.load(learn_asmm_map(chain, LearningSettings(n_samples=100), rng=0).save(tmp_path / "m.npz"))
-    assert learned.chain_source == chain.source
+    assert learned.chain_source == {**chain.source, "geometry": chain.geometry_digest()}  # and its geometry, to refuse a changed robot
     again = learned.chain(tmp_path / "m.npz")
     np.testing.assert_array_equal(again.forward(np.zeros(7)), chain.forward(np.zeros(7)))
     assert learn_asmm_map(human_arm(), LearningSettings(n_samples=100), rng=0).chain() is None
     with pytest.raises(InvalidInputError, match="chain_source must be None or"):
         ASMMMap(learned.inputs, learned.outputs, learned.lower, learned.upper, chain_source={"urdf": 3})
+
+
+# --- hostile files: each is refused quickly with a short, printable message naming what is at fault ---
+
+LIMIT = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
+
+
+def _joint(name, parent, child, kind="revolute", inner=LIMIT):
+    return f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>{inner}</joint>'
+
+
+def _write(tmp_path, joints, links, file="robot.urdf"):
+    path = tmp_path / file
+    path.write_text('<robot name="r">' + "".join(f'<link name="{link}"/>' for link in links) + "".join(joints)
+                    + "</robot>", encoding="utf-8")
+    return path
+
+
+def _two_links(tmp_path, inner=LIMIT, kind="revolute", name="A"):
+    """The template: links l1 and l2 and one joint between them."""
+    return _write(tmp_path, [_joint(name, "l1", "l2", kind, inner)], ["l1", "l2"])
+
+
+def _serial(tmp_path, n, file="serial.urdf"):
+    return _write(tmp_path, [_joint(f"j{i}", f"l{i}", f"l{i + 1}") for i in range(n)], [f"l{i}" for i in range(n + 1)],
+                  file)
+
+
+def _refusals(cases, timeout=60):
+    """``(error type, message, seconds)`` of ``load_urdf(path, tip)`` for each case, run in a subprocess.
+
+    A file that makes the reader hang fails the test on the timeout instead of hanging it.
+    """
+    import json
+    import subprocess
+    import sys
+
+    code = """if True:
+        import json, sys, time
+        from asmm import load_urdf
+        for path, tip in json.loads(sys.argv[1]):
+            start = time.perf_counter()
+            try:
+                load_urdf(path, tip=tip)
+                kind, message = None, ""
+            except Exception as error:
+                kind, message = type(error).__name__, str(error)
+            print(json.dumps([kind, message, time.perf_counter() - start]))
+    """
+    done = subprocess.run([sys.executable, "-c", code, json.dumps([[str(p), t] for p, t in cases])],
+                          capture_output=True, text=True, timeout=timeout, check=True)
+    return [json.loads(line) for line in done.stdout.splitlines()]
+
+
+def test_the_hostile_file_template_loads(tmp_path):
+    chain = load_urdf(_two_links(tmp_path), tip="l2")
+    assert chain.n_dof == 1 and chain.joint_names == ("A",)
+
+
+def test_joint_cycles_are_refused_quickly_naming_their_links(tmp_path):
+    two = _write(tmp_path, [_joint("A", "l1", "l2"), _joint("B", "l2", "l1")], ["l1", "l2"], "two.urdf")
+    three = _write(tmp_path, [_joint("A", "l1", "l2"), _joint("B", "l2", "l3"), _joint("C", "l3", "l1")],
+                   ["l1", "l2", "l3"], "three.urdf")
+    rooted = _write(tmp_path, [_joint("R", "root", "l1"), _joint("A", "l1", "l2"), _joint("B", "l2", "l1")],
+                    ["root", "l1", "l2"], "rooted.urdf")
+    found = _refusals([(two, "l2"), (three, "l3"), (rooted, "l2"), (rooted, "l1")])
+    for kind, message, seconds in found:
+        assert kind == "InvalidInputError" and seconds < 5, (kind, message, seconds)
+    assert "must form a tree, got a cycle of 2 links" in found[0][1] and "'l1' -> 'l2' -> 'l1'" in found[0][1]
+    assert "cycle of 3 links" in found[1][1] and all(f"'l{i}'" in found[1][1] for i in (1, 2, 3))
+    for _, message, _ in found[2:]:  # a cycle hung on a root gives a link two parents
+        assert "link 'l1' of '" in message and "rooted.urdf'" in message
+        assert "must be the child of one joint" in message and "'R' and 'B'" in message
+    with pytest.raises(InvalidInputError, match="cycle of 2 links"):  # and in this process
+        load_urdf(two, tip="l1", base="l2")
+
+
+@pytest.mark.parametrize("kind, inner, words", [
+    ("revolute", '<limit lower="-1e308" upper="1e308"/>', "<limit> lower and upper must be finite numbers of magnitude "
+                                                           "at most 100 rad"),
+    ("revolute", '<limit lower="-1" upper="inf"/>', "<limit> lower and upper must be finite"),
+    ("revolute", '<limit lower="nan" upper="1"/>', "<limit> lower and upper must be finite"),
+    ("continuous", '<limit lower="nan" upper="nan"/>', "<limit> lower and upper must be finite"),
+    ("prismatic", '<limit lower="0" upper="1000"/>', "<limit> lower and upper must be finite numbers of magnitude "
+                                                      "at most 100 m"),
+    ("revolute", '<origin xyz="1e300 0 0"/>' + LIMIT, "<origin> xyz must be finite numbers of magnitude at most 100 m"),
+    ("fixed", '<origin xyz="0 0 -101"/>', "<origin> xyz must be finite numbers of magnitude at most 100 m"),
+    ("revolute", '<origin xyz="0 nan 0"/>' + LIMIT, "<origin> xyz must be finite"),
+    ("revolute", '<origin xyz="0 0 0" rpy="0 inf 0"/>' + LIMIT, "<origin> rpy must be finite"),
+    ("revolute", '<axis xyz="0 nan 1"/>' + LIMIT, "<axis> xyz must be finite"),
+    ("revolute", '<axis xyz="0 0 0"/>' + LIMIT, "<axis> xyz must be 3 numbers, not all zero"),
+])
+def test_extreme_numbers_are_refused_naming_the_joint(tmp_path, kind, inner, words):
+    if kind == "fixed":  # a fixed joint before the moving one
+        path = _write(tmp_path, [_joint("F", "l0", "l1", "fixed", inner), _joint("A", "l1", "l2")], ["l0", "l1", "l2"])
+    else:
+        path = _two_links(tmp_path, inner, kind)
+    with pytest.raises(InvalidInputError) as caught:
+        load_urdf(path, tip="l2")
+    message = str(caught.value)
+    assert words in message and "robot.urdf'" in message
+    assert f"joint {'F' if kind == 'fixed' else 'A'!r} of" in message
+
+
+def test_large_but_real_numbers_are_kept(tmp_path):
+    chain = load_urdf(_two_links(tmp_path, '<origin xyz="99 0 0" rpy="0 0 1e6"/><axis xyz="1e200 1e200 1e200"/>'
+                                           '<limit lower="-99" upper="99"/>'), tip="l2")
+    np.testing.assert_allclose(chain.axes[0], np.full(3, 3 ** -0.5))  # scaled before the norm: no overflow
+    assert chain.offsets[0][0] == 99 and chain.upper[0] == 99
+
+
+def test_moving_joints_file_size_and_tags_are_bounded(tmp_path):
+    assert load_urdf(_serial(tmp_path, 32), tip="l32").n_dof == 32
+    for n in (33, 125, 2000):
+        with pytest.raises(InvalidInputError, match=f"at most 32 moving joints, got {n} between 'l0' and 'l{n}'"):
+            load_urdf(_serial(tmp_path, n), tip=f"l{n}")
+    big = tmp_path / "big.urdf"
+    with open(big, "wb") as handle:
+        handle.truncate(17 << 20)  # sparse: costs no disk
+    with pytest.raises(InvalidInputError, match=r"at most 16777216 bytes, got 17825792 bytes in '.*big.urdf'"):
+        load_urdf(big, tip="l1")
+    tags = tmp_path / "tags.urdf"
+    tags.write_text("<robot name='r'><!--" + "<" * 100_000 + "--></robot>")
+    with pytest.raises(InvalidInputError, match="at most 100000 tags, got 100003"):
+        load_urdf(tags, tip="l1")
+
+
+def test_a_misspelled_tip_lists_a_few_links_closest_first(tmp_path):
+    path = _write(tmp_path, [], [f"link_{i}" for i in range(5000)] + ["forearm"])
+    with pytest.raises(InvalidInputError) as caught:
+        load_urdf(path, tip="forarm")
+    message = str(caught.value)
+    assert message.startswith("tip must be a link of") and "(5001 links: 'forearm', " in message
+    assert message.count("'link_") == 19 and "and 4981 more), got 'forarm'" in message and len(message) < 1000
+
+
+def test_names_in_messages_are_printable_and_short(tmp_path):
+    long = "x" * 10_000
+    path = _two_links(tmp_path, '<limit lower="nan" upper="1"/>', name="A\u202e\x85" + long)
+    with pytest.raises(InvalidInputError) as caught:
+        load_urdf(path, tip="l2")
+    message = str(caught.value)
+    assert message.isprintable() and len(message) < 400 and "'A\\u202e\\x85xxx" in message
+    assert "... (10003 characters)" in message
+    with pytest.raises(InvalidInputError) as caught:  # the caller's tip too
+        load_urdf(path, tip="\x1b[2J" + long)
+    assert str(caught.value).isprintable() and "\\x1b[2J" in str(caught.value) and len(str(caught.value)) < 400
+    raw = tmp_path / "raw.urdf"  # a raw ESC is not XML: refused or read in recovery, but never shown raw
+    raw.write_bytes(_two_links(tmp_path, '<limit lower="nan" upper="1"/>').read_bytes().replace(b'"A"', b'"A\x1b[31m"'))
+    with pytest.raises(InvalidInputError) as caught:
+        load_urdf(raw, tip="l2")
+    assert str(caught.value).isprintable()
+
+
+def test_only_regular_files_are_read(tmp_path):
+    valid = _two_links(tmp_path)
+    link = tmp_path / "link.urdf"
+    link.symlink_to(valid)
+    assert load_urdf(link, tip="l2").n_dof == 1  # a symbolic link to a regular file is followed
+    with pytest.raises(InvalidInputError, match="must be a regular URDF file, got a directory"):
+        load_urdf(tmp_path, tip="l2")
+    cases = []
+    if hasattr(os, "mkfifo"):
+        os.mkfifo(tmp_path / "fifo.urdf")  # opening it to read would block
+        cases.append((tmp_path / "fifo.urdf", "a FIFO"))
+    if os.path.exists("/dev/zero"):
+        (tmp_path / "zero.urdf").symlink_to("/dev/zero")  # reading it would never end
+        cases.append((tmp_path / "zero.urdf", "a character device"))
+    for (kind, message, seconds), (_, words) in zip(_refusals([(p, "l2") for p, _ in cases]), cases):
+        assert kind == "InvalidInputError" and f"must be a regular URDF file, got {words}" in message and seconds < 5
+
+
+def test_write_urdf_does_not_follow_a_symbolic_link(tmp_path):
+    kept = tmp_path / "kept.txt"
+    kept.write_text("mine")
+    link = tmp_path / "arm.urdf"
+    link.symlink_to(kept)
+    with pytest.raises(InvalidInputError, match="symbolic link"):
+        write_urdf(human_arm(), link)
+    assert kept.read_text() == "mine"
+    with pytest.raises(InvalidInputError, match="character device"):
+        write_urdf(human_arm(), "/dev/null")

@@ -197,3 +197,39 @@ def test_limb_intrusions_scale_with_the_height(height):
         depth = limb_intrusions(c, _bone_frames(c, pose), margin=0.015 * k)  # the whole body, margin too, scaled
         for name, d in expected.items():
             np.testing.assert_allclose(depth[name], k * d, rtol=1e-9, atol=1e-12, err_msg=name)
+
+
+def _brute_force_gap(a, b, n=401):
+    t = np.linspace(0.0, 1.0, n)
+    pa = a[0] + t[:, None] * (a[1] - a[0])
+    pb = b[0] + t[:, None] * (b[1] - b[0])
+    ra = a[2] + t * (a[3] - a[2])
+    rb = b[2] + t * (b[3] - b[2])
+    d = np.linalg.norm(pa[:, None] - pb[None], axis=-1) - ra[:, None] - rb[None]
+    return d.min()
+
+
+def test_capsule_contact_matches_a_dense_sampling_of_both_axes():
+    from asmm.kinematics.volumes import capsule_contact
+
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        a = (rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.1, 0.03, 0.03)
+        b = (rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.1, 0.02, 0.02)
+        gap, normal = capsule_contact(a, b)
+        assert gap == pytest.approx(_brute_force_gap(a, b), abs=1e-3)
+        assert np.linalg.norm(normal) == pytest.approx(1.0)
+        moved = (a[0] + 0.01 * normal, a[1] + 0.01 * normal, a[2], a[3])
+        assert capsule_contact(moved, b)[0] > gap - 1e-9  # moving a along the normal does not close the gap
+
+
+def test_capsule_contact_of_crossed_and_parallel_capsules():
+    from asmm.kinematics.volumes import capsule_contact
+
+    crossed = capsule_contact(([-0.1, 0, 0], [0.1, 0, 0], 0.03, 0.03), ([0, -0.1, 0], [0, 0.1, 0], 0.03, 0.03))
+    assert crossed[0] == pytest.approx(-0.06)  # the axes meet: overlapping by both radii
+    gap, normal = capsule_contact(([0, 0, 0.1], [0, 0.2, 0.1], 0.03, 0.01), ([0, 0, 0], [0, 0.2, 0], 0.03, 0.01))
+    assert gap == pytest.approx(0.1 - 0.06)  # parallel axes: measured at the starts, the thick ends
+    np.testing.assert_allclose(normal, [0, 0, 1], atol=1e-12)
+    point = capsule_contact(([0, 0, 0], [0, 0, 0], 0.01, 0.01), ([0.5, 0, 0], [0.5, 0, 0], 0.01, 0.01))
+    assert point[0] == pytest.approx(0.48)

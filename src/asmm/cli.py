@@ -255,9 +255,11 @@ def _chain(args):
 def _cmd_reach(args) -> int:
     from .control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LoopParameters
 
-    if args.out:  # checked before the reach
-        check_not_input(check_output_file(args.out, "--out"), {"--model": args.model, "--urdf": args.urdf})
     learned = None if args.gsmm else ASMMMap.load(args.model, allow_old=args.allow_old_format)
+    if args.out:  # checked before the reach; the URDF robot the map was learned on is an input too
+        robot_file = None if learned is None or learned.chain_source is None else learned.chain_source["urdf"]
+        check_not_input(check_output_file(args.out, "--out"), {"--model": args.model, "--urdf": args.urdf,
+                                                                "the map's URDF robot": robot_file})
     # the chain: --urdf, else the URDF robot the map was learned on, else the arm preset
     arm = learned.chain(args.model) if learned is not None and args.urdf is None and args.height is None else None
     arm = _chain(args) if arm is None else arm
@@ -360,8 +362,13 @@ def _cmd_reproduce(args) -> int:
 BIG_SWEEP_SAMPLES = 10_000_000
 
 
+#: A sweep that evaluates more reaches than this in all (points x sizes x targets) runs only with --yes: 50 times
+#: the default protocol of ``asmm reproduce`` (5 runs x 16 sizes x 250 targets).
+BIG_SWEEP_REACHES = 1_000_000
+
+
 def _cmd_sweep(args) -> int:
-    from .experiments.sweep import SweepSettings, is_sweep_output, parse_grid, sweep
+    from .experiments.sweep import SweepSettings, is_sweep_output, parse_grid, sweep, sweep_cost
 
     workers = _check_workers(args)
     grid = parse_grid(args.param)
@@ -371,19 +378,25 @@ def _cmd_sweep(args) -> int:
             raise ASMMError(f"param {name} is swept with --param and fixed with {option}: expected one of them, got both")
     settings = SweepSettings(grid, _protocol(args, is_sweep_output))
     n_max = settings.protocol.sizes[-1]
-    samples = settings.n_points * n_max
-    if samples > BIG_SWEEP_SAMPLES and not args.yes:
-        hours = samples * _SECONDS_PER_SAMPLE / 3600.0
-        raise ASMMError(f"param: the grid asks for {settings.n_points:,} points (settings x {settings.protocol.runs} runs) "
-                        f"of maps of up to {n_max:,} samples, {samples:,} samples learned in all, more than "
+    cost = sweep_cost(settings)
+    if cost.samples > BIG_SWEEP_SAMPLES and not args.yes:
+        hours = cost.samples * _SECONDS_PER_SAMPLE / 3600.0
+        raise ASMMError(f"param: the grid asks for {cost.points:,} points (settings x {settings.protocol.runs} runs) "
+                        f"of maps of up to {n_max:,} samples, {cost.samples:,} samples learned in all, more than "
                         f"{BIG_SWEEP_SAMPLES:,}: about {hours:,.1f} h of learning on one core or more; pass --yes to run "
                         "it anyway")
+    if cost.reaches > BIG_SWEEP_REACHES and not args.yes:
+        raise ASMMError(f"param: the grid asks for {cost.points:,} points evaluated at {len(settings.protocol.sizes)} sizes "
+                        f"with {settings.protocol.n_targets:,} targets each, {cost.reaches:,} reaches in all, more than "
+                        f"{BIG_SWEEP_REACHES:,}; pass --yes to run it anyway")
     code = _experiment("sweep", sweep, settings, args.out, workers, timed=True, scheduler=args.scheduler)
     summary = json.loads((Path(args.out) / "sweep.json").read_text(encoding="utf-8"))
     print(f"{summary['points']} points: {summary['computed']} computed, {summary['reused']} already in "
           f"{Path(args.out) / 'points'}")
+    why = summary.get("damaged_points_why", {})
     for name in summary["damaged_points_recomputed"]:
-        print(f"asmm sweep: warning: points/{name} did not hold its point: computed again", file=sys.stderr)
+        print(f"asmm sweep: warning: points/{name} did not hold its point: computed again ({why.get(name, 'unreadable')})",
+              file=sys.stderr)
     if summary["figures_skipped"]:
         print(f"asmm sweep: warning: {summary['figures_skipped']} heat maps not drawn (more combinations than the "
               "figures drawn); the table has them all", file=sys.stderr)
@@ -416,8 +429,16 @@ def _reaches(text: str) -> tuple:
     return parts
 
 
+#: An adaptation experiment that simulates more reaches than this (every controller, change and run) runs only with --yes.
+BIG_ADAPT_REACHES = 100_000
+#: About how long one simulated reach takes, learning included [s] (measured: one change of the default
+#: experiment, 3,600 reaches, in 35-52 s on 2 workers).
+_SECONDS_PER_REACH = 0.03
+
+
 def _cmd_adapt(args) -> int:
     from .experiments import ADAPT_QUICK, AdaptSettings, adapt
+    from .experiments.adaptation import CONTROLLERS
 
     values = dict(ADAPT_QUICK) if args.quick else {}
     if args.change is not None:
@@ -429,6 +450,13 @@ def _cmd_adapt(args) -> int:
         if value is not None:
             values[key] = value
     settings = AdaptSettings(**values)
+    _check_big(settings.n_samples, "--samples", args.yes)
+    reaches = sum(settings.reaches) * settings.runs * len(settings.changes) * len(CONTROLLERS)
+    if reaches > BIG_ADAPT_REACHES and not args.yes:
+        hours = reaches * _SECONDS_PER_REACH / 3600.0
+        raise ASMMError(f"--reaches, --runs and --change: the experiment simulates {reaches:,} reaches ({sum(settings.reaches):,} per run x "
+                        f"{settings.runs} runs x {len(settings.changes)} changes x {len(CONTROLLERS)} controllers), more "
+                        f"than {BIG_ADAPT_REACHES:,}: about {hours:,.1f} h on one core; pass --yes to run it anyway")
     return _experiment("adapt", adapt, settings, args.out, _check_workers(args), timed=True)
 
 
@@ -529,20 +557,24 @@ def _cmd_live(args) -> int:
     import time
 
     from .kinematics.body import Character
-    from .live.server import LiveViewer, default_gesture_dirs, is_loopback
+    from .live.server import LiveViewer, check_host, default_gesture_dirs, is_loopback
 
+    check_host(args.host)
     if not is_loopback(args.host):
         print(f"asmm live: warning: binding {args.host}: anyone who can reach this machine on port {args.port} "
               "can see and drive the viewer", file=sys.stderr)
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter("asmm live: %(message)s"))
     logger = logging.getLogger("asmm")
+    level = logger.level
     logger.addHandler(handler)
     logger.setLevel(logging.INFO)
     character = Character()
     folders = [*default_gesture_dirs(), *(args.gestures or [])]
-    viewer = LiveViewer(character, host=args.host, port=args.port, gesture_dirs=folders, out_dir=args.out)
+    viewer = None
     try:
+        viewer = LiveViewer(character, host=args.host, port=args.port, gesture_dirs=folders, out_dir=args.out,
+                            allowed_origins=args.allow_origin or ())
         print(f"asmm live: open {viewer.url} (Ctrl-C stops)", flush=True)
         viewer.start_controllers(None if args.gsmm else _wrist_maps(character, args.cache_dir))
         print(f"asmm live: running; {len(viewer.gestures)} gesture files; recordings go to {args.out}", flush=True)
@@ -551,8 +583,10 @@ def _cmd_live(args) -> int:
     except KeyboardInterrupt:
         print("asmm live: stopped", file=sys.stderr)
     finally:
-        viewer.close()
+        if viewer is not None:
+            viewer.close()
         logger.removeHandler(handler)
+        logger.setLevel(level)
     return 0
 
 
@@ -698,7 +732,8 @@ def build_parser() -> argparse.ArgumentParser:
     _learning_options(p)
     _chain_options(p)
     p.add_argument("--yes", action="store_true",
-                   help=f"run a grid that learns more than {BIG_SWEEP_SAMPLES:,} samples in all (hours)")
+                   help=f"run a grid that learns more than {BIG_SWEEP_SAMPLES:,} samples or evaluates more than "
+                        f"{BIG_SWEEP_REACHES:,} reaches in all (hours)")
     p.add_argument("--out", required=True, help="output folder; run again, it computes only the points missing")
     p.set_defaults(func=_cmd_sweep)
 
@@ -718,6 +753,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, help="random seed (default 0)")
     p.add_argument("--workers", type=int, help="processes (default: all cores)")
     p.add_argument("--quick", action="store_true", help="a reduced experiment for smoke tests (rotation, 1 run, few reaches)")
+    p.add_argument("--yes", action="store_true", help=f"run with maps of more than {BIG_SAMPLES:,} samples or more than "
+                                                      f"{BIG_ADAPT_REACHES:,} reaches in all (hours)")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=_cmd_adapt)
 
@@ -739,6 +776,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gsmm", action="store_true", help="drive the arms with the true gradient instead of learned maps")
     p.add_argument("--cache-dir", help="where learned maps are kept (as for asmm demo)")
     p.add_argument("--out", default="out/live", help="where recordings are written (default out/live)")
+    p.add_argument("--allow-origin", action="append", metavar="ORIGIN",
+                   help="also answer pages from this origin, such as http://myhost:8080 (repeatable; by default the "
+                        "viewer answers only its own address and localhost)")
     p.set_defaults(func=_cmd_live)
     return parser
 

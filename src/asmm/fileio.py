@@ -36,8 +36,8 @@ from pathlib import Path
 
 from .errors import InvalidInputError
 
-__all__ = ["atomic_write", "atomic_path", "publish", "check_output_file", "check_output_folder", "check_not_input",
-           "remove_stale", "fresh_folder", "exchange", "TMP_MARK", "MANIFEST"]
+__all__ = ["file_kind", "atomic_write", "atomic_path", "publish", "check_output_file", "check_output_folder", "check_not_input",
+           "remove_stale", "fresh_folder", "exchange", "read_regular_file", "TMP_MARK", "MANIFEST"]
 
 #: What every temporary name of asmm contains, followed by the pid of the process that made it.
 TMP_MARK = ".asmm-tmp-"
@@ -114,7 +114,8 @@ def remove_stale(folder, name: str | None = None) -> list:
     return removed
 
 
-def _kind(mode: int) -> str:
+def file_kind(mode: int) -> str:
+    """What a file of ``stat`` mode ``mode`` is, for messages: ``"a FIFO"``, ``"a character device"``..."""
     for test, word in ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
                        (stat.S_ISFIFO, "a FIFO"), (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a directory")):
         if test(mode):
@@ -146,7 +147,7 @@ def check_output_file(path, name: str = "output file") -> Path:
     if mode is not None and stat.S_ISDIR(mode):
         raise InvalidInputError(f"{name} must not be an existing directory, got {str(path)!r}")
     if mode is not None and not stat.S_ISREG(mode):
-        raise InvalidInputError(f"{name} must be a regular file or a new name, got {_kind(mode)} {str(path)!r}")
+        raise InvalidInputError(f"{name} must be a regular file or a new name, got {file_kind(mode)} {str(path)!r}")
     if not path.parent.is_dir():
         raise InvalidInputError(f"{name} must be in an existing directory, got {str(path)!r}")
     if not os.access(path.parent, os.W_OK | os.X_OK):
@@ -155,11 +156,60 @@ def check_output_file(path, name: str = "output file") -> Path:
     return path
 
 
+def read_regular_file(path, limit: int, name: str = "file") -> bytes:
+    """The bytes of the regular file ``path``, of at most ``limit`` bytes, never following a symbolic link.
+
+    For the state files asmm reads back (a sweep's points, say): a symbolic link (to
+    ``/dev/zero``, say), a FIFO (which would block), a device or a socket is refused without
+    being read, and a longer file after reading at most ``limit + 1`` bytes.
+
+    Parameters
+    ----------
+    path : path-like
+    limit : int
+        Most bytes accepted.
+    name : str
+        How the file is named in messages.
+
+    Returns
+    -------
+    bytes
+
+    Raises
+    ------
+    FileNotFoundError
+        If nothing is at ``path``.
+    InvalidInputError
+        ``"<name> must be a regular file of at most <limit> bytes, got <what came>"``.
+    """
+    path = Path(path)
+    expected = f"{name} must be a regular file of at most {limit:,} bytes (a symbolic link is not followed)"
+    try:
+        mode = os.lstat(path).st_mode
+        if stat.S_ISLNK(mode):
+            raise InvalidInputError(f"{expected}, got a symbolic link {str(path)!r}")
+        if not stat.S_ISREG(mode):
+            raise InvalidInputError(f"{expected}, got {file_kind(mode)} {str(path)!r}")
+        flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
+        with os.fdopen(os.open(path, flags), "rb") as handle:
+            mode = os.fstat(handle.fileno()).st_mode
+            if not stat.S_ISREG(mode):  # replaced between the lstat and the open
+                raise InvalidInputError(f"{expected}, got {file_kind(mode)} {str(path)!r}")
+            data = handle.read(limit + 1)
+    except FileNotFoundError:
+        raise
+    except OSError as exc:  # a link put there meanwhile (ELOOP), no permission
+        raise InvalidInputError(f"{expected}, got {str(path)!r}, which cannot be read: {exc.strerror}") from None
+    if len(data) > limit:
+        raise InvalidInputError(f"{expected}, got {str(path)!r} of more than {limit:,} bytes")
+    return data
+
+
 def check_output_folder(path, name: str = "output folder", outputs=None) -> Path:
     """``path`` as a :class:`~pathlib.Path` if a folder of outputs may be written there.
 
-    It must be a new name or an existing folder (a symbolic link to a folder is followed), whose
-    parent folder can be created and written.
+    It must be a new name or an existing folder, not a symbolic link (as for
+    :func:`check_output_file`: give the folder it points to), whose parent folder can be created and written.
 
     Parameters
     ----------
@@ -177,11 +227,13 @@ def check_output_folder(path, name: str = "output folder", outputs=None) -> Path
         Otherwise, naming the file in the way.
     """
     path = Path(path)
+    if path.is_symlink():
+        raise InvalidInputError(f"{name} must not be a symbolic link (it is not followed: give the folder it points to, "
+                                f"{os.readlink(path)!r}), got {str(path)!r}")
     if path.exists() and not path.is_dir():
-        kind = "the file" if path.is_file() else _kind(os.stat(path).st_mode)
+        kind = "the file" if path.is_file() else file_kind(os.stat(path).st_mode)
         raise InvalidInputError(f"{name} must be a directory or a new name, got {kind} {str(path)!r}")
-    parent = path.resolve().parent if path.is_symlink() else path.parent
-    probe = parent
+    probe = path.parent
     while not probe.exists() and probe != probe.parent:
         probe = probe.parent
     if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
@@ -330,13 +382,27 @@ def atomic_path(path, suffix: str = ".tmp", exclusive: bool = False, clean: bool
     path = check_output_file(path)
     if clean:
         remove_stale(path.parent, path.name)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}{TMP_MARK}{os.getpid()}-", suffix=suffix, dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}{TMP_MARK}{os.getpid()}-", suffix=suffix, dir=path.parent)
+    except OSError as exc:
+        raise _naming(exc, path) from None
     os.close(fd)
     try:
         yield tmp
         publish(tmp, path, exclusive)
+    except OSError as exc:  # a full disk, a file too large...: say which file could not be written
+        raise _naming(exc, path) from None
     finally:
         Path(tmp).unlink(missing_ok=True)
+
+
+def _naming(error: OSError, path: Path) -> OSError:
+    """``error`` naming ``path`` (the file being written) if it names no file, or the temporary one of it."""
+    if isinstance(error, FileExistsError) or (error.filename is not None and TMP_MARK not in str(error.filename)):
+        return error
+    named = type(error)(error.errno, f"{error.strerror or error} (writing {str(path)!r})") if error.errno else \
+        OSError(f"{error} (writing {str(path)!r})")
+    return named
 
 
 @contextlib.contextmanager

@@ -32,10 +32,11 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..kinematics.chain import KinematicChain
+from ..kinematics.hand import human_finger
 from ..kinematics.presets import (ARM_REST, DISTAL_JOINTS, POSITION_JOINTS, WRIST_FRAME, arm_wrist_chain, check_arm,
                                   swivel_shoulder)
 from ..validation import as_float_array
-from ..kinematics.volumes import REFERENCE_HEIGHT
+from ..kinematics.volumes import REFERENCE_HEIGHT, capsule_contact, limb_capsules
 from .direction import AngleGradient, DirectionModel, LearnedDirection, PalmNormalGradient, gradient_model
 from .posture import BodyAvoidance, SwivelPosture
 from .learned_map import ASMMMap
@@ -63,21 +64,21 @@ POSTURE_STALL = 0.3
 #: Distance [m] of the wrist from its target beyond which the palm turns without the swivel (``transport_model``).
 TRANSPORT_DISTANCE = 0.1
 #: Gain of the tracking of a planned trajectory [1/s]: the wanted wrist velocity is the plan's own plus this
-#: times the distance to the plan's point (a time constant of 50 ms, well under a reach's duration).
-TRACKING_GAIN = 20.0
-#: Bounds of the tracking gain's factor from the expressivity (its stiffness over the neutral one): a gain
-#: much above 0.5 / dt makes the discrete loop ring.
-GAIN_RANGE = (0.5, 1.25)
+#: times the distance to the plan's point (a time constant of 40 ms, well under a reach's duration), at most
+#: 0.5 / dt (a larger one makes the discrete loop ring: 25/s at the 50 Hz control rate).
+TRACKING_GAIN = 25.0
+#: Bounds of the tracking gain's factor from the expressivity (its stiffness over the neutral one).
+GAIN_RANGE = (0.5, 1.0)
 #: Share of its error the unit direction asked of the direction model is corrected by at each step: the
 #: observed wrist direction's miss, integrated (with a leak of CORRECTION_LEAK per step and at most 0.5 per
 #: coordinate), so that a learned map's systematic bias does not bend the path.  A step whose observed
 #: direction is further than CORRECTION_ALIGNMENT (a cosine) from the one asked is not counted: a direction
 #: the arm cannot take (near a singular posture, a stop, the body) is no bias of the map.
-DIRECTION_CORRECTION = 0.3
+DIRECTION_CORRECTION = 0.1
 CORRECTION_LEAK = 0.05
 CORRECTION_ALIGNMENT = 0.7
 #: Share of a new observation in the running estimate of the wrist displacement per radian.
-SENSITIVITY_SMOOTHING = 0.1
+SENSITIVITY_SMOOTHING = 0.03
 #: Largest joint speed of the tracking, in multiples of the loop's ``max_speed``.
 SPEED_CAP = 3.0
 #: A reach from the rest posture leaves it on a smooth joint-space way to the posture the loop reaches the
@@ -95,6 +96,16 @@ _SENSITIVITY_RANGE = (0.05, 1.0)
 #: COMFORT_WRIST_FLEXION [rad] only.
 COMFORT_ELBOW_RISE = 0.04
 COMFORT_WRIST_FLEXION = np.radians(60.0)
+#: The other arm (signed distances between capsules): the wrist closes the gap between its forearm or hand and the
+#: other arm's at most at the gap over CONTACT_TIME [s] (so it slows down smoothly and touches at no speed), and is
+#: pushed apart at the tracking's gain within _SKIN; a turn of the palm that would bring the hand within _SKIN of the
+#: other arm waits; pairs further apart than ARMS_MARGIN [m] are not looked at.
+CONTACT_TIME = 0.1
+ARMS_MARGIN = 0.1
+_SKIN = 0.006  # gap [m] the other arm is kept at (the capsules' surfaces touch at this)
+_PUSH = 1.0  # the push apart inside _SKIN, in multiples of the tracking's gain (more rings: the gain is at 0.5 / dt)
+_TOUCHING = 0.03  # gap [m] under which the other arm holds the wrist back (a stall there is held)
+_LEAVE_CONTACT = 0.06  # gap [m] to the other arm under which the way out of rest is left for a tracked plan
 #: Radius of the hand about the wrist centre kept out of the body [m] (at the reference height).
 _HAND_RADIUS = 0.03
 #: Neutral loop parameters of the arm position loop (distances in metres): the defaults of
@@ -196,6 +207,7 @@ def _drive_joints(sub: _SubLoop, velocity: np.ndarray) -> None:
 def step_controllers(controllers) -> None:
     """One control step of every controller: the arms one by one, the angle-driven loops together.
 
+    Each arm is first given the others' forearms and hands as obstacles (:attr:`ArmController.others`).
     The :class:`AngleController` of chains with as many joints and loop parameters that differ only in
     their time scale (:class:`~asmm.control.loop.RowParameters`) are stepped as the rows of one loop:
     the same arithmetic row by row as :meth:`AngleController.step`, in a few array operations instead of
@@ -205,6 +217,12 @@ def step_controllers(controllers) -> None:
     ----------
     controllers : iterable of AngleController or ArmController
     """
+    controllers = list(controllers)
+    arms = [c for c in controllers if isinstance(c, ArmController)]
+    if len(arms) > 1:  # every arm keeps out of the others as they are at the start of the step
+        capsules = [c.capsules() for c in arms]
+        for i, c in enumerate(arms):
+            c.others = tuple(x for j, own in enumerate(capsules) if j != i for x in own)
     groups: dict = {}
     for c in controllers:
         if isinstance(c, AngleController):
@@ -357,6 +375,9 @@ class ArmController:
 
     Attributes
     ----------
+    others : tuple of capsules
+        The other arm's forearm and hand (:meth:`capsules`), kept out of as obstacles while the wrist tracks
+        its plan (:data:`ARMS_MARGIN`); :func:`step_controllers` sets them before each step, none by default.
     position_model : DirectionModel
         The direction of the wrist position loop over the four shoulder and elbow joints.
     palm_model : PalmNormalGradient
@@ -398,6 +419,11 @@ class ArmController:
         q0 = ARM_REST.copy() if q0 is None else as_float_array(q0, "q0", shape=(7,))
         q0 = np.clip(q0, arm.lower, arm.upper)
         self._comfort_rise = COMFORT_ELBOW_RISE * height / REFERENCE_HEIGHT
+        side = "left" if arm.base[0, 3] < 0 else "right"
+        _, forearm, hand = limb_capsules(side)
+        self._limb_radii = (forearm.radii(height), hand.radii(height))
+        self._knuckle = human_finger("middle", height, side).frames(np.zeros(4))[1, :3, 3]  # in the last wrist frame
+        self.others = ()
         self._pos = _SubLoop(self.position_model, q0[POSITION_JOINTS], ARM_PARAMETERS if position_params is None else position_params)
         # the palm sub-loop moves the swivel angle (a virtual, unbounded coordinate) and the distal joints
         self._palm = _SubLoop(self.palm_model, np.r_[0.0, q0[DISTAL_JOINTS]],
@@ -415,6 +441,7 @@ class ArmController:
         self._wrist_velocity = np.zeros(3)  # over the last step [m/s]
         self._last_wrist = None  # the wrist positions at the last two tracking steps [m], the older first
         self._asked = None  # the unit wrist direction asked at the last step, shape (3,)
+        self._touching = False  # the other arm within _TOUCHING at the last tracking step
         self._frames = None  # joint frames of the current q, computed when first asked for after a step
         self._q_now = None  # the current q, made when first asked for after a step
         self.target_palm: np.ndarray | None = None
@@ -561,6 +588,18 @@ class ArmController:
             return np.asarray(self.target_position(self.time_on_target()), dtype=np.float64)
         return self.target_position
 
+    def capsules(self) -> tuple:
+        """The forearm and the hand as capsules: two ``(start (3,), end (3,), start radius, end radius)`` [m].
+
+        The forearm from the elbow to the wrist centre, the hand from there to the middle finger's knuckle
+        (:func:`~asmm.kinematics.volumes.limb_capsules`): what the other arm keeps out of (:attr:`others`).
+        """
+        frames = self.frames()
+        elbow, wrist = frames[3, :3, 3], frames[WRIST_FRAME, :3, 3]
+        knuckle = frames[-1, :3, :3] @ self._knuckle + frames[-1, :3, 3]
+        (f0, f1), (h0, h1) = self._limb_radii
+        return (elbow, wrist, f0, f1), (wrist, knuckle, h0, h1)
+
     def frames(self) -> np.ndarray:
         """Joint frames of the arm at its current angles, shape (7, 4, 4) (computed when first asked for after a step)."""
         if self._frames is None:
@@ -642,6 +681,11 @@ class ArmController:
             wrist_before = self.wrist_position().copy()
             moved = self._track_step(target, wrist_before)
         swivel_before = self._palm.q[0]
+        touching = self._touching and bool(self.others)
+        if touching:  # the other arm is near: a turn of the palm that would close the gap to it is not taken (below)
+            self._frames = self._q_now = None
+            gap_before = min((gap for gap, _ in self._contacts()), default=np.inf)
+            palm_before, shoulder_before = self._palm.q.copy(), self._pos.q[:3].copy()
         if self.target_palm is not None:
             far = self.position_distance() > TRANSPORT_DISTANCE  # (NaN without a position target: not far)
             self._palm.step(q, self.target_palm, self.transport_model if far else None)
@@ -663,6 +707,11 @@ class ArmController:
             else:
                 self._pos.q[:3] = shoulder
         self._frames = self._q_now = None  # the angles have changed
+        if touching and min((gap for gap, _ in self._contacts()), default=np.inf) < min(gap_before, _SKIN):
+            self._palm.q[:] = palm_before  # the hand would turn into the other arm: it waits
+            self._pos.q[:3] = shoulder_before
+            self._palm.state.stop(slice(None))
+            self._frames = self._q_now = None
         self._clock += self._pos.params.dt
         if wrist_before is not None:
             shift = self.wrist_position() - wrist_before
@@ -754,6 +803,9 @@ class ArmController:
             best, since = self._hold
             if distance < best - HOLD_PROGRESS:
                 self._hold = (distance, self._clock)
+            elif self._mode == "track" and self._clock - since >= HOLD_TIME and distance > p.tolerance and self._touching:
+                self._mode = "held"  # kept off its target by the other arm: the hands rest against each other
+                self._plan.hold(wrist)
             elif self._mode == "track" and self._clock - since >= HOLD_TIME and distance > p.tolerance:
                 # the straight path leads no nearer (near a singular posture, or the target out of reach): the paper's loop takes over,
                 # its GO signal from zero (a gentle start) and its own rule for when it has settled
@@ -770,6 +822,15 @@ class ArmController:
             self._last_wrist = None
             return None
         self._pos.saw(distance)
+        contacts = self._contacts()
+        self._touching = any(gap < _TOUCHING for gap, _ in contacts)
+        if self._leave is not None and self._leave.moving(self._clock) and any(gap < _LEAVE_CONTACT for gap, _ in contacts):
+            # the other arm is in the way out of rest: the wrist tracks a plan that avoids it from here on
+            remaining = self._leave.end_time - self._clock
+            self._leave = None
+            self._plan = Plan(wrist)
+            self._plan.glide(self._clock, self._wrist_velocity, max(remaining, 2 * p.dt))
+            self._plan.add(self._clock, target, max(remaining, 2 * p.dt))
         if self._leave is not None and self._leave.moving(self._clock):
             q_point, q_velocity = self._leave.point(self._clock)
             before = self._pos.q.copy()
@@ -784,6 +845,13 @@ class ArmController:
         older = wrist if self._last_wrist is None else self._last_wrist[0]
         self._last_wrist = (wrist.copy() if self._last_wrist is None else self._last_wrist[1], wrist.copy())
         wanted = velocity + gain * (point - (wrist + 0.5 * (wrist - older)))
+        for gap, normal in contacts:  # the other arm: approached ever slower (the gap over CONTACT_TIME), pushed off inside
+            closing = float(wanted @ normal)
+            allowed = -max(gap - _SKIN, 0.0) / CONTACT_TIME
+            if closing < allowed:
+                wanted = wanted + (allowed - closing) * normal
+            if gap < _SKIN:
+                wanted = wanted + _PUSH * gain * (_SKIN - gap) * normal
         speed = float(np.sqrt(wanted @ wanted))
         state = self._pos.state
         before = state.q.copy()
@@ -804,10 +872,25 @@ class ArmController:
         step = state.q[0] - before[0]
         return float(np.sqrt(step @ step))
 
+    def _contacts(self) -> list:
+        """(gap [m], unit normal opening it) of each pair of this arm's forearm and hand and the other arm's
+        (:attr:`others`) whose bounding spheres come within :data:`ARMS_MARGIN`."""
+        if not self.others:
+            return []
+        out = []
+        for own in self.capsules():
+            middle, reach = 0.5 * (own[0] + own[1]), 0.5 * float(np.linalg.norm(own[1] - own[0])) + max(own[2], own[3])
+            for other in self.others:
+                centre = 0.5 * (other[0] + other[1])
+                bound = reach + 0.5 * float(np.linalg.norm(other[1] - other[0])) + max(other[2], other[3]) + ARMS_MARGIN
+                if float(np.linalg.norm(middle - centre)) < bound:
+                    out.append(capsule_contact(own, other))
+        return out
+
     def _tracking_gain(self) -> float:
-        """:data:`TRACKING_GAIN` [1/s] scaled by the expressivity's stiffness (within :data:`GAIN_RANGE`)."""
+        """:data:`TRACKING_GAIN` [1/s] scaled by the expressivity's stiffness (within :data:`GAIN_RANGE`), at most 0.5 / dt."""
         factor = self._pos.params.stiffness / self._pos.neutral.stiffness
-        return TRACKING_GAIN * min(max(factor, GAIN_RANGE[0]), GAIN_RANGE[1])
+        return min(TRACKING_GAIN * min(max(factor, GAIN_RANGE[0]), GAIN_RANGE[1]), 0.5 / self._pos.params.dt)
 
     def _rest_step(self) -> None:
         """One step of both sub-loops along the rest's plan in joint space (every joint to its rest angle on one schedule)."""

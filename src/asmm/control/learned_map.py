@@ -134,10 +134,12 @@ class ASMMMap:
 
     def __post_init__(self):
         source = self.chain_source
-        if source is not None and not (isinstance(source, dict) and set(source) == {"urdf", "tip", "base"}
+        if source is not None and not (isinstance(source, dict) and set(source) - {"geometry"} == {"urdf", "tip", "base"}
                                        and all(isinstance(source[k], str) for k in ("urdf", "tip"))
-                                       and isinstance(source["base"], (str, type(None)))):
-            raise InvalidInputError(f"chain_source must be None or {{'urdf': str, 'tip': str, 'base': str or None}}, got {source!r}")
+                                       and isinstance(source["base"], (str, type(None)))
+                                       and _is_digest(source.get("geometry", "0" * 64))):
+            raise InvalidInputError("chain_source must be None or {'urdf': str, 'tip': str, 'base': str or None, "
+                                    f"'geometry': a SHA-256 digest (optional)}}, got {source!r}")
         if not isinstance(self.settings, LearningSettings):
             raise InvalidInputError(f"settings must be a LearningSettings, got {self.settings!r}")
         check_int(self.n_candidates, "n_candidates", minimum=0)
@@ -191,7 +193,11 @@ class ASMMMap:
         beside = Path(path).parent / recorded.name if path is not None else None
         for candidate in (recorded, beside):
             if candidate is not None and candidate.is_file():
-                return load_urdf(candidate, tip=self.chain_source["tip"], base=self.chain_source["base"])
+                chain = load_urdf(candidate, tip=self.chain_source["tip"], base=self.chain_source["base"])
+                why = self.mismatch(chain)
+                if why is not None:
+                    raise ModelFileError(f"the map does not fit the URDF robot {str(candidate)!r}: {why}")
+                return chain
         where = f" nor beside the map in {str(beside.parent)!r}" if beside is not None else ""
         raise ModelFileError(f"the map was learned on the URDF robot {str(recorded)!r}, which is not there{where}: give its file with --urdf")
 
@@ -351,11 +357,20 @@ class ASMMMap:
         names = tuple(getattr(chain, "joint_names", ()) or ())
         if self.joint_names and names and self.joint_names != names:
             return f"it was learned for the joints {list(self.joint_names)}, and {name or 'the chain'!r} has {list(names)}"
+        recorded = (self.chain_source or {}).get("geometry")
+        if recorded is not None and getattr(chain, "source", None) is not None and hasattr(chain, "geometry_digest") \
+                and chain.geometry_digest() != recorded:
+            return (f"{name or 'the robot'!r} has changed since the map was learned on it (its joints' offsets, axes, "
+                    "limits or tool differ): learn the map again")
         lower, upper = getattr(chain, "lower", None), getattr(chain, "upper", None)
         if lower is not None and upper is not None and not (
                 np.allclose(self.lower, np.asarray(lower, dtype=float)) and np.allclose(self.upper, np.asarray(upper, dtype=float))):
             return f"it was learned within other joint limits than those of {name or 'the chain'!r}"
         return None
+
+
+def _is_digest(text) -> bool:
+    return isinstance(text, str) and len(text) == 64 and all(c in "0123456789abcdef" for c in text)
 
 
 def upgrade_map(path, out) -> tuple:

@@ -178,8 +178,16 @@ def learn_asmm_map(chain, settings: LearningSettings | None = None, rng=None, pr
         n_candidates=int(n_candidates),
         chain_name=str(getattr(chain, "name", "chain")),
         joint_names=tuple(getattr(chain, "joint_names", ()) or ()),
-        chain_source=getattr(chain, "source", None),
+        chain_source=_source(chain),
     )
+
+
+def _source(chain) -> dict | None:
+    """Where ``chain`` was read from (its ``source``), with the digest of its geometry: what a map records."""
+    source = getattr(chain, "source", None)
+    if source is None:
+        return None
+    return {**source, "geometry": chain.geometry_digest()} if hasattr(chain, "geometry_digest") else dict(source)
 
 
 def _sensory_miss(chain, x: np.ndarray, estimate: np.ndarray, step: float) -> np.ndarray:

@@ -24,7 +24,8 @@ from scipy.interpolate import CubicSpline
 from ..errors import InvalidInputError
 from ..validation import as_float_array, check_nonnegative, check_positive
 
-__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "reach_duration", "Plan", "ArcTimedPath", "SmoothPath"]
+__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "reach_duration", "Plan", "ArcTimedPath", "SmoothPath",
+           "power_law_path", "POWER_LAW_RADII", "POWER_LAW_RAMP"]
 
 #: Intercept ``a`` of the planned duration ``a + b log2(2 D / W)`` [s].
 FITTS_INTERCEPT = 0.3
@@ -269,3 +270,83 @@ class SmoothPath:
             return self.rows[-1, 1:].copy(), np.zeros(self.rows.shape[1] - 1)
         time = max(float(time), 0.0)
         return self._spline(time), self._spline(time, 1)
+
+
+#: Radii of curvature [m] the two-thirds power law's timing is bounded to (a straight stretch is not infinitely fast).
+POWER_LAW_RADII = (0.005, 0.5)
+#: Share of an untimed path's duration over which its speed rises from rest, and falls back to rest at its end.
+POWER_LAW_RAMP = 0.15
+
+
+def _ramp(x: np.ndarray) -> np.ndarray:
+    """The rate of progress of an untimed path over its time share ``x``: 1, rising from 0 and falling back smoothly."""
+    edge = np.minimum(np.clip(x / POWER_LAW_RAMP, 0.0, 1.0), np.clip((1.0 - x) / POWER_LAW_RAMP, 0.0, 1.0))
+    return edge**3 * (10.0 - 15.0 * edge + 6.0 * edge**2)
+
+
+def power_law_path(points, duration: float | None = None, samples: int = 400) -> np.ndarray:
+    """Timed rows ``(t, x, y, z)`` of a smooth curve through untimed via-points, traversed by the two-thirds power law.
+
+    The curve is a cubic spline through the points by chord length (periodic when the last point
+    is the first: a closed figure).  Along it the hand's speed is proportional to the radius of
+    curvature to the power 1/3 (the two-thirds power law of drawing movements: Lacquaniti, Terzuolo
+    & Viviani, Acta Psychol. 54, 1983), radii bounded to :data:`POWER_LAW_RADII`, the whole scaled by
+    a rate that rises from rest over the first :data:`POWER_LAW_RAMP` of the time and falls back to
+    rest over the last (so that the path starts and ends at rest, without a corner).
+
+    Parameters
+    ----------
+    points : array_like of shape (m, 3)
+        Via-points [m], m >= 2, in order.
+    duration : float, optional
+        How long the path takes [s]; by default the planned duration of a reach as long as the curve
+        (:func:`reach_duration`).
+    samples : int
+        Points of the curve the timing is computed on.
+
+    Returns
+    -------
+    ndarray of shape (n, 4)
+        ``(t, x, y, z)`` rows from ``t = 0`` to ``duration``, every 10 ms at most (for :class:`SmoothPath`).
+
+    Examples
+    --------
+    >>> rows = power_law_path([[0.0, 0.0, 1.0], [0.2, 0.0, 1.0]], duration=1.0)
+    >>> rows[0].tolist(), rows[-1].tolist()
+    ([0.0, 0.0, 0.0, 1.0], [1.0, 0.2, 0.0, 1.0])
+    """
+    points = as_float_array(points, "points", shape=(None, 3))
+    keep = np.r_[True, np.linalg.norm(np.diff(points, axis=0), axis=1) > 1e-9]
+    points = points[keep]
+    if points.shape[0] < 2:
+        raise InvalidInputError(f"points must hold at least two distinct via-points, got {points.shape[0]}")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 10:
+        raise InvalidInputError(f"samples must be an integer >= 10, got {samples!r}")
+    chord = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))]
+    closed = points.shape[0] >= 4 and np.linalg.norm(points[-1] - points[0]) < 1e-9
+    if points.shape[0] == 2:
+        curve = CubicSpline(chord, points, axis=0, bc_type="natural")
+    else:
+        if closed:
+            points = np.vstack([points[:-1], points[:1]])
+        curve = CubicSpline(chord, points, axis=0, bc_type="periodic" if closed else "natural")
+    u = np.linspace(0.0, chord[-1], samples)
+    d1, d2 = curve(u, 1), curve(u, 2)
+    speed = np.linalg.norm(d1, axis=1)
+    curvature = np.linalg.norm(np.cross(d1, d2), axis=1) / np.maximum(speed, 1e-12) ** 3
+    radius = np.clip(1.0 / np.maximum(curvature, 1e-12), *POWER_LAW_RADII)
+    arc = np.r_[0.0, np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(u))]
+    # the power law's own time along the curve: d(tau) = ds / R^(1/3)
+    rate = radius ** (1.0 / 3.0)
+    tau = np.r_[0.0, np.cumsum(np.diff(arc) * 0.5 * (1.0 / rate[1:] + 1.0 / rate[:-1]))]
+    tau /= tau[-1]
+    duration = reach_duration(float(arc[-1])) if duration is None else check_positive(duration, "duration")
+    n = max(int(np.ceil(duration / 0.01)) + 1, 3)
+    t = np.linspace(0.0, duration, n)
+    x = np.linspace(0.0, 1.0, 2001)  # the share of the power law's time reached at each share of the duration
+    ramp = _ramp(x)
+    progress = np.r_[0.0, np.cumsum(0.5 * (ramp[1:] + ramp[:-1]) * np.diff(x))]
+    progress /= progress[-1]
+    share = np.interp(t / duration, x, progress)
+    where = np.interp(share, tau, u)
+    return np.column_stack([t, curve(where)])

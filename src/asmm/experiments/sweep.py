@@ -19,6 +19,12 @@ settings not swept, the swept names, the asmm version) is refused, so a folder n
 sweeps.  Adding values to the grid or runs to the sweep is allowed: the points already computed are
 kept.
 
+The files of ``points/`` are read back as regular files of at most :data:`MAX_STATE_BYTES` bytes,
+never through a symbolic link: anything else at one of their names (a link, a FIFO, a device) is
+refused before any work, naming it.  A point file that does not hold its point (not JSON, another
+format, another point, a value out of its range such as an error rate of -7, NaN or a word) is
+treated as missing: its point is computed again, and a warning says so and why.
+
 The table ``sweep.csv`` (and ``sweep.parquet``), the figures and ``sweep.json`` are assembled from
 the points at the end of a run, written into a fresh folder and moved into the output folder file by
 file (``points/`` stays where it is: it is the sweep's state, not one run's output).  Every one of
@@ -32,15 +38,20 @@ import concurrent.futures as cf
 import hashlib
 import itertools
 import json
+import logging
 import math
+import os
+import stat
 import time
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 from .. import __version__
 from ..control import LearningSettings, LoopParameters
+from ..control.settings import MAX_STEPS
 from ..errors import InvalidInputError
-from ..fileio import atomic_write, check_output_folder, fresh_folder, remove_stale
+from ..fileio import atomic_write, check_output_folder, fresh_folder, read_regular_file, remove_stale
+from ..validation import check_between, check_int
 from .protocol import (
     ReproduceSettings,
     _task_eval_asmm,
@@ -52,9 +63,15 @@ from .protocol import (
 )
 
 __all__ = [
+    "MAX_BATCH_SIZE",
+    "MAX_NEIGHBORS",
+    "MAX_STATE_BYTES",
     "MAX_SWEEP_POINTS",
+    "MAX_SWEEP_SIZES",
+    "MAX_WEIGHT",
     "SWEEP_FILES",
     "TABLE_COLUMNS",
+    "SweepCost",
     "SweepResult",
     "SweepSettings",
     "is_sweep_output",
@@ -62,11 +79,28 @@ __all__ = [
     "parse_param",
     "run_sweep",
     "sweep",
+    "sweep_cost",
     "sweepable",
 ]
 
+_log = logging.getLogger(__name__)
+
 #: Most points (settings x runs) of a sweep.
-MAX_SWEEP_POINTS = 100_000
+MAX_SWEEP_POINTS = 1_000
+_POINTS_WHY = ("each point learns a map of the largest N and evaluates it at every N, a minute or more at the paper's "
+               "sizes: more is days of computing; run a part of the grid at a time into the same --out, whose points are "
+               "kept")
+#: Most sizes N of a sweep (the paper's protocol has 16).
+MAX_SWEEP_SIZES = 100
+#: Longest file read back from ``points/`` [bytes]; a point file is about 200 bytes per size N.
+MAX_STATE_BYTES = 1 << 20
+#: Most candidates of a learning batch swept: the learning compares every two of a batch.
+MAX_BATCH_SIZE = 4096
+#: Most neighbours k swept: each estimate of the learning holds k neighbours of every candidate of a batch.
+MAX_NEIGHBORS = 1000
+#: Largest weight of ``W`` (``joint_weight``, ``direction_weight``, a factor of ``joint_scale``) swept.
+MAX_WEIGHT = 1e6
+_WEIGHT_WHY = "weights of W against each other, the paper's 1 and 2: a million times more leaves the others no part"
 #: The columns of ``sweep.csv`` after one per swept parameter.
 TABLE_COLUMNS = ("run", "n_samples", "error_rate", "mean_time_to_target", "mean_residual_distance")
 #: The version of the files under ``points/``.
@@ -80,7 +114,10 @@ def sweepable() -> dict:
 
     Every field of :class:`~asmm.control.settings.LearningSettings` but ``n_samples`` (the sizes N
     are the protocol's ``sizes``: every point is evaluated at each of them), and every field of
-    :class:`~asmm.control.settings.LoopParameters`.
+    :class:`~asmm.control.settings.LoopParameters`.  A swept value is checked by its setting and kept
+    within a range (``_RANGES``: ``batch_size`` at most :data:`MAX_BATCH_SIZE`, ``n_neighbors`` at most
+    :data:`MAX_NEIGHBORS`, ``step`` from 1e-9 to 1 rad...) so that each point ends in bounded time and
+    memory with finite numbers; the message of a value outside says why.
     """
     names = {f.name: "learning" for f in fields(LearningSettings) if f.name != "n_samples"}
     names.update({f.name: "loop" for f in fields(LoopParameters)})
@@ -103,6 +140,60 @@ _EXPECTED = {
     "tolerance": "distances in metres or shares of the reach like 5%",
     "joint_scale": "'uniform', 'sensitivity' or per-joint factors joined by ':' like 1:1:0.5:0.5:1:1:1",
 }
+
+
+#: The range of each swept value beyond its setting's own checks: ``name: (low, high, unit, why)``; an int
+#: ``low`` marks an integer setting, a ``high`` of None the chain's reach [m]. ``novelty`` and ``max_steps``
+#: are bounded by their settings, ``joint_scale`` by :func:`_check_range`.
+_RANGES = {
+    "n_neighbors": (1, MAX_NEIGHBORS, "", "each estimate of the learning holds k neighbours of every candidate of a "
+                                          "batch; 25 times the paper's 40"),
+    "bandwidth": (1e-3, 1e3, "", "relative to the distance of the k-th neighbour: below, only the nearest counts; "
+                                 "above, all count alike"),
+    "joint_weight": (0.0, MAX_WEIGHT, "", _WEIGHT_WHY),
+    "direction_weight": (0.0, MAX_WEIGHT, "", _WEIGHT_WHY),
+    "epsilon": (0.0, 2.0, "", "a candidate's novelty is a distance between unit vectors, at most 2: above, none is "
+                              "ever stored"),
+    "step": (1e-9, 1.0, "rad", "a probe must move the end point by more than float64 resolves, the learning dropping "
+                               "moves under 1e-12 m, and stay a small change like the paper's 0.01 rad"),
+    "batch_size": (1, MAX_BATCH_SIZE, "", "the learning compares every two candidates of a batch, batch_size squared "
+                                          "numbers: 134 MB at 4,096, four times the default"),
+    "dt": (1e-4, 1.0, "s", "a control period from 10 kHz to 1 Hz; the paper's is 0.02 s"),
+    "max_speed": (1e-3, 1e3, "rad/s", "beyond, a reach's steps overflow or never move"),
+    "stiffness": (1e-3, 1e4, "rad/s per m", "beyond, a reach's steps overflow or never move"),
+    "onset": (1e-3, 1e3, "s", "onset**go_exponent must stay within float64"),
+    "go_exponent": (1.0, 16.0, "", "t**go_exponent and onset**go_exponent must stay within float64 over a reach"),
+    "tau": (1e-4, 1e3, "s", "beyond, the filter's smoothing factor is lost in rounding"),
+    "limit_margin": (0.0, math.pi, "rad", "half a turn, wider than any joint's half range"),
+    "limit_avoidance": (0.0, 100.0, "", "a weight relative to the unit direction, 0.5 for robot arms"),
+    "sensitivity": (0.0, 10.0, "m/rad", "an end-point displacement per radian: arms reach a few metres at most"),
+    "tolerance": (0.0, None, "m", "the chain's reach; a share of it is given as a percentage like 5%"),
+    "stall_steps": (1, MAX_STEPS, "", "the most steps a reach may take: a longer window never ends one"),
+    "stall_distance": (0.0, None, "m", "the chain's reach"),
+}
+
+
+def _check_range(name: str, value, protocol: ReproduceSettings) -> None:
+    """Refuse a swept ``value`` (already accepted by its setting) outside :data:`_RANGES`, naming the parameter."""
+    label = f"param {name}"
+    if name == "joint_scale":
+        if isinstance(value, tuple):
+            n_dof = protocol.chain().n_dof
+            if len(value) != n_dof:
+                raise InvalidInputError(f"{label} must have {n_dof} factors joined by ':' (one per joint of the chain), "
+                                        f"got {len(value)}: {_label(value)}")
+            for factor in value:
+                check_between(factor, label, 0.0, MAX_WEIGHT, reason=_WEIGHT_WHY)
+        return
+    if name not in _RANGES or isinstance(value, str):  # a share of the reach like '5%' is checked by its setting
+        return
+    low, high, unit, why = _RANGES[name]
+    if high is None:
+        high = protocol.chain().reach()
+    if isinstance(low, int):
+        check_int(value, label, minimum=low, maximum=high, reason=why)
+    else:
+        check_between(value, label, low, high, unit=unit, reason=why)
 
 
 def _parse_value(name: str, text: str):
@@ -207,7 +298,9 @@ def _normal(name: str, value, protocol: ReproduceSettings):
     except (InvalidInputError, TypeError, ValueError) as exc:
         raise InvalidInputError(f"param {name} must be values its setting accepts, got {_label(value)!r}: {exc}") from None
     group = checked.learning if sweepable()[name] == "learning" else checked.loop
-    return getattr(group, name)
+    value = getattr(group, name)
+    _check_range(name, value, protocol)
+    return value
 
 
 # ---------------------------------------------------------------------- the settings
@@ -229,7 +322,9 @@ class SweepSettings:
     ------
     InvalidInputError
         For an unknown parameter, no values, a value given twice, a value (or a combination) its
-        settings refuse, a learner other than the GRNN, or more than :data:`MAX_SWEEP_POINTS` points.
+        settings refuse, a value outside its range (see :func:`sweepable`; each bounded so that a
+        point ends in bounded memory and time, and without overflow), a learner other than the GRNN,
+        more than :data:`MAX_SWEEP_SIZES` sizes or more than :data:`MAX_SWEEP_POINTS` points.
     """
 
     grid: dict
@@ -245,6 +340,9 @@ class SweepSettings:
             raise InvalidInputError(f"grid must map at least one setting to its values, got {self.grid!r}")
         protocol = replace(self.protocol, w_sweep=(), w_sweep_samples=self.protocol.sizes[-1], fig9_tries=0)
         object.__setattr__(self, "protocol", protocol)
+        if len(protocol.sizes) > MAX_SWEEP_SIZES:
+            raise InvalidInputError(f"sizes must be at most {MAX_SWEEP_SIZES} numbers for a sweep (every point is "
+                                    f"evaluated at each; the paper's protocol has 16), got {len(protocol.sizes):,}")
         given = {}
         for name, values in self.grid.items():
             name = _check_name(name)
@@ -256,9 +354,8 @@ class SweepSettings:
         n_settings = math.prod(len(v) for v in given.values())
         n_points = n_settings * protocol.runs
         if n_points > MAX_SWEEP_POINTS:  # before any value is checked: a huge grid is refused at once
-            raise InvalidInputError(f"grid must have at most {MAX_SWEEP_POINTS:,} points (settings x runs; each one a "
-                                    f"learning and its evaluation), got {n_settings:,} settings x {protocol.runs} runs = "
-                                    f"{n_points:,}")
+            raise InvalidInputError(f"grid must have at most {MAX_SWEEP_POINTS:,} points (settings x runs; {_POINTS_WHY}), "
+                                    f"got {n_settings:,} settings x {protocol.runs} runs = {n_points:,}")
         grid = {}
         for name, values in given.items():
             normal, seen = [], set()
@@ -313,6 +410,43 @@ class SweepSettings:
         return _plain({"swept": list(self.grid), **s, "asmm": __version__})
 
 
+@dataclass(frozen=True)
+class SweepCost:
+    """What a whole sweep asks for (see :func:`sweep_cost`).
+
+    Attributes
+    ----------
+    points : int
+        Settings x runs.
+    samples : int
+        Samples learned in all: each point learns a map of the largest N.
+    reaches : int
+        Reaches evaluated in all: each point reaches its targets at every N.
+    """
+
+    points: int
+    samples: int
+    reaches: int
+
+
+def sweep_cost(settings: SweepSettings) -> SweepCost:
+    """The work of every point of ``settings``, the points already in a folder counted too.
+
+    The command asks for ``--yes`` when it is large, as it does for a large map.
+
+    Parameters
+    ----------
+    settings : SweepSettings
+
+    Returns
+    -------
+    SweepCost
+    """
+    s = settings.protocol
+    return SweepCost(points=settings.n_points, samples=settings.n_points * s.sizes[-1],
+                     reaches=settings.n_points * len(s.sizes) * s.n_targets)
+
+
 def _plain(value):
     """``value`` as JSON gives it back (tuples as lists)."""
     return json.loads(json.dumps(value, allow_nan=False))
@@ -330,17 +464,17 @@ class _Points:
     def __init__(self, out_dir: Path, fixed: dict):
         self.folder = out_dir / "points"
         self.fixed = fixed
-        self.damaged = []  # files that did not hold their point
+        self.damaged = {}  # file name: why it did not hold its point
 
     def claim(self) -> None:
         """Create the folder, or refuse it when it holds the points of a sweep of other fixed settings."""
-        if self.folder.exists() and (self.folder.is_symlink() or not self.folder.is_dir()):
+        if os.path.lexists(self.folder) and (self.folder.is_symlink() or not self.folder.is_dir()):
             raise InvalidInputError(f"out must hold a folder points/ of a sweep's points, got {str(self.folder)!r}, "
                                     "which is not a folder")
         self.folder.mkdir(parents=True, exist_ok=True)
         remove_stale(self.folder)  # once: the points are then written without a scan of the folder each
         path = self.folder / _SETTINGS_FILE
-        if not path.exists():
+        if not os.path.lexists(path):
             if any(self._point_files()):
                 raise InvalidInputError(f"out holds points without their {_SETTINGS_FILE} in {str(self.folder)!r}: "
                                         "remove the folder or use another --out")
@@ -351,12 +485,13 @@ class _Points:
             except FileExistsError:
                 pass  # a sweep started at the same time wrote it first: compared below
         try:
-            stored = json.loads(path.read_text(encoding="utf-8"))
-            if stored["format"] != POINTS_FORMAT:
-                raise ValueError("another format")
+            stored = _json(read_regular_file(path, MAX_STATE_BYTES, f"points/{_SETTINGS_FILE}"))
+            if (not isinstance(stored, dict) or stored.get("format") != POINTS_FORMAT
+                    or not isinstance(stored.get("fixed"), dict)):
+                raise ValueError(f"expected the fixed settings of a sweep in format {POINTS_FORMAT}")
             stored = stored["fixed"]
-        except (OSError, ValueError, KeyError, TypeError):
-            raise InvalidInputError(f"out has a {_SETTINGS_FILE} that cannot be read in {str(self.folder)!r}: "
+        except (OSError, ValueError) as exc:  # InvalidInputError too: a link, a FIFO, a device, too long
+            raise InvalidInputError(f"out has a {_SETTINGS_FILE} that cannot be read in {str(self.folder)!r}: {exc}; "
                                     "remove the folder or use another --out") from None
         if stored != self.fixed:
             changes = _differences(stored, self.fixed)
@@ -368,23 +503,33 @@ class _Points:
     def _point_files(self):
         return (p for p in self.folder.glob("*.json") if p.name != _SETTINGS_FILE)
 
-    def read(self, key: str, values: dict, run: int, sizes) -> list | None:
-        """The records of a finished point, or None if it is missing or its file does not hold it."""
+    def read(self, key: str, values: dict, run: int, settings: ReproduceSettings) -> list | None:
+        """The records of a finished point, or None if it is missing or its file does not hold it.
+
+        A file that does not hold its point is noted in :attr:`damaged` with why, and a warning is logged.
+
+        Raises
+        ------
+        InvalidInputError
+            If something else than a regular file is at the point's name (a symbolic link, a FIFO, a
+            device): it is neither read nor replaced.
+        """
         path = self.folder / f"{key}.json"
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            records = data["records"]
-            ok = (data["format"] == POINTS_FORMAT and data["key"] == key and data["run"] == run
-                  and data["values"] == _plain(values)
-                  and [r["n_samples"] for r in records] == list(sizes))
+            data = read_regular_file(path, MAX_STATE_BYTES, f"points/{path.name}")
+            return _point_records(_json(data), key, values, run, settings)
         except FileNotFoundError:
             return None
-        except (OSError, ValueError, KeyError, TypeError):
-            ok = False
-        if not ok:
-            self.damaged.append(path.name)
-            return None
-        return records
+        except InvalidInputError as exc:
+            if not _is_regular(path):
+                raise InvalidInputError(f"out must hold only the point files asmm wrote in points/: {exc}; asmm neither "
+                                        "reads nor replaces it: remove it and run again") from None
+            why = str(exc)  # too long, or unreadable
+        except (OSError, ValueError) as exc:
+            why = str(exc)
+        self.damaged[path.name] = why
+        _log.warning("points/%s did not hold its point (%s): computed again", path.name, why)
+        return None
 
     def write(self, key: str, values: dict, run: int, records: list, seconds: float) -> list:
         """Write a finished point; returns its records as :meth:`read` gives them back."""
@@ -394,6 +539,77 @@ class _Points:
         with atomic_write(self.folder / f"{key}.json", clean=False) as handle:
             handle.write(text + "\n")
         return json.loads(text)["records"]
+
+
+def _is_regular(path: Path) -> bool:
+    """Whether ``path`` is a regular file itself (not through a symbolic link)."""
+    try:
+        return stat.S_ISREG(os.lstat(path).st_mode)
+    except OSError:
+        return False
+
+
+def _json(data: bytes):
+    """The JSON value of a state file's bytes; ValueError if there is none (nesting too deep included)."""
+    try:
+        return json.loads(data.decode("utf-8"))
+    except RecursionError:
+        raise ValueError("not JSON asmm wrote: nested too deeply") from None
+    except ValueError as exc:
+        raise ValueError(f"not JSON: {exc}") from None
+
+
+def _point_records(data, key: str, values: dict, run: int, settings: ReproduceSettings) -> list:
+    """The records of the point file ``data`` of the point ``key``, each value checked; ValueError saying what is wrong."""
+    if not isinstance(data, dict):
+        raise ValueError(f"expected a JSON object, got {_shown(data)}")
+    for name, expected in (("format", POINTS_FORMAT), ("key", key), ("run", run), ("values", _plain(values))):
+        if type(data.get(name)) is not type(expected) or data.get(name) != expected:
+            raise ValueError(f"{name} must be {_shown(expected)}, got {_shown(data.get(name, _MISSING))}")
+    records, sizes = data.get("records"), settings.sizes
+    if not isinstance(records, list) or len(records) != len(sizes):
+        raise ValueError(f"records must be a list of {len(sizes)} (one per size N), got {_shown(records)}")
+    return [_record(r, n, settings) for r, n in zip(records, sizes)]
+
+
+def _record(record, n: int, settings: ReproduceSettings) -> dict:
+    """One record of a point file at the size ``n``, checked; ValueError saying what is wrong."""
+    if not isinstance(record, dict):
+        raise ValueError(f"the record of N={n} must be a JSON object, got {_shown(record)}")
+    for name, expected in (("n_samples", n), ("n_targets", settings.n_targets)):
+        if type(record.get(name)) is not int or record.get(name) != expected:
+            raise ValueError(f"{name} of the record of N={n} must be {expected}, got {_shown(record.get(name, _MISSING))}")
+    rate = _number(record, "error_rate", n, 1.0)
+    time_to_target = _number(record, "mean_time_to_target", n, float(settings.loop.max_steps), optional=True)
+    residual = _number(record, "mean_residual_distance", n, math.inf, optional=True)
+    misses = rate * settings.n_targets
+    if abs(misses - round(misses)) > 1e-6:
+        raise ValueError(f"error_rate of the record of N={n} must be a share of its {settings.n_targets} targets, "
+                         f"got {rate!r}")
+    if (time_to_target is None) != (rate == 1.0) or (residual is None) != (rate == 0.0):
+        raise ValueError(f"the record of N={n} must have a mean_time_to_target unless no target was reached, and a "
+                         f"mean_residual_distance unless all were, got error_rate {rate!r} with "
+                         f"{_shown(time_to_target)} and {_shown(residual)}")
+    return {"n_samples": n, "n_targets": settings.n_targets, "error_rate": rate,
+            "mean_time_to_target": time_to_target, "mean_residual_distance": residual}
+
+
+def _number(record: dict, name: str, n: int, high: float, optional: bool = False) -> float | None:
+    """``record[name]`` as a finite float from 0 to ``high`` (or None when ``optional``); ValueError otherwise."""
+    value = record.get(name, _MISSING)
+    if value is None and optional:
+        return None
+    try:
+        number = float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else math.nan
+    except OverflowError:  # an integer of hundreds of digits
+        number = math.nan
+    if not (math.isfinite(number) and 0.0 <= number <= high):
+        expected = f"{'null or ' if optional else ''}a number " + (f"from 0 to {high:g}" if high < math.inf else ">= 0")
+        raise ValueError(f"{name} of the record of N={n} must be {expected}, got {_shown(value)}")
+    return number
+
+
+_MISSING = object()  # a key that a file does not have
 
 
 def _differences(stored: dict, current: dict, prefix: str = "") -> list:
@@ -412,7 +628,11 @@ _SWEPT = object()  # a setting that one of two sweeps varies
 
 
 def _shown(value) -> str:
-    return "swept" if value is _SWEPT else json.dumps(value)
+    """``value`` for a message: JSON, cut after 80 characters."""
+    if value is _SWEPT or value is _MISSING:
+        return "swept" if value is _SWEPT else "nothing"
+    text = json.dumps(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 # ---------------------------------------------------------------------- running
@@ -430,12 +650,15 @@ class SweepResult:
         Points computed by this run, and read from the folder.
     damaged : list of str
         Point files that did not hold their point (edited, say): computed again.
+    damaged_why : dict of str to str
+        For each of them, what was wrong.
     """
 
     rows: list
     computed: int
     reused: int
     damaged: list
+    damaged_why: dict = field(default_factory=dict)
 
 
 def run_sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None, scheduler: str | None = None) -> SweepResult:
@@ -462,8 +685,9 @@ def run_sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None,
     Raises
     ------
     InvalidInputError
-        When ``out_dir`` holds the points of a sweep of other fixed settings, or the scheduler
-        cannot be used.
+        When ``out_dir`` holds the points of a sweep of other fixed settings, a ``settings.json``
+        or a point's name in ``points/`` that is not a regular file asmm can read (a symbolic link,
+        a FIFO, a device), or the scheduler cannot be used.
     """
     from ..cluster import open_scheduler
 
@@ -473,7 +697,7 @@ def run_sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None,
     store.claim()
     sizes = settings.protocol.sizes
     points = settings.points()
-    found = {key: store.read(key, values, run, sizes) for values, run, _, key in points}
+    found = {key: store.read(key, values, run, s) for values, run, s, key in points}
     todo = [p for p in points if found[p[3]] is None]
     if todo:
         per_point = 1 + len(size_chunks(sizes))
@@ -487,7 +711,8 @@ def run_sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None,
     for values, run, _settings, key in points:
         for record in found[key]:
             rows.append({**values, "run": run, **{c: record[c] for c in TABLE_COLUMNS[1:]}})
-    return SweepResult(rows=rows, computed=len(todo), reused=len(points) - len(todo), damaged=list(store.damaged))
+    return SweepResult(rows=rows, computed=len(todo), reused=len(points) - len(todo), damaged=list(store.damaged),
+                       damaged_why=dict(store.damaged))
 
 
 def _drive(pool, slots: int, todo: list, store: _Points, per_point: int, progress) -> dict:
@@ -591,6 +816,7 @@ def sweep(settings: SweepSettings, out_dir, workers: int = 1, progress=None, com
             "computed": result.computed,
             "reused": result.reused,
             "damaged_points_recomputed": result.damaged,
+            "damaged_points_why": result.damaged_why,
             "figures_skipped": skipped,
             "seconds": round(time.perf_counter() - started, 1),
             "scheduler": scheduler or f"process pool of {workers}",

@@ -40,6 +40,7 @@ from ..errors import GestureFileError, InvalidInputError
 from ..kinematics.body import Character
 from ..kinematics.hand import FINGER_NAMES
 from ..kinematics.presets import SIDES
+from ..control.trajectory import power_law_path
 from .gesture_lints import warn_out_of_reach, warn_path_beyond_timeout, warn_shape_out_of_range, warn_sync_apart
 from .program import EXPRESSIVITY_PRESETS, Expressivity, Gesture, HandTarget, MotorProgram
 from .targets import HAND_SHAPES, PALM_ORIENTATIONS, format_vector, hand_shape, palm_direction, place_position
@@ -397,16 +398,29 @@ class _GestureReader(NodeReader):
         return None
 
     def path(self, node, where: str, fields: dict):
-        """(rows (t, x, y, z), label text, (node, place) of each point) of a path; its times go into ``fields``."""
+        """(rows (t, x, y, z), label text, (node, place) of each point) of a path; its times go into ``fields``.
+
+        Points without a time are via-points, timed by the two-thirds power law
+        (:func:`~asmm.control.trajectory.power_law_path`); every point has a time, or none has.
+        """
         expected = "a non-empty list of points {t: seconds, place: ...} or {t: seconds, position: [x, y, z]}"
         rows, texts, points = [], [], []
+        timed = None
         for k, point in enumerate(self.sequence(node, where, expected)):
             here = f"{where}[{k}]"
             items = self.mapping(point, here, "a path point {t: seconds, place or position: ...}", _POINT_KEYS,
                                  "a key of a path point")
-            t_node = self.required(items, "t", point, here, "its time in seconds from the target's start")
-            fields[f"path[{k}, 0]"] = (t_node, f"{here}.t", _TIME)
-            t = self.number(t_node, f"{here}.t", _TIME)
+            if timed is None:
+                timed = "t" in items
+            if timed:
+                t_node = self.required(items, "t", point, here, "its time in seconds from the target's start, as the first point has")
+                fields[f"path[{k}, 0]"] = (t_node, f"{here}.t", _TIME)
+                t = self.number(t_node, f"{here}.t", _TIME)
+            elif "t" in items:
+                self.fail(items["t"][0], here, "no time, as the first point has none (via-points timed by the "
+                          "two-thirds power law)", "a time")
+            else:
+                t = 0.0
             if "place" in items and "position" in items:
                 self.fail(items["position"][0], here, "only one of place, position", "both")
             wrist = self.wrist_point(items, here)
@@ -416,6 +430,12 @@ class _GestureReader(NodeReader):
             texts.append(wrist[1])
             points.append((point, here))
         n = len(rows)
+        if not timed:
+            if len({tuple(r[1:]) for r in rows}) < 2:
+                self.fail(node, where, "at least two different via-points (a path without times)", f"{n} point(s)")
+            rows = power_law_path(np.array(rows, dtype=float)[:, 1:])
+            text = f"path through {n} points, {texts[0]} to {texts[-1]}"
+            return rows, text, points
         text = f"path from {texts[0]}" if n == 1 else f"path of {n} points, {texts[0]} to {texts[-1]}"
         return np.array(rows, dtype=float), text, points
 

@@ -247,7 +247,8 @@ class Scheduler:
         t0 = self._times[0]
         marks = tuple(
             TargetMark(m["chain"], max(m["start"], t0) - t0, m.get("end", end) - t0, m["position"], m["label"],
-                       None if m.get("reached_at") is None else m["reached_at"] - t0, m.get("moving", False))
+                       None if m.get("reached_at") is None else m["reached_at"] - t0, m.get("moving", False),
+                       m.get("time_scale", 1.0))
             for m in self._marks if m.get("end", end) >= t0
         )
         captions = tuple(Caption(max(c.start, t0) - t0, c.end - t0, c.text) for c in self._captions if c.end >= t0)
@@ -338,7 +339,8 @@ class Scheduler:
         for unit in units:  # each target handed over once, with its synchronised parameters
             if unit.part in ("position", "rest"):
                 self._open_mark(unit.chain, unit.source, ctrl[unit.chain],
-                                position=unit.target if unit.part == "position" and not callable(unit.target) else None)
+                                position=unit.target if unit.part == "position" and not callable(unit.target) else None,
+                                time_scale=ctrl[unit.chain].neutral_params[0].onset / unit.params.onset)
             _apply(ctrl[unit.chain], unit, unit.params)
         return units
 
@@ -395,7 +397,8 @@ class Scheduler:
                 if t is not None and 0 < t < latest:
                     u.scaled(max(t / latest, MIN_TIME_SCALE))
 
-    def _open_mark(self, chain: str, target: HandTarget, arm, moving: bool | None = None, position=None) -> None:
+    def _open_mark(self, chain: str, target: HandTarget, arm, moving: bool | None = None, position=None,
+                   time_scale: float = 1.0) -> None:
         for m in self._marks:
             if m["chain"] == chain and "end" not in m:
                 m["end"] = self._t
@@ -403,7 +406,8 @@ class Scheduler:
             position = arm.rest_wrist if target.rest else target.final_position
         moving = target.moving if moving is None else moving
         self._marks.append({"chain": chain, "start": self._t, "position": np.array(position),
-                            "label": target.label, "path_end": target.path_end, "moving": moving})
+                            "label": target.label, "path_end": target.path_end, "moving": moving,
+                            "time_scale": float(time_scale)})
 
 
 class _Track:

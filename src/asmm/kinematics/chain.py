@@ -296,6 +296,21 @@ class KinematicChain(ChainBase):
             T = frames[:, i] = T @ local[:, i]
         return frames
 
+    def geometry_digest(self) -> str:
+        """A SHA-256 digest of what the chain's motion depends on: axes, offsets, origin rotations, limits,
+        joint types, tool offset and base (rounded to 1e-12), as hexadecimal text.
+
+        A map learned on a robot records it, so that a changed robot is refused (:meth:`ASMMMap.mismatch`).
+        """
+        import hashlib
+        import json
+
+        rotations = np.zeros((self.n_dof, 3, 3)) if self.origin_rotations is None else self.origin_rotations
+        parts = [np.asarray(a, dtype=float).round(12).tolist() for a in
+                 (self.axes, self.offsets, rotations, self.lower, self.upper, self.tool_offset, self.base)]
+        parts.append(list(self.joint_types))
+        return hashlib.sha256(json.dumps(parts).encode()).hexdigest()
+
     def frames(self, q) -> np.ndarray:
         """Homogeneous transforms ``T_world_joint`` of every joint, after its rotation.
 

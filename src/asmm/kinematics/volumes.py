@@ -36,6 +36,7 @@ __all__ = [
     "EllipsoidStack",
     "stack_ellipsoids",
     "segment_gap",
+    "capsule_contact",
     "limb_intrusions",
     "CORE_MARGIN",
 ]
@@ -244,6 +245,60 @@ def segment_gap(start, end, start_radius, end_radius, ellipsoids, samples: int =
     gap, _ = ellipsoid_gap(points, ellipsoids)  # (..., samples, m)
     radius = start_radius + t * (end_radius - start_radius)
     return (gap.min(axis=-1) - radius).min(axis=-1)
+
+
+def capsule_contact(a, b) -> tuple[float, np.ndarray]:
+    """Signed distance between two capsules, and the direction that opens it.
+
+    Parameters
+    ----------
+    a, b : tuple of (start (3,), end (3,), start radius, end radius)
+        Each capsule's axis [m] and its radius at either end [m] (interpolated between them).
+
+    Returns
+    -------
+    gap : float
+        Distance between the surfaces at the axes' nearest points [m]; negative where they overlap.
+    normal : ndarray of shape (3,)
+        Unit vector from ``b``'s nearest axis point to ``a``'s: moving ``a`` along it opens the gap.
+
+    Examples
+    --------
+    >>> gap, normal = capsule_contact(([0, 0, 0], [0, 1, 0], 0.1, 0.1), ([0.5, 0, 0], [0.5, 1, 0], 0.1, 0.1))
+    >>> round(gap, 3), normal.tolist()
+    (0.3, [-1.0, 0.0, 0.0])
+    """
+    (p0, p1, ra0, ra1), (q0, q1, rb0, rb1) = a, b
+    p0, p1, q0, q1 = (np.asarray(x, dtype=np.float64) for x in (p0, p1, q0, q1))
+    d1, d2, r = p1 - p0, q1 - q0, p0 - q0
+    aa, ee, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
+    # the nearest points of two segments (Ericson, Real-Time Collision Detection, 2005, section 5.1.9)
+    if aa <= 1e-12 and ee <= 1e-12:
+        s = t = 0.0
+    elif aa <= 1e-12:
+        s, t = 0.0, min(max(f / ee, 0.0), 1.0)
+    else:
+        c = float(d1 @ r)
+        if ee <= 1e-12:
+            s, t = min(max(-c / aa, 0.0), 1.0), 0.0
+        else:
+            bb = float(d1 @ d2)
+            denominator = aa * ee - bb * bb
+            s = min(max((bb * f - c * ee) / denominator, 0.0), 1.0) if denominator > 1e-12 else 0.0
+            t = (bb * s + f) / ee
+            if t < 0.0:
+                s, t = min(max(-c / aa, 0.0), 1.0), 0.0
+            elif t > 1.0:
+                s, t = min(max((bb - c) / aa, 0.0), 1.0), 1.0
+    between = (p0 + s * d1) - (q0 + t * d2)
+    distance = float(np.sqrt(between @ between))
+    if distance > 1e-9:
+        normal = between / distance
+    else:  # the axes meet: any direction across a's axis
+        normal = np.cross(d1, [0.0, 0.0, 1.0]) if aa > 1e-12 else np.array([1.0, 0.0, 0.0])
+        normal = normal / np.linalg.norm(normal) if np.linalg.norm(normal) > 1e-9 else np.array([1.0, 0.0, 0.0])
+    radius = (ra0 + s * (ra1 - ra0)) + (rb0 + t * (rb1 - rb0))
+    return distance - radius, normal
 
 
 def limb_intrusions(character: Character, bone_frames: dict, margin: float = CORE_MARGIN) -> dict:

@@ -27,13 +27,16 @@ import collections
 import functools
 import ipaddress
 import logging
+import socket
 import threading
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..fileio import check_output_folder
 from ..gestures.gesture_file import load_gesture_file
 from ..gestures.program import Expressivity, HandTarget
 from ..gestures.scheduler import Scheduler
@@ -45,6 +48,7 @@ from ..kinematics.presets import SIDES
 from ..validation import check_positive
 from ..kinematics.hand import PALM_NORMALS
 from .meshes import LimbMeshes, body_meshes, colour_u8
+from .origins import OneLineErrors, OriginPolicy, guarded_serving, user_updates_only
 
 __all__ = ["LiveViewer", "is_loopback", "gesture_files", "default_gesture_dirs", "place_names", "WORKSPACE"]
 
@@ -52,6 +56,10 @@ log = logging.getLogger("asmm.live")
 
 #: Where a target may be [m]: (x, y, z) ranges about the character (a value outside is refused).
 WORKSPACE = ((-1.5, 1.5), (-1.5, 1.5), (0.0, 2.5))
+# viser warns of a client's value that does not match a message's annotation by printing the value as it came
+# (terminal escapes included); such a message is refused on one line of the log instead (OneLineErrors)
+warnings.filterwarnings("ignore", message=r"\[viser\] .* does not match annotation", category=UserWarning)
+
 #: Seconds of wrist trail drawn.
 TRAIL_SECONDS = 1.5
 #: Smallest turn of a gizmo [rad] that gives a new palm target while dragging.
@@ -81,6 +89,32 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(host).is_loopback
     except ValueError:
         return False
+
+
+def check_host(host: str) -> str:
+    """``host`` if a server can be bound to it on this machine (a name that resolves, an address of one of its interfaces).
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the address and why it cannot be bound (viser would otherwise try 1,000 ports in turn).
+    """
+    if not isinstance(host, str) or not host.strip():
+        raise InvalidInputError(f"host must be an address or a name of this machine, got {host!r}")
+    try:
+        infos = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
+    except (OSError, UnicodeError) as exc:
+        raise InvalidInputError(f"host must be an address or a name of this machine, got {host!r} "
+                                f"({getattr(exc, 'strerror', None) or exc})") from None
+    error = None
+    for family, kind, protocol, _, address in infos:
+        with socket.socket(family, kind, protocol) as probe:
+            try:
+                probe.bind((address[0], 0))
+                return host
+            except OSError as exc:
+                error = exc
+    raise InvalidInputError(f"host {host!r} cannot be bound on this machine ({error.strerror if error else 'no address'})")
 
 
 def default_gesture_dirs() -> list:
@@ -179,6 +213,10 @@ class LiveViewer:
         Where recordings are written (a sub-folder each).
     fps : float
         Frames sent to the browsers per second (at most).
+    allowed_origins : sequence of str
+        Origins answered besides the viewer's own (:class:`~asmm.live.origins.OriginPolicy`): by default
+        a request whose ``Host`` or ``Origin`` is not the viewer's gets 403, and a client may change only
+        the values of the controls (:func:`~asmm.live.origins.user_updates_only`).
 
     Notes
     -----
@@ -188,14 +226,15 @@ class LiveViewer:
     """
 
     def __init__(self, character: Character | None = None, *, host: str = "127.0.0.1", port: int = 8080,
-                 gesture_dirs=(), out_dir="out/live", fps: float = 30.0):
+                 gesture_dirs=(), out_dir="out/live", fps: float = 30.0, allowed_origins=()):
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
             raise InvalidInputError(f"port must be an integer from 0 to 65535, got {port!r}")
         viser = _viser()
+        check_host(host)
         self._so3 = viser.transforms.SO3
         self.character = Character() if character is None else character
         self.gestures = gesture_files(gesture_dirs)
-        self.out_dir = Path(out_dir)
+        self.out_dir = check_output_folder(out_dir, "out_dir")
         self.fps = float(check_positive(fps, "fps"))
         self.clock: WallClock | None = None
         self.expressivity = Expressivity()
@@ -204,9 +243,15 @@ class LiveViewer:
         self._frames_sent = collections.deque(maxlen=100)
         self._last_palm = {}
         self._quiet = set()  # choosers being set from here, whose update is not an action
-        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        #: Who the server answers.
+        self.policy = OriginPolicy(host, allowed_origins)
+        self._one_line = OneLineErrors()
+        logging.getLogger("websockets.server").addFilter(self._one_line)
+        with guarded_serving(self.policy):
+            self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.host = host
         try:
+            user_updates_only(self.server)
             self._build_scene()
             self._build_gui()
         except BaseException:
@@ -535,6 +580,7 @@ class LiveViewer:
         if self.clock is not None:
             self.clock.close()
         self.server.stop()
+        logging.getLogger("websockets.server").removeFilter(self._one_line)
 
     def __enter__(self):
         return self

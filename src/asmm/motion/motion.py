@@ -40,6 +40,9 @@ class TargetMark:
         When the wrist first came within the tolerance of it [s] (for a moving target, of its end).
     moving : bool
         Whether the target moved (a path, or a target dragged live).
+    time_scale : float
+        How much faster than neutral the movement to it was planned: the expressivity's speed times the
+        synchronisation's slowing (1 for a neutral target that was not slowed to arrive with another).
     """
 
     chain: str
@@ -49,9 +52,12 @@ class TargetMark:
     label: str = ""
     reached_at: float | None = None
     moving: bool = False
+    time_scale: float = 1.0
 
     def __post_init__(self):
         object.__setattr__(self, "position", as_float_array(self.position, "position", shape=(3,)))
+        if not (np.isfinite(self.time_scale) and self.time_scale > 0):
+            raise InvalidInputError(f"a target mark's time_scale must be a positive number, got {self.time_scale!r}")
         if not (np.isfinite(self.start) and np.isfinite(self.end) and self.start <= self.end):
             raise InvalidInputError(f"a target mark needs finite start <= end [s], got {self.start!r}, {self.end!r}")
 

@@ -15,6 +15,8 @@ of the controllers, so a BVH file read back gives the same numbers.
   of the speed profile.
 * :func:`fitts_fit`: movement duration against the index of difficulty
   ``log2(2 D / W)`` (Fitts, J. Exp. Psychol. 47(6), 1954).
+* :func:`power_law_fit`: the exponent of speed against the radius of curvature
+  along a curve (the two-thirds power law, Lacquaniti et al., Acta Psychol. 54, 1983).
 * :func:`measure_movement`: all of them for one movement.
 """
 
@@ -29,7 +31,7 @@ from ..errors import InvalidInputError
 from ..validation import as_float_array, check_positive
 
 __all__ = ["LOWPASS_HZ", "SPAN_SHARE", "lowpass", "movement_span", "path_ratio", "largest_deviation", "minimum_jerk_path",
-           "log_dimensionless_jerk", "jerk_gap", "peak_time", "flat_share", "peak_acceleration", "fitts_fit",
+           "log_dimensionless_jerk", "jerk_gap", "peak_time", "flat_share", "peak_acceleration", "fitts_fit", "power_law_fit",
            "MovementMeasures", "measure_movement", "Movement", "movements"]
 
 #: Cut-off of the low-pass filter applied to wrist positions before their derivatives are taken [Hz]
@@ -230,6 +232,53 @@ def _peak_acceleration(smooth: np.ndarray, dt: float) -> float:
     return float(np.linalg.norm(acceleration, axis=1).max())
 
 
+def power_law_fit(points, dt: float, cutoff: float = LOWPASS_HZ, radii=(0.005, 1.0), share: float = 0.2,
+                  middle: float = 0.15) -> tuple[float, float]:
+    """The exponent of the two-thirds power law along a curved movement: ``v = K R^beta`` fitted, (beta, R^2).
+
+    People drawing a curve move at a speed ``v`` that grows as the radius of curvature ``R`` to the
+    power 1/3, the angular speed as the curvature to the power 2/3 (Lacquaniti, Terzuolo & Viviani,
+    Acta Psychol. 54, 1983); a constant speed gives 0.  Fitted by least squares on ``log v`` against
+    ``log R``, over the samples of the positions low-passed at ``cutoff`` whose speed is above
+    ``share`` of its peak and whose radius is within ``radii`` [m], leaving out the first and last
+    ``middle`` of the movement (its start from and stop to rest).
+
+    Parameters
+    ----------
+    points : array_like of shape (T, 3)
+        Positions [m] every ``dt`` [s].
+
+    Returns
+    -------
+    beta : float
+        The exponent (NaN with fewer than 10 samples to fit).
+    r2 : float
+        The fit's coefficient of determination.
+    """
+    points = _points(points, least=10)
+    dt = check_positive(dt, "dt")
+    smooth = lowpass(points, dt, cutoff)
+    velocity = np.gradient(smooth, dt, axis=0)
+    acceleration = np.gradient(velocity, dt, axis=0)
+    speed = np.linalg.norm(velocity, axis=1)
+    curvature = np.linalg.norm(np.cross(velocity, acceleration), axis=1) / np.maximum(speed, 1e-12) ** 3
+    radius = 1.0 / np.maximum(curvature, 1e-12)
+    moving = np.flatnonzero(speed > share * speed.max())
+    if moving.size < 10:
+        return float("nan"), float("nan")
+    first, last = moving[0], moving[-1]
+    cut = int(round(middle * (last - first)))
+    index = np.arange(first + cut, last - cut + 1)
+    index = index[(speed[index] > share * speed.max()) & (radius[index] >= radii[0]) & (radius[index] <= radii[1])]
+    if index.size < 10:
+        return float("nan"), float("nan")
+    x, y = np.log(radius[index]), np.log(speed[index])
+    beta, k = np.polyfit(x, y, 1)
+    residual = y - (beta * x + k)
+    total = float(np.sum((y - y.mean()) ** 2))
+    return float(beta), float(1.0 - np.sum(residual**2) / total) if total > 0 else float("nan")
+
+
 def fitts_fit(distances, durations, width: float = 0.02) -> tuple[float, float, float]:
     """Least-squares line of movement durations against ``log2(2 D / W)``: (slope [s/bit], intercept [s], R^2).
 
@@ -325,12 +374,16 @@ class Movement:
         (a moving target) or ``"flowing"`` (started or ended in motion: co-articulation, a gesture cut short).
     measures : MovementMeasures
         Sample indices counted in the whole motion.
+    time_scale : float
+        The target's :attr:`~asmm.motion.TargetMark.time_scale` (1: planned at neutral speed, not slowed to
+        arrive with another target).
     """
 
     chain: str
     label: str
     kind: str
     measures: MovementMeasures
+    time_scale: float = 1.0
 
 
 def movements(motion, chains=None, share: float = SPAN_SHARE, wrists: dict | None = None) -> list[Movement]:
@@ -373,5 +426,5 @@ def movements(motion, chains=None, share: float = SPAN_SHARE, wrists: dict | Non
             else:
                 kind = "flowing"
             measures = replace(measures, start=measures.start + i0, end=measures.end + i0)
-            out.append(Movement(chain, mark.label, kind, measures))
+            out.append(Movement(chain, mark.label, kind, measures, mark.time_scale))
     return out
