@@ -345,6 +345,7 @@ def test_live_without_viser_says_what_to_install(monkeypatch, capsys):
 
 
 def test_reach_does_not_write_over_the_urdf_its_map_needs(tmp_path, capsys):
+    # yourdfpy is the optional asmm[urdf] extra, in the test extra that .ci/run installs: skipped only where it was not installed
     pytest.importorskip("yourdfpy")
     from asmm.control import LearningSettings, learn_asmm_map
     from asmm.kinematics.presets import human_arm

@@ -171,6 +171,7 @@ def test_a_map_whose_joint_factors_do_not_match_its_joints_is_refused():
 
 
 def test_a_map_of_a_robot_refuses_the_robot_changed_since(tmp_path):
+    # yourdfpy is the optional asmm[urdf] extra, in the test extra that .ci/run installs: skipped only where it was not installed
     pytest.importorskip("yourdfpy")
     from dataclasses import replace
 

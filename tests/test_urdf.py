@@ -249,7 +249,7 @@ def test_moving_joints_file_size_and_tags_are_bounded(tmp_path):
     big = tmp_path / "big.urdf"
     with open(big, "wb") as handle:
         handle.truncate(17 << 20)  # sparse: costs no disk
-    with pytest.raises(InvalidInputError, match=r"at most 16777216 bytes, got 17825792 bytes in '.*big.urdf'"):
+    with pytest.raises(InvalidInputError, match=r"at most 16,777,216 bytes, got '.*big.urdf' of more than 16,777,216 bytes \(17,825,792\)"):
         load_urdf(big, tip="l1")
     tags = tmp_path / "tags.urdf"
     tags.write_text("<robot name='r'><!--" + "<" * 100_000 + "--></robot>")
@@ -289,7 +289,7 @@ def test_only_regular_files_are_read(tmp_path):
     link = tmp_path / "link.urdf"
     link.symlink_to(valid)
     assert load_urdf(link, tip="l2").n_dof == 1  # a symbolic link to a regular file is followed
-    with pytest.raises(InvalidInputError, match="must be a regular URDF file, got a directory"):
+    with pytest.raises(InvalidInputError, match="path must be a regular file of at most 16,777,216 bytes, got a directory"):
         load_urdf(tmp_path, tip="l2")
     cases = []
     if hasattr(os, "mkfifo"):
@@ -299,7 +299,8 @@ def test_only_regular_files_are_read(tmp_path):
         (tmp_path / "zero.urdf").symlink_to("/dev/zero")  # reading it would never end
         cases.append((tmp_path / "zero.urdf", "a character device"))
     for (kind, message, seconds), (_, words) in zip(_refusals([(p, "l2") for p, _ in cases]), cases):
-        assert kind == "InvalidInputError" and f"must be a regular URDF file, got {words}" in message and seconds < 5
+        assert kind == "InvalidInputError" and f"must be a regular file of at most 16,777,216 bytes, got {words}" in message \
+            and seconds < 5
 
 
 def test_write_urdf_does_not_follow_a_symbolic_link(tmp_path):

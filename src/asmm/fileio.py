@@ -156,12 +156,14 @@ def check_output_file(path, name: str = "output file") -> Path:
     return path
 
 
-def read_regular_file(path, limit: int, name: str = "file") -> bytes:
+def read_regular_file(path, limit: int, name: str = "file", follow_symlinks: bool = False) -> bytes:
     """The bytes of the regular file ``path``, of at most ``limit`` bytes, never following a symbolic link.
 
     For the state files asmm reads back (a sweep's points, say): a symbolic link (to
     ``/dev/zero``, say), a FIFO (which would block), a device or a socket is refused without
-    being read, and a longer file after reading at most ``limit + 1`` bytes.
+    being read, and a longer file before it is read (or after reading at most ``limit + 1`` bytes,
+    if it grew meanwhile).  With ``follow_symlinks`` (an input the user names, a URDF file) a link
+    to a regular file is read, one to anything else refused as that.
 
     Parameters
     ----------
@@ -170,6 +172,8 @@ def read_regular_file(path, limit: int, name: str = "file") -> bytes:
         Most bytes accepted.
     name : str
         How the file is named in messages.
+    follow_symlinks : bool
+        Read a symbolic link's target (if it is a regular file) instead of refusing the link.
 
     Returns
     -------
@@ -183,14 +187,19 @@ def read_regular_file(path, limit: int, name: str = "file") -> bytes:
         ``"<name> must be a regular file of at most <limit> bytes, got <what came>"``.
     """
     path = Path(path)
-    expected = f"{name} must be a regular file of at most {limit:,} bytes (a symbolic link is not followed)"
+    expected = f"{name} must be a regular file of at most {limit:,} bytes" + (
+        "" if follow_symlinks else " (a symbolic link is not followed)")
     try:
-        mode = os.lstat(path).st_mode
+        info = os.stat(path) if follow_symlinks else os.lstat(path)
+        mode = info.st_mode
         if stat.S_ISLNK(mode):
             raise InvalidInputError(f"{expected}, got a symbolic link {str(path)!r}")
         if not stat.S_ISREG(mode):
             raise InvalidInputError(f"{expected}, got {file_kind(mode)} {str(path)!r}")
-        flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
+        if info.st_size > limit:
+            raise InvalidInputError(f"{expected}, got {str(path)!r} of more than {limit:,} bytes ({info.st_size:,})")
+        flags = os.O_RDONLY | (0 if follow_symlinks else getattr(os, "O_NOFOLLOW", 0)) | getattr(os, "O_NONBLOCK", 0) \
+            | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_BINARY", 0)
         with os.fdopen(os.open(path, flags), "rb") as handle:
             mode = os.fstat(handle.fileno()).st_mode
             if not stat.S_ISREG(mode):  # replaced between the lstat and the open

@@ -22,7 +22,6 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
 
 from ..errors import InvalidInputError, ModelFileError
 from ..kinematics.body import SIDES, Character
@@ -59,8 +58,7 @@ def map_cache_path(chain, settings: LearningSettings, seed: int, folder=None) ->
         "format": FORMAT_VERSION,
         "settings": settings.as_dict(),
         "seed": int(seed),
-        "geometry": [np.asarray(getattr(chain, name)).round(12).tolist()
-                     for name in ("axes", "offsets", "lower", "upper", "tool_offset", "base")],
+        "geometry": chain.geometry_digest(),  # (KinematicChain.geometry_digest: what a map of a robot records too)
     }
     digest = hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()[:16]
     return cache_dir(folder) / f"{chain.name}-N{settings.n_samples}-seed{seed}-{digest}.npz"

@@ -491,7 +491,7 @@ class ArmController:
         params = self._pos.neutral if params is None else params
         self._pos.retarget(params, previous_reached)
         self._path_start = self._pos.elapsed
-        scale = self._pos.neutral.onset / params.onset  # the expressivity's (and the synchronisation's) time scale
+        scale = self.time_scale(params)
         wrist = self.wrist_position()
         self._hold = (np.inf, self._clock)
         self._mode = "track"
@@ -501,12 +501,7 @@ class ArmController:
             return
         self._path = None
         if self._leave is not None and self._leave.moving(self._clock):
-            # taken up while the arm leaves rest on its joint-space way: the way's velocity carries on, fading,
-            # and the new sub-movement starts from where that ends (velocity continuous, as a superposition)
-            self._plan = Plan(wrist)
-            self._plan.glide(self._clock, self._wrist_velocity, max(self._leave.end_time - self._clock, 2 * params.dt))
-            self._sensitivity = ARM_PARAMETERS.sensitivity
-            self._correction = np.zeros(3)
+            self._glide_on(wrist)  # taken up while the arm leaves rest on its joint-space way
         elif self._plan is None or was_resting or self._plan.start.shape != (3,) or not self._plan.moving(self._clock):
             self._plan = Plan(wrist)
             self._sensitivity = ARM_PARAMETERS.sensitivity  # a new movement: what the last one's end saw says little
@@ -545,11 +540,16 @@ class ArmController:
         self._palm.retarget(self._palm.neutral if palm_params is None else palm_params, palm_done)
         self._path_start = self._pos.elapsed
         # every joint on one straight line, timed so that the wrist's speed is minimum jerk, as long as its way back takes
-        scale = self._pos.neutral.onset / position_params.onset
+        scale = self.time_scale(position_params)
         distance = float(np.linalg.norm(self.wrist_position() - self.rest_wrist))
         self._path = None
         self._plan = ArcTimedPath(np.stack([self.q, ARM_REST]), lambda q: self.arm.frames(q)[:, WRIST_FRAME, :3, 3],
                                   self._clock, reach_duration(distance) / scale)
+
+    def time_scale(self, params: LoopParameters) -> float:
+        """How much faster than neutral a movement with the position loop's ``params`` is planned: the ratio of the
+        neutral ``onset`` to theirs (the expressivity's speed times the synchronisation's slowing)."""
+        return self._pos.neutral.onset / params.onset
 
     def posture_settled(self) -> bool:
         """Whether the swivel has found the natural posture or comes no nearer.
@@ -803,16 +803,17 @@ class ArmController:
             best, since = self._hold
             if distance < best - HOLD_PROGRESS:
                 self._hold = (distance, self._clock)
-            elif self._mode == "track" and self._clock - since >= HOLD_TIME and distance > p.tolerance and self._touching:
-                self._mode = "held"  # kept off its target by the other arm: the hands rest against each other
-                self._plan.hold(wrist)
             elif self._mode == "track" and self._clock - since >= HOLD_TIME and distance > p.tolerance:
-                # the straight path leads no nearer (near a singular posture, or the target out of reach): the paper's loop takes over,
-                # its GO signal from zero (a gentle start) and its own rule for when it has settled
-                self._mode = "reach"
-                self._pos.state.steps[:] = 0
-                self._pos.state.new_target()
-                self._pos.best = (np.inf, 0)
+                if self._touching:
+                    self._mode = "held"  # kept off its target by the other arm: the hands rest against each other
+                    self._plan.hold(wrist)
+                else:
+                    # the straight path leads no nearer (near a singular posture, or the target out of reach): the
+                    # paper's loop takes over, its GO signal from zero (a gentle start) and its own rule for when it has settled
+                    self._mode = "reach"
+                    self._pos.state.steps[:] = 0
+                    self._pos.state.new_target()
+                    self._pos.best = (np.inf, 0)
             elif self._mode == "reach" and (distance < p.tolerance or self._pos.settled() or (
                     self._pos.elapsed > 0.5 * p.onset and self._clock - since >= HOLD_TIME)):
                 self._mode = "held"  # reached, or as near as it gets (no nearer since its GO signal is up): rest there
@@ -826,11 +827,9 @@ class ArmController:
         self._touching = any(gap < _TOUCHING for gap, _ in contacts)
         if self._leave is not None and self._leave.moving(self._clock) and any(gap < _LEAVE_CONTACT for gap, _ in contacts):
             # the other arm is in the way out of rest: the wrist tracks a plan that avoids it from here on
-            remaining = self._leave.end_time - self._clock
+            remaining = self._glide_on(wrist)
+            self._plan.add(self._clock, target, remaining)
             self._leave = None
-            self._plan = Plan(wrist)
-            self._plan.glide(self._clock, self._wrist_velocity, max(remaining, 2 * p.dt))
-            self._plan.add(self._clock, target, max(remaining, 2 * p.dt))
         if self._leave is not None and self._leave.moving(self._clock):
             q_point, q_velocity = self._leave.point(self._clock)
             before = self._pos.q.copy()
@@ -871,6 +870,16 @@ class ArmController:
         self._pos.moved()
         step = state.q[0] - before[0]
         return float(np.sqrt(step @ step))
+
+    def _glide_on(self, wrist: np.ndarray) -> float:
+        """Leave the way out of rest for a plan from ``wrist`` whose velocity carries the way's on, fading over the
+        time the way had left (velocity continuous, as a superposition); returns that time [s]."""
+        remaining = max(self._leave.end_time - self._clock, 2 * self._pos.params.dt)
+        self._plan = Plan(wrist)
+        self._plan.glide(self._clock, self._wrist_velocity, remaining)
+        self._sensitivity = ARM_PARAMETERS.sensitivity
+        self._correction = np.zeros(3)
+        return remaining
 
     def _contacts(self) -> list:
         """(gap [m], unit normal opening it) of each pair of this arm's forearm and hand and the other arm's

@@ -280,8 +280,8 @@ POWER_LAW_RAMP = 0.15
 
 def _ramp(x: np.ndarray) -> np.ndarray:
     """The rate of progress of an untimed path over its time share ``x``: 1, rising from 0 and falling back smoothly."""
-    edge = np.minimum(np.clip(x / POWER_LAW_RAMP, 0.0, 1.0), np.clip((1.0 - x) / POWER_LAW_RAMP, 0.0, 1.0))
-    return edge**3 * (10.0 - 15.0 * edge + 6.0 * edge**2)
+    edge = np.minimum(x / POWER_LAW_RAMP, (1.0 - x) / POWER_LAW_RAMP)
+    return minimum_jerk(edge)[0]  # (clipped to [0, 1] there)
 
 
 def power_law_path(points, duration: float | None = None, samples: int = 400) -> np.ndarray:

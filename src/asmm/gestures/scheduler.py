@@ -340,7 +340,7 @@ class Scheduler:
             if unit.part in ("position", "rest"):
                 self._open_mark(unit.chain, unit.source, ctrl[unit.chain],
                                 position=unit.target if unit.part == "position" and not callable(unit.target) else None,
-                                time_scale=ctrl[unit.chain].neutral_params[0].onset / unit.params.onset)
+                                time_scale=ctrl[unit.chain].time_scale(unit.params))
             _apply(ctrl[unit.chain], unit, unit.params)
         return units
 

@@ -24,15 +24,13 @@ import contextlib
 import difflib
 import io
 import logging
-import os
-import stat
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
 from ..errors import InvalidInputError
-from ..fileio import atomic_write, check_output_file, file_kind
+from ..fileio import atomic_write, check_output_file, read_regular_file
 from .chain import KinematicChain
 
 __all__ = ["load_urdf", "write_urdf"]
@@ -79,25 +77,14 @@ def _some(names: list, near) -> str:
 
 
 def _read_bytes(path: Path, where: str) -> bytes:
-    """The bytes of the URDF file ``path``: a regular file (or a symbolic link to one) of at most :data:`_MAX_BYTES`."""
+    """The bytes of the URDF file ``path``: a regular file (or a symbolic link to one) of at most :data:`_MAX_BYTES`,
+    of at most :data:`_MAX_TAGS` tags."""
     try:
-        info = os.stat(path)  # before opening: a FIFO would block, a device never end
-    except (OSError, ValueError):
+        data = read_regular_file(path, _MAX_BYTES, "path", follow_symlinks=True)  # never a FIFO, a device, a folder
+    except InvalidInputError:
+        raise
+    except (FileNotFoundError, ValueError):  # (a name with a NUL byte)
         raise InvalidInputError(f"path must be an existing URDF file, got {where}") from None
-    if not stat.S_ISREG(info.st_mode):
-        raise InvalidInputError(f"path must be a regular URDF file, got {file_kind(info.st_mode)} {where}")
-    if info.st_size > _MAX_BYTES:
-        raise InvalidInputError(f"a URDF file must be at most {_MAX_BYTES} bytes, got {info.st_size} bytes in {where}")
-    try:  # non-blocking, and checked again once open, in case another file took its name meanwhile
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
-        with os.fdopen(fd, "rb") as handle:
-            regular = stat.S_ISREG(os.fstat(handle.fileno()).st_mode)
-            data = handle.read(_MAX_BYTES + 1) if regular else b""
-    except OSError as error:
-        raise InvalidInputError(f"{where} cannot be read: {error.strerror}") from None
-    if not regular or len(data) > _MAX_BYTES:
-        raise InvalidInputError(f"path must be a regular URDF file of at most {_MAX_BYTES} bytes, got {where}, "
-                                f"which changed while it was read")
     tags = data.count(b"<")
     if tags > _MAX_TAGS:
         raise InvalidInputError(f"a URDF file must have at most {_MAX_TAGS} tags, got {tags} '<' in {where}")
