@@ -3,8 +3,8 @@
 Plays the demo's program with GSMM (no map to learn), then writes the MP4 and GIF of its first
 ``--seconds`` seconds with ``asmm.render.write_videos`` (the worker processes, as the commands do)
 at each size of ``--sizes``, and prints the time and the bytes per frame and per megapixel
-frame, beside what :func:`asmm.animation.render_estimate` expects. The constants
-``asmm.animation.RENDER_SECONDS`` and ``FILE_BYTES`` come from these numbers (see
+frame, beside what :func:`asmm.estimates.render_estimate` expects. The constants
+``asmm.estimates.RENDER_SECONDS`` and ``FILE_BYTES`` come from these numbers (see
 docs/reliability.md).
 
     python benchmarks/bench_render_estimate.py
@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from asmm.animation import demo_program, render_estimate
+from asmm.animation import demo_program
+from asmm.estimates import render_estimate
 from asmm.gestures.scheduler import Scheduler
 from asmm.kinematics.body import Character
 from asmm.render import write_videos

@@ -17,11 +17,12 @@ import time
 
 from asmm.experiments import ReproduceSettings, reproduce
 from asmm.experiments.figures import aggregate
+from asmm.parallel import core_count
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--workers", type=int, default=core_count())
     parser.add_argument("--out")
     parser.add_argument("--tasks", action="store_true", help="CPU time per kind of task, run serially")
     args = parser.parse_args()
@@ -48,7 +49,7 @@ def tasks():
     from asmm.experiments import protocol
 
     spent = collections.defaultdict(float)
-    for name in ("_task_learn", "_task_eval_asmm", "_task_eval_gsmm", "_task_eval_sweep", "_task_fig9"):
+    for name in ("task_learn", "task_eval_asmm", "task_eval_gsmm", "task_eval_sweep", "task_fig9"):
         task = getattr(protocol, name)
 
         def timed(*args, task=task, name=name):
@@ -63,7 +64,7 @@ def tasks():
         total = time.process_time() - start
     print(f"full default protocol in one process: {total:.1f} s of CPU")
     for name, seconds in sorted(spent.items(), key=lambda item: -item[1]):
-        print(f"  {name[len('_task_'):]:10s} {seconds:6.1f} s")
+        print(f"  {name[len('task_'):]:10s} {seconds:6.1f} s")
 
 
 if __name__ == "__main__":

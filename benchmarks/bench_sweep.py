@@ -44,7 +44,7 @@ def main() -> None:
     args = parser.parse_args()
     counts = [int(w) for w in args.workers.split(",")]
     modes = [(f"process pool, {w} worker{'s' * (w > 1)}", ["--workers", str(w)]) for w in counts]
-    modes += [(f"Dask LocalCluster, {w} worker{'s' * (w > 1)}", ["--scheduler", "local", "--workers", str(w)])
+    modes += [(f"Dask LocalCluster, {w} worker{'s' * (w > 1)}", ["--dask-address", "local", "--workers", str(w)])
               for w in counts]
     print(f"machine: {os.cpu_count()} cores; command: asmm {' '.join(COMMAND)} MODE --out DIR")
     print()

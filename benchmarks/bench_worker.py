@@ -8,8 +8,8 @@
 2. **Bytes.** The pickled size of the learning task's arguments, of the map it returns (what a
    copy between workers carries) and of an evaluation task's results.
 3. **Dask** (when ``dask.distributed`` is installed; ``--no-dask`` to skip): the time to start
-   and close the ``LocalCluster`` of ``asmm ... --scheduler local --workers 1``
-   (:func:`asmm.cluster.open_scheduler`), and the time per task of ``--tasks`` tasks that do
+   and close the ``LocalCluster`` of ``asmm ... --dask-address local --workers 1``
+   (:func:`asmm.parallel.cluster.open_cluster`), and the time per task of ``--tasks`` tasks that do
    nothing, submitted together and one after the other (each waited for before the next).
 
     python benchmarks/bench_worker.py [--samples 85000] [--tasks 1000] [--no-dask]
@@ -37,7 +37,7 @@ def main():
     parser.add_argument("--no-dask", action="store_true")
     args = parser.parse_args()
     from asmm.experiments import ReproduceSettings
-    from asmm.experiments.protocol import _task_eval_asmm, _task_learn
+    from asmm.experiments.tasks import task_eval_asmm, task_learn
 
     try:
         import distributed  # noqa: F401 -- a Dask worker imports it before any task
@@ -55,13 +55,13 @@ def main():
     print(f"| the imports | {_peak_mb():.0f} | |", flush=True)
     started = time.perf_counter()
     learn_args = (s, 0, s.learning, 0)
-    learned = _task_learn(*learn_args)
-    print(f"| the learning (`_task_learn`) | {_peak_mb():.0f} | {time.perf_counter() - started:.1f} |", flush=True)
+    learned = task_learn(*learn_args)
+    print(f"| the learning (`task_learn`) | {_peak_mb():.0f} | {time.perf_counter() - started:.1f} |", flush=True)
     records = []
     for chunk in (s.sizes[0::2], s.sizes[1::2]):  # the run's two evaluation tasks, as run_protocol makes them
         started = time.perf_counter()
-        records.append(_task_eval_asmm(s, 0, learned, chunk))
-        print(f"| an evaluation (`_task_eval_asmm`, {len(chunk)} sizes) | {_peak_mb():.0f} | "
+        records.append(task_eval_asmm(s, 0, learned, chunk))
+        print(f"| an evaluation (`task_eval_asmm`, {len(chunk)} sizes) | {_peak_mb():.0f} | "
               f"{time.perf_counter() - started:.1f} |", flush=True)
     print()
     print("| pickled | bytes |")
@@ -71,13 +71,14 @@ def main():
     print(f"| an evaluation task's results ({len(records[0])} records) | {len(pickle.dumps(records[0])):,} |")
     if not have_dask or args.no_dask:
         return
-    from asmm.cluster import open_scheduler
+    from asmm.experiments.tasks import RESIDENT_TASKS
+    from asmm.parallel.cluster import open_cluster
 
     print()
     print("| local Dask cluster, 1 worker of one thread | time |")
     print("|---|---:|")
     started = time.perf_counter()
-    with open_scheduler("local", workers=1) as executor:
+    with open_cluster("local", workers=1, resident=RESIDENT_TASKS) as executor:
         print(f"| start (cluster, worker process, client) | {time.perf_counter() - started:.2f} s |", flush=True)
         client = executor.client
         client.submit(_nothing, -1, pure=False).result()  # the worker has unpickled this module's function

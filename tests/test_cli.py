@@ -83,15 +83,15 @@ def test_bad_input_exits_2_with_a_message(argv, message, capsys, tmp_path, monke
 def test_the_size_option_is_capped_at_the_renderers_largest_size(monkeypatch):
     import argparse
 
-    from asmm import cli
+    from asmm.cli import parser
     from asmm.render import checks
 
-    assert cli._size(f"32x{checks.MAX_SIZE}") == (32, checks.MAX_SIZE)
+    assert parser.image_size(f"32x{checks.MAX_SIZE}") == (32, checks.MAX_SIZE)
     with pytest.raises(argparse.ArgumentTypeError, match=f"from 32 to {checks.MAX_SIZE} like"):
-        cli._size(f"32x{checks.MAX_SIZE + 2}")
+        parser.image_size(f"32x{checks.MAX_SIZE + 2}")
     monkeypatch.setattr(checks, "MAX_SIZE", 1024)  # one limit: the renderer's
     with pytest.raises(argparse.ArgumentTypeError, match="from 32 to 1024 like 720x960, got '32x2048'"):
-        cli._size("32x2048")
+        parser.image_size("32x2048")
 
 
 def test_missing_and_corrupt_model(tmp_path, capsys):
@@ -367,3 +367,28 @@ def test_a_costly_adaptation_experiment_needs_yes(tmp_path, capsys, args, messag
     assert main(["adapt", *args, "--out", str(tmp_path / "a")]) == 2
     err = capsys.readouterr().err
     assert message in err and "pass --yes" in err and not (tmp_path / "a").exists()
+
+
+def test_the_dask_address_has_its_own_name_and_the_old_one_is_a_hidden_alias():
+    from asmm.cli import build_parser
+
+    parser = build_parser()
+    for option in ("--dask-address", "--scheduler"):
+        args = parser.parse_args(["sweep", option, "tcp://h:8786", "--out", "o"])
+        assert args.dask_address == "tcp://h:8786"
+    assert parser.parse_args(["reproduce", "--scheduler", "local", "--out", "o"]).deprecated == [("--scheduler",
+                                                                                                  "--dask-address")]
+    sub = next(a for a in parser._actions if a.dest == "command").choices["sweep"]
+    assert "--dask-address" in sub.format_help() and "--scheduler" not in sub.format_help()
+
+
+def test_workers_with_a_schedulers_address_are_warned_about(tmp_path, capsys, monkeypatch):
+    import asmm.experiments as experiments
+
+    monkeypatch.setattr(experiments, "reproduce", lambda settings, out, workers, **kw: [])
+    monkeypatch.setitem(__import__("sys").modules, "distributed", None)  # no Dask: refused after the warning
+    assert main(["reproduce", "--quick", "--workers", "2", "--dask-address", "tcp://h:8786", "--out",
+                 str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert "warning: --workers is not used with --dask-address tcp://h:8786" in err
+    assert "dask_address (--dask-address) needs dask.distributed" in err

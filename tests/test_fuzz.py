@@ -85,11 +85,11 @@ def test_learn_options(samples, neighbors, epsilon, height, capsys, tmp_path):
                                         .map(lambda v: ",".join(map(str, v)))))
 def test_demo_and_reproduce_options(fps, size, workers, sizes, capsys, tmp_path, monkeypatch):
     import asmm.animation
-    import asmm.cli
+    import asmm.cli.animation_commands
     import asmm.experiments
 
     ran = []
-    monkeypatch.setattr(asmm.cli, "_wrist_maps", lambda *a: ran.append("maps") or {})
+    monkeypatch.setattr(asmm.cli.animation_commands, "wrist_maps", lambda *a: ran.append("maps") or {})
     monkeypatch.setattr(asmm.animation, "animate", lambda *a, **k: ran.append("animate") or _Nothing())
     monkeypatch.setattr(asmm.experiments, "reproduce", lambda *a, **k: ran.append("reproduce") or [])
     quote = lambda v: f" {v}" if v.startswith("-") else v  # noqa: E731

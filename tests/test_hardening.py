@@ -83,9 +83,10 @@ def test_a_text_file_as_model_is_not_a_zip(tmp_path, capsys):
 
 def test_workers_above_the_cores_are_warned_about(capsys, tmp_path, monkeypatch):
     import asmm.experiments as experiments
+    from asmm import parallel
 
     monkeypatch.setattr(experiments, "reproduce", lambda settings, out, workers, **kw: [])
-    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(parallel, "core_count", lambda: 2)
     status, err = run(["reproduce", "--quick", "--workers", "8", "--out", str(tmp_path / "r")], capsys)
     assert status == 0 and "more than the 2 cores" in err
 
@@ -249,7 +250,7 @@ def test_a_folder_of_an_earlier_version_without_manifest_is_replaced_whole(tmp_p
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")  # the test kills a forked parent (POSIX only)
 def test_protocol_workers_end_with_a_killed_parent(tmp_path):
     code = ("import os, time, concurrent.futures as cf\n"
-            "from asmm.processes import watch_parent\n"
+            "from asmm.parallel import watch_parent\n"
             "pool = cf.ProcessPoolExecutor(2, initializer=watch_parent, initargs=(os.getpid(),))\n"
             "fs = [pool.submit(time.sleep, 60) for _ in range(2)]\n"
             "time.sleep(1.0)\n"
@@ -619,30 +620,31 @@ def test_a_long_render_is_refused_before_any_work_without_yes(tmp_path, capsys):
 
 
 def test_a_long_render_is_refused_once_the_motion_is_known(tmp_path, capsys, monkeypatch):
-    from asmm import cli
+    from asmm import estimates
+    from asmm.cli import support
 
     path = tmp_path / "one.yaml"
     path.write_text("name: one\ngestures:\n  - {name: reach, targets: [{hand: right, place: chest right near}]}\n")
     out = tmp_path / "out"
     tiny = ["animate", str(path), "--gsmm", "--size", "64x96", "--fps", "5", "--no-gif", "--out", str(out)]
-    monkeypatch.setattr(cli, "RENDER_CONFIRM", 1e-3)  # any render takes longer than that
-    monkeypatch.setattr(cli, "_check_render", lambda program, args: None)  # past the check before the work
+    monkeypatch.setattr(estimates, "RENDER_CONFIRM", 1e-3)  # any render takes longer than that
+    monkeypatch.setattr(support, "check_render", lambda program, args: None)  # past the check before the work
     status, err = run(tiny, capsys)
     assert status == 2 and "would take about" in err and "pass --yes" in err, err
     frames = re.search(r"\(([0-9]+) frames of 64x96 px: ([0-9.]+) s of motion at 5 frames/s\)", err)
     seconds = float(frames.group(2)) if frames else 0.0  # printed to 0.1 s
     assert frames and int(frames.group(1)) - 1 in {int((seconds + d) * 5 + 1e-9) for d in (-0.05, 0.0, 0.05)} and int(frames.group(1)) > 2, err  # the motion's
     assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["one.yaml"]  # nothing left
-    monkeypatch.setattr(cli, "RENDER_NOTICE", 1e-3)
+    monkeypatch.setattr(estimates, "RENDER_NOTICE", 1e-3)
     status, err = run([*tiny, "--yes"], capsys)
     assert status == 0 and "asmm animate: rendering about" in err and f"{frames.group(1)} frames of 64x96 px" in err, err
     assert (out / "motion.mp4").is_file()
 
 
 def test_a_gif_larger_than_half_the_memory_is_refused_even_with_yes(tmp_path, capsys, monkeypatch):
-    from asmm import cli
+    from asmm import estimates
 
-    monkeypatch.setattr(cli, "_memory", lambda: 2_000_000)  # a machine of 2 MB
+    monkeypatch.setattr(estimates, "machine_memory", lambda: 2_000_000)  # a machine of 2 MB
     out = tmp_path / "out"
     status, err = run(["demo", "--gsmm", "--size", "512x512", "--yes", "--out", str(out)], capsys)
     assert status == 2 and "the GIF would keep" in err and "even with --yes; pass --no-gif" in err, err
@@ -650,7 +652,8 @@ def test_a_gif_larger_than_half_the_memory_is_refused_even_with_yes(tmp_path, ca
 
 
 def test_the_render_estimate_and_the_bounds_of_a_program():
-    from asmm.animation import demo_program, duration_bounds, render_estimate
+    from asmm.animation import demo_program, duration_bounds
+    from asmm.estimates import render_estimate
     from asmm.gestures.scheduler import Scheduler
     from asmm.kinematics.body import Character
 

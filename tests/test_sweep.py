@@ -1,11 +1,8 @@
 """asmm sweep: the grid's parsing and checks, the table, resuming after a stop, and the folder's fixed settings."""
 
-import contextlib
 import csv
 import json
-import logging
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -17,17 +14,8 @@ from asmm.cli import main
 from asmm.errors import InvalidInputError
 from asmm.experiments import ReproduceSettings, run_protocol
 from asmm.experiments import sweep as sweep_module
-from asmm.experiments.sweep import (
-    MAX_STATE_BYTES,
-    TABLE_COLUMNS,
-    SweepCost,
-    SweepSettings,
-    parse_grid,
-    parse_param,
-    sweep,
-    sweep_cost,
-    sweepable,
-)
+from asmm.experiments.sweep import TABLE_COLUMNS, SweepCost, SweepSettings, read_summary, sweep, sweep_cost
+from asmm.experiments.sweep_params import parse_grid
 
 #: The smallest protocol the settings allow that still reaches a few targets: seconds for a grid.
 TINY = ["--runs", "2", "--targets", "4", "--sizes", "50,100"]
@@ -40,18 +28,6 @@ def _rows(path):
 
 
 # ---------------------------------------------------------------------- parsing
-@pytest.mark.parametrize("text, name, values", [
-    ("direction_weight=0.5,1,2,4", "direction_weight", (0.5, 1.0, 2.0, 4.0)),
-    ("n_neighbors=20,40", "n_neighbors", (20, 40)),
-    (" novelty = joint,sensory ", "novelty", ("joint", "sensory")),
-    ("tolerance=0.05,5%", "tolerance", (0.05, "5%")),
-    ("joint_scale=uniform,1:1:1:1:0.5:0.5:0.5", "joint_scale", ("uniform", (1.0, 1.0, 1.0, 1.0, 0.5, 0.5, 0.5))),
-    ("max_steps=200", "max_steps", (200,)),
-])
-def test_a_param_is_parsed_by_the_type_of_its_setting(text, name, values):
-    assert parse_param(text) == (name, values)
-
-
 def test_the_grid_keeps_its_order_and_normalises_the_values():
     grid = parse_grid(["n_neighbors=40,20", "tolerance=5.0%,0.05", "direction_weight=1,2"])
     settings = SweepSettings(grid, TINY_PROTOCOL)
@@ -114,7 +90,8 @@ def test_the_grid_keeps_its_order_and_normalises_the_values():
     (["epsilon=0.1"], ["--sizes", ",".join(str(n) for n in range(50, 151))],
      "sizes (--sizes) must be at most 100 numbers for a sweep (every point is evaluated at each"),
     (["epsilon=0.1"], ["--workers", "0"], "workers (--workers) must be >= 1, got 0"),
-    (["epsilon=0.1"], ["--scheduler", "nowhere"], "scheduler (--scheduler) must be 'local' or a Dask scheduler address"),
+    (["epsilon=0.1"], ["--dask-address", "nowhere"], "dask_address (--dask-address) must be 'local' or a Dask scheduler "
+                                                     "address"),
 ])
 def test_bad_grids_are_refused_before_any_work(tmp_path, capsys, params, extra, message):
     out = tmp_path / "out"
@@ -226,15 +203,15 @@ def _mtimes(folder):
 
 def test_an_interrupted_sweep_restarts_without_computing_the_finished_points(tmp_path, monkeypatch):
     settings = SweepSettings({"direction_weight": (0.5, 1.0, 2.0)}, TINY_PROTOCOL)  # 6 points, 2 evaluations each
-    stopped = _Counting(sweep_module._task_eval_asmm, fail_at=6)  # in the third point's second evaluation
-    monkeypatch.setattr(sweep_module, "_task_eval_asmm", stopped)
+    stopped = _Counting(sweep_module.task_eval_asmm, fail_at=6)  # in the third point's second evaluation
+    monkeypatch.setattr(sweep_module, "task_eval_asmm", stopped)
     with pytest.raises(KeyboardInterrupt):
         sweep(settings, tmp_path)
     finished = _mtimes(tmp_path)
     assert len(finished) == 1 + 2 and not (tmp_path / "sweep.csv").exists()  # settings.json and two points
-    learning = _Counting(sweep_module._task_learn)
-    monkeypatch.setattr(sweep_module, "_task_learn", learning)
-    monkeypatch.setattr(sweep_module, "_task_eval_asmm", stopped.task)
+    learning = _Counting(sweep_module.task_learn)
+    monkeypatch.setattr(sweep_module, "task_learn", learning)
+    monkeypatch.setattr(sweep_module, "task_eval_asmm", stopped.task)
     sweep(settings, tmp_path)
     assert learning.calls == 4  # only the missing points were learned
     after = _mtimes(tmp_path)
@@ -322,157 +299,24 @@ def test_sweep_settings_refuse_what_is_not_a_grid():
         SweepSettings({"epsilon": (0.1,)}, ReproduceSettings(runs=1, n_targets=2, sizes=(50,), learner="mlp"))
 
 
-def test_every_sweepable_setting_has_a_range():
-    bounded_by_their_settings = {"novelty", "max_steps", "joint_scale"}  # a choice, MAX_STEPS, per-joint factors
-    assert set(sweep_module._RANGES) | bounded_by_their_settings == set(sweepable())
-    with pytest.raises(InvalidInputError, match="param batch_size must be <= 4,096"):
-        SweepSettings({"batch_size": (1024, 20_000_000)}, TINY_PROTOCOL)
-    values = SweepSettings({"step": (1e-9, 1.0), "batch_size": (1, 4096)}, TINY_PROTOCOL).grid  # the ends are in
-    assert values == {"step": (1e-9, 1.0), "batch_size": (1, 4096)}
-
-
 def test_the_cost_of_a_sweep_counts_every_point():
     settings = SweepSettings({"epsilon": (0.1, 0.2, 0.3)}, TINY_PROTOCOL)  # 3 settings x 2 runs, N = 50 and 100
     assert sweep_cost(settings) == SweepCost(points=6, samples=6 * 100, reaches=6 * 2 * 4)
 
 
-# ---------------------------------------------------------------------- the state files
-ONE_POINT = ["sweep", "--param", "direction_weight=2", "--runs", "1", "--targets", "4", "--sizes", "50,100",
-             "--workers", "1"]
-
-
-@pytest.fixture(scope="module")
-def one_point(tmp_path_factory):
-    """A finished sweep of one point: its folder and ``sweep.csv``."""
-    out = tmp_path_factory.mktemp("one") / "s"
-    assert main([*ONE_POINT, "--out", str(out)]) == 0
-    return out, (out / "sweep.csv").read_text()
-
-
-def _copy(one_point, tmp_path):
-    """A copy of the one-point sweep's folder, and the name of its point file."""
+def test_the_summary_is_read_back_as_a_regular_file_of_json(tmp_path):
     out = tmp_path / "s"
-    shutil.copytree(one_point[0], out, symlinks=True)
-    name = next(p.name for p in (out / "points").iterdir() if p.name != "settings.json")
-    return out, out / "points" / name
-
-
-@contextlib.contextmanager
-def _within(seconds):
-    """Fail instead of hanging (or eating memory) for more than ``seconds`` (where there are alarms)."""
-    if not hasattr(signal, "SIGALRM"):
-        yield
-        return
-
-    def expired(signum, frame):
-        raise AssertionError(f"the sweep did not end within {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
-
-
-def _set_record(field, value):
-    def edit(data):
-        data["records"][0][field] = value
-        return json.dumps(data)
-    return edit
-
-
-@pytest.mark.parametrize("edit, why", [
-    (_set_record("error_rate", -7), "error_rate of the record of N=50 must be a number from 0 to 1, got -7"),
-    (_set_record("error_rate", float("nan")), "error_rate of the record of N=50 must be a number from 0 to 1, got NaN"),
-    (_set_record("error_rate", float("inf")), "must be a number from 0 to 1, got Infinity"),
-    (_set_record("error_rate", None), "error_rate of the record of N=50 must be a number from 0 to 1, got null"),
-    (_set_record("error_rate", "0.5"), 'error_rate of the record of N=50 must be a number from 0 to 1, got "0.5"'),
-    (_set_record("error_rate", True), "must be a number from 0 to 1, got true"),
-    (_set_record("error_rate", 10 ** 400), "must be a number from 0 to 1, got 1000000"),
-    (_set_record("error_rate", 0.3), "error_rate of the record of N=50 must be a share of its 4 targets, got 0.3"),
-    (_set_record("mean_residual_distance", -1.0), "mean_residual_distance of the record of N=50 must be null or a "
-                                                  "number >= 0, got -1.0"),
-    (_set_record("mean_time_to_target", 1e9), "mean_time_to_target of the record of N=50 must be null or a number "
-                                              "from 0 to 400"),
-    (_set_record("n_targets", 5), "n_targets of the record of N=50 must be 4, got 5"),
-    (lambda data: json.dumps({**data, "run": "0"}), 'run must be 0, got "0"'),
-    (lambda data: json.dumps({**data, "records": data["records"][:1]}), "records must be a list of 2 (one per size N)"),
-    (lambda data: "[" * 100_000, "not JSON asmm wrote: nested too deeply"),
-    (lambda data: " " * (MAX_STATE_BYTES + 1), "must be a regular file of at most 1,048,576 bytes"),
-    (lambda data: "\udcff", "not JSON"),
-])
-def test_a_point_file_with_a_bad_value_is_computed_again(one_point, tmp_path, capsys, caplog, edit, why):
-    out, point = _copy(one_point, tmp_path)
-    written = point.read_text()
-    point.write_bytes(edit(json.loads(written)).encode("utf-8", "surrogateescape"))
-    capsys.readouterr()
-    with caplog.at_level(logging.WARNING, logger="asmm.experiments.sweep"), _within(60):
-        assert main([*ONE_POINT, "--out", str(out)]) == 0
-    captured = capsys.readouterr()
-    assert f"points/{point.name} did not hold its point: computed again" in captured.err
-    assert "1 points: 1 computed, 0 already in" in captured.out and "Traceback" not in captured.err
-    assert why in caplog.text and "computed again" in caplog.text
-    assert why in json.loads((out / "sweep.json").read_text())["damaged_points_why"][point.name]
-    assert (out / "sweep.csv").read_text() == one_point[1]  # the point computed again: valid values only
-    assert json.loads(point.read_text())["records"] == json.loads(written)["records"]  # written again
-    rows = _rows(out / "sweep.csv")
-    assert all(0.0 <= float(r[rows[0].index("error_rate")]) <= 1.0 for r in rows[1:])
-
-
-def _put(path, kind):
-    path.unlink()
-    if kind == "fifo":
-        os.mkfifo(path)
-    else:
-        os.symlink({"zero": "/dev/zero", "dangling": str(path) + ".nowhere"}[kind], path)
-
-
-@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs and /dev/zero are POSIX")
-@pytest.mark.parametrize("kind, got", [("fifo", "got a FIFO"), ("zero", "got a symbolic link"),
-                                       ("dangling", "got a symbolic link")])
-@pytest.mark.parametrize("which", ["point", "settings.json"])
-def test_a_fifo_or_a_link_among_the_state_files_is_refused_within_seconds(one_point, tmp_path, capsys, kind, got, which):
-    out, point = _copy(one_point, tmp_path)
-    path = point if which == "point" else out / "points" / "settings.json"
-    _put(path, kind)
-    capsys.readouterr()
-    started = time.monotonic()
-    with _within(20):
-        assert main([*ONE_POINT, "--out", str(out)]) == 2
-    assert time.monotonic() - started < 10
-    err = capsys.readouterr().err
-    expected = ("out (--out) must hold only the point files asmm wrote in points/" if which == "point" else
-                "out (--out) has a settings.json that cannot be read in")
-    assert expected in err and "Traceback" not in err
-    assert f"must be a regular file of at most 1,048,576 bytes (a symbolic link is not followed), {got}" in err
-    assert "Traceback" not in err
-    assert os.path.lexists(path) and path.is_symlink() == (kind != "fifo")  # neither read nor replaced
-
-
-@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="FIFOs and /dev/zero are POSIX")
-def test_a_fifo_or_a_link_of_another_name_in_points_is_left_alone(one_point, tmp_path, capsys):
-    out, _point = _copy(one_point, tmp_path)
-    os.mkfifo(out / "points" / "other.json")
-    os.symlink("/dev/zero", out / "points" / "zero.json")
-    capsys.readouterr()
-    with _within(60):
-        assert main([*ONE_POINT, "--out", str(out)]) == 0
-    assert "1 points: 0 computed, 1 already in" in capsys.readouterr().out
-    assert (out / "sweep.csv").read_text() == one_point[1]
-
-
-@pytest.mark.parametrize("text, why", [
-    ("[" * 100_000, "nested too deeply"),
-    (" " * (MAX_STATE_BYTES + 1), "of more than 1,048,576 bytes"),
-    ('{"format": 1, "fixed": []}', "expected the fixed settings of a sweep in format 1"),
-    ("{", "not JSON"),
-])
-def test_an_unreadable_settings_file_is_refused(one_point, tmp_path, capsys, text, why):
-    out, _point = _copy(one_point, tmp_path)
-    (out / "points" / "settings.json").write_text(text)
-    capsys.readouterr()
-    assert main([*ONE_POINT, "--out", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert "out (--out) has a settings.json that cannot be read in" in err and why in err and "Traceback" not in err
+    sweep(SweepSettings({"direction_weight": (2.0,)}, ReproduceSettings(runs=1, n_targets=2, sizes=(50,))), out)
+    summary = read_summary(out)
+    assert (summary["points"], summary["computed"] + summary["reused"]) == (1, 1)
+    (out / "sweep.json").write_text("{")
+    with pytest.raises(InvalidInputError, match="sweep.json must hold the JSON a sweep wrote"):
+        read_summary(out)
+    (out / "sweep.json").write_text("[1]")
+    with pytest.raises(InvalidInputError, match="sweep.json must hold a JSON object, got list"):
+        read_summary(out)
+    if hasattr(os, "symlink"):
+        (out / "sweep.json").unlink()
+        os.symlink("/dev/zero", out / "sweep.json")
+        with pytest.raises(InvalidInputError, match="sweep.json must be a regular file"):
+            read_summary(out)

@@ -27,23 +27,13 @@ from .kinematics.body import Character
 from .kinematics.presets import SIDES, split_chain_name
 from .motion import Motion
 from .errors import InvalidInputError
+from .estimates import render_estimate
 from .render.camera import check_view
 from .render.checks import check_fps, check_size
 from .render.video import DEFAULT_SIZE
 from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_pngs, write_videos
 
-__all__ = ["AnimationResult", "RenderEstimate", "demo_program", "animate", "render_estimate", "duration_bounds"]
-
-#: Rendering time of one frame of the MP4 (and its share of the GIF) [s]: ``c0 + c1 * MP + c2 * MP**2`` for
-#: a frame of MP megapixels, fitted to the frames/s measured on 2 shared cores with the frame workers
-#: (``python benchmarks/bench_render_estimate.py``: 78, 43, 15, 2.7 and 0.6 frames/s at 270x360, 540x720,
-#: 1080x1440, 2160x2880 and 4096x4096 px; see docs/reliability.md).
-RENDER_SECONDS = (0.01, 0.033, 0.0044)
-#: Bytes per frame of one megapixel of the MP4, the GIF (per frame of the MP4) and a PNG still; a frame
-#: of MP megapixels takes ``MP ** FILE_BYTES_EXPONENT`` times as many (measured as above).
-FILE_BYTES = {"mp4": 2_000, "gif": 9_500, "png": 240_000}
-FILE_BYTES_EXPONENT = 0.65
-
+__all__ = ["AnimationResult", "demo_program", "animate", "duration_bounds"]
 
 @dataclass(frozen=True)
 class AnimationResult:
@@ -61,104 +51,6 @@ class AnimationResult:
     motion: Motion
     files: dict = field(default_factory=dict)
     summary: dict = field(default_factory=dict)
-
-
-@dataclass(frozen=True)
-class RenderEstimate:
-    """About how long the video and stills of a motion take to render, and how large they are.
-
-    Attributes
-    ----------
-    duration : float
-        Seconds of motion.
-    fps : float
-    size : (int, int)
-        Frame size (width, height) [px].
-    frames : int
-        Frames of the MP4.
-    seconds : float
-        Rendering time on a machine like the one of the calibration (see :data:`RENDER_SECONDS`);
-        a faster machine takes less.
-    bytes : int
-        Size of the files written (MP4, GIF, stills).
-    memory : int
-        Bytes the GIF's frames take in memory until it is written (0 without a GIF).
-    """
-
-    duration: float
-    fps: float
-    size: tuple
-    frames: int
-    seconds: float
-    bytes: int
-    memory: int
-
-    def describe(self, bound: str = "about") -> str:
-        """The estimate in words: ``"about 2 h 10 min of rendering and 3.1 GB of files (...)"``.
-
-        ``bound`` is the first word: ``"at least"`` for the estimate of the shortest motion, say.
-        """
-        memory = f", {_bytes(self.memory)} of memory for the GIF" if self.memory > 100e6 else ""
-        return (f"{bound} {_duration(self.seconds)} of rendering and {_bytes(self.bytes)} of files{memory} "
-                f"({self.frames:,} frames of {self.size[0]}x{self.size[1]} px: {self.duration:,.1f} s of motion "
-                f"at {self.fps:g} frames/s)")
-
-
-def _duration(seconds: float) -> str:
-    if seconds < 90:
-        return f"{max(1, round(seconds))} s"
-    minutes = round(seconds / 60)
-    return f"{minutes} min" if minutes < 60 else f"{minutes // 60} h {minutes % 60} min"
-
-
-def _bytes(n: float) -> str:
-    for unit, scale in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
-        if n >= scale:
-            return f"{n / scale:,.1f} {unit}"
-    return f"{int(n)} bytes"
-
-
-def render_estimate(duration: float, fps: float = 25, size=DEFAULT_SIZE, *, gif: bool = True,
-                    stills: int = 0) -> RenderEstimate:
-    """About how long :func:`animate` takes to render ``duration`` seconds of motion, and how large the files are.
-
-    Parameters
-    ----------
-    duration : float
-        Seconds of motion (``Motion.duration``, or a bound of :func:`duration_bounds`).
-    fps : float
-        Video frame rate.
-    size : (int, int)
-        Frame size (width, height) [px].
-    gif : bool
-        Whether a GIF (half size, half rate) is written too.
-    stills : int
-        PNG stills written (one per gesture).
-
-    Returns
-    -------
-    RenderEstimate
-
-    Notes
-    -----
-    A frame of MP megapixels takes ``c0 + c1 * MP + c2 * MP**2`` seconds (:data:`RENDER_SECONDS`), a
-    still twice as long; the files take :data:`FILE_BYTES` times ``MP ** FILE_BYTES_EXPONENT`` bytes
-    per frame.  These are averages fitted to the demo's motion on the project's machine with
-    ``benchmarks/bench_render_estimate.py``; on another motion or machine, that benchmark shows how
-    far they are.
-    """
-    fps, size = check_fps(fps), check_size(size)
-    duration = float(duration)
-    if not np.isfinite(duration) or duration < 0:
-        raise InvalidInputError(f"duration must be a finite number of seconds >= 0, got {duration!r}")
-    frames = int(np.floor(duration * fps + 1e-9)) + 1
-    megapixels = size[0] * size[1] / 1e6
-    per_frame = sum(c * megapixels ** i for i, c in enumerate(RENDER_SECONDS))
-    seconds = (frames + 2 * stills) * per_frame
-    scale = megapixels ** FILE_BYTES_EXPONENT
-    n_bytes = scale * (frames * (FILE_BYTES["mp4"] + (FILE_BYTES["gif"] if gif else 0)) + stills * FILE_BYTES["png"])
-    memory = (frames + 1) // 2 * (size[0] // 2) * (size[1] // 2) if gif else 0  # one byte a pixel, every other frame
-    return RenderEstimate(duration, fps, size, frames, seconds, int(n_bytes), memory)
 
 
 def duration_bounds(program: MotorProgram, dt: float = 0.02) -> tuple:
@@ -278,7 +170,7 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     progress : callable, optional
         ``progress(stage, done, total)`` with stage ``"gestures"`` or ``"video"``.
     render_check : callable, optional
-        ``render_check(estimate)``, called with the :class:`RenderEstimate` of the video and
+        ``render_check(estimate)``, called with the :class:`~asmm.estimates.RenderEstimate` of the video and
         stills once the motion is played and before any file is written; it may raise to stop
         there (``asmm animate`` refuses a long render without ``--yes`` so).
 

@@ -33,12 +33,11 @@ GRNN memory stores.
 
 Tasks are (change, run) pairs whose random streams come from the seed alone,
 each run with one BLAS thread: results are identical in one process or in
-``workers`` processes.
+``workers`` processes (:mod:`asmm.parallel`).
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import time
 from dataclasses import asdict, dataclass, field, replace
 
@@ -52,8 +51,10 @@ from ..control.parametric import LEARNERS, OnlineMLP, fit_mlp
 from ..errors import InvalidInputError
 from ..kinematics import human_arm
 from ..kinematics.changes import BODY_CHANGES, changed_arm
+from ..parallel import Task, check_workers, open_executor, run_tasks
 from ..validation import check_int, check_positive
-from .protocol import MAX_RUNS, _versions, check_workers, task_pool
+from .protocol import MAX_RUNS
+from .tasks import versions
 
 __all__ = ["AdaptSettings", "ADAPT_QUICK", "CONTROLLERS", "PHASES", "RECORD_KEYS", "run_adaptation", "reach_metrics"]
 
@@ -159,6 +160,11 @@ class AdaptSettings:
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+    @property
+    def n_reaches(self) -> int:
+        """The reaches simulated in all: every phase's, of every controller, change and run."""
+        return sum(self.reaches) * self.runs * len(self.changes) * len(CONTROLLERS)
 
 
 #: The reduced experiment of ``asmm adapt --quick`` (a smoke test, seconds).
@@ -326,22 +332,17 @@ def run_adaptation(settings: AdaptSettings, workers: int = 1, progress=None) -> 
     if not isinstance(settings, AdaptSettings):
         raise InvalidInputError(f"settings must be an AdaptSettings, got {settings!r}")
     started = time.perf_counter()
-    tasks = [(c, r) for c in settings.changes for r in range(settings.runs)]
+    tasks = [Task(_task, (settings, c, r), f"{c} run {r}") for c in settings.changes for r in range(settings.runs)]
     outputs = []
-    with task_pool(min(workers, len(tasks))) as pool:  # workers that end with this process
-        pending = {pool.submit(_task, settings, c, r): (c, r) for c, r in tasks}
-        for i, future in enumerate(cf.as_completed(pending), 1):
-            outputs.append(future.result())
-            if progress is not None:
-                c, r = pending[future]
-                progress(i, len(tasks), f"{c} run {r}")
+    with open_executor(workers, tasks=len(tasks)) as pool:  # workers that end with this process
+        run_tasks(pool, tasks, lambda task, output: outputs.append(output), progress=progress)
     outputs.sort(key=lambda o: (BODY_CHANGES.index(o["change"]), o["run"]))
     order = {name: i for i, name in enumerate(CONTROLLERS)}
     records = sorted((r for o in outputs for r in o["records"]),
                      key=lambda r: (BODY_CHANGES.index(r["change"]), r["run"], order[r["controller"]],
                                     PHASES.index(r["phase"]), r["reach"]))
     meta = settings.as_dict()
-    meta["versions"] = _versions()
+    meta["versions"] = versions()
     meta["tasks"] = [{"change": o["change"], "run": o["run"], **o["stats"]} for o in outputs]
     meta["seconds"] = time.perf_counter() - started
     meta["workers"] = workers

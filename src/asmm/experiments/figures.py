@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from ..render.figures import save_figure
 
-__all__ = ["write_figures", "aggregate", "chain_label"]
+__all__ = ["write_figures", "aggregate", "chain_label", "new_axes"]
 
 _METRICS = {
     "error_rate": ("fig6_error_rate.png", "Error rate (fraction of targets not reached)", "Figure 6: error rate"),
@@ -52,7 +52,8 @@ def chain_label(result: dict) -> str:
     return f"{name}, {chain['n_dof']} DOF"
 
 
-def _subplots(figsize):
+def new_axes(figsize) -> tuple:
+    """A figure of ``figsize`` (width, height) [inches] on an Agg canvas of its own, and its one axes."""
     fig = Figure(figsize=figsize)
     FigureCanvasAgg(fig)
     return fig, fig.subplots()
@@ -66,7 +67,7 @@ def write_figures(result: dict, out_dir) -> list[Path]:
     about = chain_label(result)
     for metric, (name, ylabel, title) in _METRICS.items():
         sizes, low, mean, high, gsmm = aggregate(records, metric)
-        fig, ax = _subplots((6.4, 4.2))
+        fig, ax = new_axes((6.4, 4.2))
         ax.fill_between(sizes, low, high, color="tab:blue", alpha=0.2, label="ASMM min-max over runs")
         ax.plot(sizes, mean, "o-", color="tab:blue", label="ASMM mean")
         ax.plot(sizes, low, "v", color="tab:blue", ms=4)
@@ -88,7 +89,7 @@ def write_figures(result: dict, out_dir) -> list[Path]:
         written.append(path)
     fig9 = result.get("fig9")
     if fig9:
-        fig, ax = _subplots((7.0, 4.2))
+        fig, ax = new_axes((7.0, 4.2))
         dt = fig9["dt"]
         for key, label, color in (("E_asmm", "ASMM (ErrL)", "tab:blue"), ("E_gsmm", "GSMM (ErrG)", "tab:red")):
             t0 = 0

@@ -10,40 +10,32 @@ the map cut at each ``N``, and GSMM with the true gradient, reach for the
 same targets from the same starts.  A target is reached when the end point
 comes within ``loop.tolerance`` metres.
 
-Work is split into independent tasks (learning runs, evaluations, the W
-sweep, the successive-target trials) whose random streams are derived from
-the seed alone, so results are identical whether they run in one process or
-in ``workers`` processes.
+Work is split into independent tasks (:mod:`~asmm.experiments.tasks`: learning
+runs, evaluations, the W sweep, the successive-target trials) whose random
+streams are derived from the seed alone, so results are identical whether they
+run in one process, in ``workers`` processes or on a Dask cluster
+(:mod:`asmm.parallel`).
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
-import contextlib
 import functools
 import os
-import platform
-import time
 from dataclasses import asdict, dataclass, replace
 
-import numpy as np
-from threadpoolctl import threadpool_limits
-
-from .. import __version__
 from ..validation import check_int
-from ..control import ASMM, GSMM, ROBOT_LEARNING, ROBOT_LOOP, ASMMMap, LearningSettings, LoopParameters, learn_asmm_map
-from ..control.parametric import LEARNERS, fit_mlp
+from ..control import ROBOT_LEARNING, ROBOT_LOOP, LearningSettings, LoopParameters
+from ..control.parametric import LEARNERS
 from ..control.settings import MAX_SAMPLES
 from ..errors import InvalidInputError
 from ..kinematics import human_arm
 from ..kinematics.urdf import load_urdf
-from ..processes import stop_pool, watch_parent
+from ..parallel import Task, check_workers, open_executor, run_tasks
+from .tasks import task_eval_asmm, task_eval_gsmm, task_eval_sweep, task_fig9, task_learn, versions
 
-__all__ = ["ReproduceSettings", "QUICK", "run_protocol", "draw_trials", "ProtocolResult", "useful_workers", "check_workers", "MAX_WORKERS",
-           "MAX_RUNS", "MAX_TARGETS", "task_pool"]
+__all__ = ["ReproduceSettings", "QUICK", "run_protocol", "ProtocolResult", "useful_workers", "size_chunks", "MAX_RUNS",
+           "MAX_TARGETS"]
 
-#: Most worker processes ``run_protocol`` starts (fewer when the protocol has fewer tasks).
-MAX_WORKERS = 256
 #: Most learning runs and targets per run of a protocol.
 MAX_RUNS, MAX_TARGETS = 1000, 100_000
 
@@ -187,133 +179,6 @@ def _load_chain(urdf, tip, base, height):
 QUICK = dict(runs=2, n_targets=40, sizes=(500, 1000, 2000), w_sweep=(0.005, 2.0), w_sweep_samples=1000, fig9_tries=10)
 
 
-def _stream(settings: ReproduceSettings, *key: int) -> np.random.Generator:
-    return np.random.default_rng(np.random.SeedSequence([settings.seed, *key]))
-
-
-def draw_trials(chain, n: int, rng) -> tuple[np.ndarray, np.ndarray]:
-    """Random reachable targets and initial conditions.
-
-    Returns
-    -------
-    targets : ndarray of shape (n, 3)
-        End points of configurations drawn uniformly within the limits [m].
-    q0 : ndarray of shape (n, n_dof)
-        Initial configurations drawn uniformly within the limits [rad].
-    """
-    q_target = chain.random_configurations(n, rng)
-    q0 = chain.random_configurations(n, rng)
-    return chain.forward(q_target), q0
-
-
-def _summary(result) -> dict:
-    reached = result.reached
-    steps = result.steps[reached]
-    residual = result.residual[~reached]
-    return {
-        "n_targets": int(reached.size),
-        "error_rate": float(1.0 - reached.mean()),
-        "mean_time_to_target": float(steps.mean()) if steps.size else None,
-        "mean_residual_distance": float(residual.mean()) if residual.size else None,
-    }
-
-
-# ---------------------------------------------------------------------- tasks
-# Each task is a pure function of its arguments, run with one BLAS/OpenMP
-# thread so that its floating-point results do not depend on where it runs.
-
-def _task_learn(settings: ReproduceSettings, run: int, learning: LearningSettings, key: int):
-    with threadpool_limits(1):
-        arm = settings.chain()
-        return learn_asmm_map(arm, learning, rng=_stream(settings, key, run))
-
-
-def _task_eval_asmm(settings: ReproduceSettings, run: int, m: ASMMMap, sizes):
-    with threadpool_limits(1):
-        arm = settings.chain()
-        targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, run))
-        records = []
-        for n in sizes:
-            started = time.perf_counter()
-            memory = m.regressor(n)
-            inserted = time.perf_counter() - started
-            result = ASMM(arm, memory, settings.loop).reach_batch(targets, q0)
-            records.append({"controller": "asmm", "n_samples": int(n), "run": run, **_summary(result)})
-            if settings.learner == "mlp":
-                records[-1]["insert_seconds"] = inserted
-                mlp, seconds = fit_mlp(m.inputs[:n], m.outputs[:n], seed=run)
-                result = ASMM(arm, mlp, settings.loop).reach_batch(targets, q0)
-                records.append({"controller": "mlp", "n_samples": int(n), "run": run, **_summary(result),
-                                "train_seconds": seconds})
-        return records
-
-
-def _task_eval_gsmm(settings: ReproduceSettings, run: int):
-    with threadpool_limits(1):
-        arm = settings.chain()
-        targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, run))
-        result = GSMM(arm, settings.loop).reach_batch(targets, q0)
-        return [{"controller": "gsmm", "n_samples": 0, "run": run, **_summary(result)}]
-
-
-def _task_eval_sweep(settings: ReproduceSettings, weight: float, m: ASMMMap):
-    with threadpool_limits(1):
-        arm = settings.chain()
-        targets, q0 = draw_trials(arm, settings.n_targets, _stream(settings, 1, 0))
-        result = ASMM(arm, m.regressor(), settings.loop).reach_batch(targets, q0)
-        return {"direction_weight": weight, "n_samples": m.n_samples, **_summary(result)}
-
-
-def _successive(loop, starts: np.ndarray, goals: np.ndarray):
-    """Reach goals (n, 3 targets, 3) one after the other; the next starts where the last ended, from rest."""
-    q = starts
-    all_reached = []
-    curves = []
-    for j in range(goals.shape[1]):
-        result = loop.reach_batch(goals[:, j], q)
-        all_reached.append(result.reached)
-        curves.append(result)
-        q = result.q_final
-    return np.stack(all_reached, axis=1), curves
-
-
-def _task_fig9(settings: ReproduceSettings, m: ASMMMap):
-    with threadpool_limits(1):
-        arm = settings.chain()
-        rng = _stream(settings, 2)
-        n = settings.fig9_tries
-        starts = arm.random_configurations(n, rng)
-        goals = arm.forward(arm.random_configurations(3 * n, rng)).reshape(n, 3, 3)
-        r_asmm, c_asmm = _successive(ASMM(arm, m.regressor(), settings.loop), starts, goals)
-        r_gsmm, c_gsmm = _successive(GSMM(arm, settings.loop), starts, goals)
-        asmm_only = np.flatnonzero(r_asmm.all(1) & ~r_gsmm.all(1))
-        gsmm_only = np.flatnonzero(r_gsmm.all(1) & ~r_asmm.all(1))
-        # the case drawn: the first try in which ASMM reaches all three targets while GSMM
-        # misses the third one after reaching the first two (the paper's case), else any
-        # try that only ASMM completes, else try 0
-        paper_like = [i for i in asmm_only if r_gsmm[i, 0] and r_gsmm[i, 1] and not r_gsmm[i, 2]]
-        chosen = int(paper_like[0]) if paper_like else int(asmm_only[0]) if asmm_only.size else 0
-
-        def curve(curves):
-            parts = [c.distance[chosen, : c.steps[chosen] + 1] ** 2 for c in curves]
-            return [p.tolist() for p in parts]
-
-        return {
-            "tries": n,
-            "asmm_all_gsmm_not": int(asmm_only.size),
-            "gsmm_all_asmm_not": int(gsmm_only.size),
-            "both_all": int((r_asmm.all(1) & r_gsmm.all(1)).sum()),
-            "neither_all": int((~r_asmm.all(1) & ~r_gsmm.all(1)).sum()),
-            "chosen": chosen,
-            "chosen_rule": "paper-like" if paper_like else ("asmm-only" if asmm_only.size else "first try"),
-            "asmm_reached": r_asmm[chosen].tolist(),
-            "gsmm_reached": r_gsmm[chosen].tolist(),
-            "E_asmm": curve(c_asmm),
-            "E_gsmm": curve(c_gsmm),
-            "dt": settings.loop.dt,
-        }
-
-
 # ---------------------------------------------------------------------- driver
 @dataclass(frozen=True)
 class ProtocolResult:
@@ -345,47 +210,6 @@ class ProtocolResult:
                 "fig9": self.fig9}
 
 
-class _SerialExecutor:
-    """The interface of an executor, running each task at once in this process."""
-
-    def submit(self, fn, *args):
-        future = cf.Future()
-        try:
-            future.set_result(fn(*args))
-        except BaseException as exc:  # handed to the caller through the future
-            future.set_exception(exc)
-        return future
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-
-@contextlib.contextmanager
-def task_pool(workers: int):
-    """The executor of ``workers`` processes that run the protocol's tasks (this process for 1).
-
-    Each worker ends with this process (:func:`~asmm.processes.watch_parent`); on an error,
-    Ctrl-C or SIGTERM in the block the workers are ended at once, not waited for.
-
-    Yields
-    ------
-    executor
-        With ``submit(fn, *args)`` returning a :class:`concurrent.futures.Future`.
-    """
-    if workers == 1:
-        yield _SerialExecutor()
-        return
-    with cf.ProcessPoolExecutor(max_workers=workers, initializer=watch_parent, initargs=(os.getpid(),)) as pool:
-        try:
-            yield pool
-        except BaseException:
-            stop_pool(pool)
-            raise
-
-
 def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None, executor=None) -> ProtocolResult:
     """Run the whole protocol.
 
@@ -397,79 +221,60 @@ def run_protocol(settings: ReproduceSettings, workers: int = 1, progress=None, e
     progress : callable, optional
         Called as ``progress(done, total, label)`` as tasks finish.
     executor : object, optional
-        Runs the tasks instead of a pool of ``workers`` processes: anything with
-        ``submit(fn, *args)`` returning a :class:`concurrent.futures.Future`, such as a Dask
-        cluster's (:class:`asmm.cluster.DaskExecutor`). Its owner ends it; the results do not
-        depend on it.
+        Runs the tasks instead of a pool of ``workers`` processes: an executor of
+        :mod:`asmm.parallel` (``submit(fn, *args)`` returning a :class:`concurrent.futures.Future`),
+        such as a Dask cluster's (:class:`asmm.parallel.cluster.DaskExecutor`). Its owner ends it;
+        the results do not depend on it.
 
     Returns
     -------
     ProtocolResult
     """
     workers = check_workers(workers)
+    if not isinstance(settings, ReproduceSettings):
+        raise InvalidInputError(f"settings must be a ReproduceSettings, got {settings!r}")
     s = settings
     chunks = size_chunks(s.sizes)
-    total = useful_workers(s)  # one tick per task
-    done = 0
     records, sweep_rows, fig9_box = [], [], [None]
 
-    def tick(label):
-        nonlocal done
-        done += 1
-        if progress is not None:
-            progress(done, total, label)
+    def on_result(task, value):
+        """Collect a result; a learned map gives its evaluations."""
+        kind, key = task.key
+        if kind == "learn":
+            more = [Task(task_eval_asmm, (s, key, value, chunk), f"evaluated asmm run {key}", ("asmm", key))
+                    for chunk in chunks]
+            if key == 0 and s.fig9_tries:
+                more.append(Task(task_fig9, (s, value), "successive targets", ("fig9", 0)))
+            return more
+        if kind == "learn_sweep":
+            return [Task(task_eval_sweep, (s, key, value), f"evaluated W sweep {key:g}", ("sweep", key))]
+        if kind in ("asmm", "gsmm"):
+            records.extend(value)
+        elif kind == "sweep":
+            sweep_rows.append(value)
+        else:
+            fig9_box[0] = value
+        return None
 
+    first = []
+    for run in range(s.runs):
+        first.append(Task(task_learn, (s, run, s.learning, 0), f"learned run {run}", ("learn", run)))
+        first.append(Task(task_eval_gsmm, (s, run), f"evaluated gsmm run {run}", ("gsmm", run)))
+    for i, w in enumerate(s.w_sweep):
+        learning = replace(s.learning, n_samples=s.w_sweep_samples, direction_weight=w)
+        first.append(Task(task_learn, (s, i, learning, 3), f"learned W sweep {w:g}", ("learn_sweep", w)))
+    total = useful_workers(s)  # one tick per task
     if executor is not None:
-        _drive(executor, s, chunks, tick, records, sweep_rows, fig9_box)
+        run_tasks(executor, first, on_result, progress=progress, total=total)
     else:
-        with task_pool(min(workers, useful_workers(s))) as pool:  # more would only wait (useful_workers(s) == total)
-            _drive(pool, s, chunks, tick, records, sweep_rows, fig9_box)
+        with open_executor(workers, tasks=total) as pool:  # no more processes than tasks: more would only wait
+            run_tasks(pool, first, on_result, progress=progress, total=total)
     fig9 = fig9_box[0]
     records.sort(key=lambda r: (r["controller"], r["n_samples"], r["run"]))
     sweep_rows.sort(key=lambda r: r["direction_weight"])
     meta = s.as_dict()
-    meta["versions"] = _versions()
+    meta["versions"] = versions()
     return ProtocolResult(settings=meta, records=records, w_sweep=sweep_rows, fig9=fig9, chain=_describe(s))
-
-
-def _drive(pool, s, chunks, tick, records, sweep_rows, fig9_box) -> None:
-    """Submit the protocol's tasks to ``pool`` and collect their results as they finish."""
-    pending = {}
-    for run in range(s.runs):
-        pending[pool.submit(_task_learn, s, run, s.learning, 0)] = ("learn", run)
-        pending[pool.submit(_task_eval_gsmm, s, run)] = ("gsmm", run)
-    for i, w in enumerate(s.w_sweep):
-        learning = replace(s.learning, n_samples=s.w_sweep_samples, direction_weight=w)
-        pending[pool.submit(_task_learn, s, i, learning, 3)] = ("learn_sweep", w)
-    while pending:
-        finished, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
-        for future in finished:
-            kind, key = pending.pop(future)
-            value = future.result()
-            if kind == "learn":
-                for chunk in chunks:
-                    pending[pool.submit(_task_eval_asmm, s, key, value, chunk)] = ("asmm", key)
-                if key == 0 and s.fig9_tries:
-                    pending[pool.submit(_task_fig9, s, value)] = ("fig9", 0)
-                tick(f"learned run {key}")
-            elif kind == "learn_sweep":
-                pending[pool.submit(_task_eval_sweep, s, key, value)] = ("sweep", key)
-                tick(f"learned W sweep {key:g}")
-            elif kind in ("asmm", "gsmm"):
-                records.extend(value)
-                tick(f"evaluated {kind} run {key}")
-            elif kind == "sweep":
-                sweep_rows.append(value)
-                tick(f"evaluated W sweep {key:g}")
-            else:
-                fig9_box[0] = value
-                tick("successive targets")
-
-
-def check_workers(workers) -> int:
-    """``workers`` as an int from 1 to :data:`MAX_WORKERS`, or :class:`~asmm.errors.InvalidInputError`."""
-    return check_int(workers, "workers", minimum=1, maximum=MAX_WORKERS,
-                     reason="each worker is a process of its own, and a protocol has at most a few dozen tasks at once")
 
 
 def size_chunks(sizes) -> list:
@@ -493,18 +298,4 @@ def _describe(settings: ReproduceSettings) -> dict:
         "joint_names": list(chain.joint_names),
         "reach": reach,
         "tolerance": float(settings.loop.resolved(reach).tolerance),
-    }
-
-
-def _versions() -> dict:
-    import scipy
-    import sklearn
-
-    return {
-        "asmm": __version__,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "scikit-learn": sklearn.__version__,
-        "machine": f"{platform.machine()}, {os.cpu_count()} cpus",
     }

@@ -5,17 +5,19 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..cluster import open_scheduler
+from ..errors import InvalidInputError
 from ..fileio import atomic_write, check_output_folder, fresh_folder
+from ..parallel import check_workers, open_executor
 from .figures import write_figures
-from .protocol import ReproduceSettings, run_protocol
+from .protocol import ReproduceSettings, run_protocol, useful_workers
 from .report import render_report
+from .tasks import RESIDENT_TASKS
 
 __all__ = ["reproduce"]
 
 
 def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=None, command: str = "asmm reproduce",
-              scheduler: str | None = None) -> list[Path]:
+              dask_address: str | None = None) -> list[Path]:
     """Run the protocol of section 6.3 and write every output file.
 
     Parameters
@@ -24,22 +26,25 @@ def reproduce(settings: ReproduceSettings, out_dir, workers: int = 1, progress=N
     out_dir : path
         Folder for the outputs; created if missing.
     workers : int
-        Processes to use (or the workers of ``scheduler="local"``); the results do not depend on it.
+        Processes to use (or the workers of ``dask_address="local"``); the results do not depend on it.
     progress : callable, optional
         ``progress(done, total, label)``.
     command : str
         The command line, quoted in the report.
-    scheduler : str, optional
-        Run the tasks on a Dask cluster: a scheduler's address such as ``tcp://host:8786``, or
-        ``"local"`` (see :func:`asmm.cluster.open_scheduler`); by default a process pool.
+    dask_address : str, optional
+        Run the tasks on a Dask cluster: its scheduler's address such as ``tcp://host:8786``, or
+        ``"local"`` (see :func:`asmm.parallel.cluster.open_cluster`); by default a process pool.
 
     Returns
     -------
     list of Path
         ``results.json``, the four figures and ``report.md``.
     """
+    if not isinstance(settings, ReproduceSettings):
+        raise InvalidInputError(f"settings must be a ReproduceSettings, got {settings!r}")
     out_dir = check_output_folder(out_dir, "out", is_reproduce_output)
-    with open_scheduler(scheduler, workers) as executor:
+    workers = check_workers(workers)
+    with open_executor(workers, dask_address, resident=RESIDENT_TASKS, tasks=useful_workers(settings)) as executor:
         result = run_protocol(settings, workers=workers, progress=progress, executor=executor).to_json()
     with fresh_folder(out_dir, is_reproduce_output, "out") as work:
         results_path = work / "results.json"

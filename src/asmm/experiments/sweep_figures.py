@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..render.figures import save_figure
-from .figures import _subplots
+from .figures import new_axes
 
 __all__ = ["MAX_FIGURES", "mean_error_rates", "write_sweep_figures"]
 
@@ -89,7 +89,7 @@ def write_sweep_figures(rows: list, settings, out_dir) -> tuple[list, int]:
 
 
 def _line(rates: dict, name: str, values, n: int, runs: int, path: Path) -> Path:
-    fig, ax = _subplots((6.4, 4.2))
+    fig, ax = new_axes((6.4, 4.2))
     x = np.arange(len(values))
     mean = np.array([rates[(v,)][0] for v in values])
     low = np.array([rates[(v,)][1] for v in values])
@@ -111,7 +111,7 @@ def _heat_map(rates: dict, names: list, grid: dict, rest: dict, n: int, runs: in
     xs, ys = grid[a], grid[b]
     tail = tuple(rest.values())
     cells = np.array([[100 * rates[(x, y, *tail)][0] for x in xs] for y in ys])
-    fig, ax = _subplots((max(4.8, 1.6 + 0.9 * len(xs)), max(3.6, 1.6 + 0.6 * len(ys))))
+    fig, ax = new_axes((max(4.8, 1.6 + 0.9 * len(xs)), max(3.6, 1.6 + 0.6 * len(ys))))
     image = ax.imshow(cells, origin="lower", cmap="viridis_r", vmin=0, vmax=max(1e-9, float(cells.max())), aspect="auto")
     for (i, j), value in np.ndenumerate(cells):
         ax.text(j, i, f"{value:.1f}", ha="center", va="center", fontsize=8,

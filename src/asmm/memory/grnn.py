@@ -237,7 +237,7 @@ class GRNNRegressor(RegressorMixin, BaseEstimator):
         points = self._index.points[keep]
         self._index = NeighbourIndex(points.shape[1], leaf_size=self.leaf_size, rebuild_fraction=self.rebuild_fraction)
         self._index.add(points)
-        if self._index._n_indexed < len(self._index):  # (add builds the tree itself once there are enough points)
+        if self._index.n_indexed < len(self._index):  # (add builds the tree itself once there are enough points)
             self._index.rebuild()
         n = keep.size
         self._y_buf = self._y_buf[keep].copy()

@@ -259,6 +259,11 @@ class NeighbourIndex:
         return self._size
 
     @property
+    def n_indexed(self) -> int:
+        """How many of the stored points the kd-tree indexes (the first ones); the others are its tail."""
+        return self._n_indexed
+
+    @property
     def points(self) -> np.ndarray:
         """The stored points, shape (n, n_features), a read-only view."""
         view = self._data[: self._size]

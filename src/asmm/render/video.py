@@ -37,7 +37,7 @@ from ..fileio import atomic_path, atomic_write
 from ..errors import InvalidInputError
 from ..kinematics.presets import SIDES, chain_name
 from ..motion.motion import Motion
-from ..processes import watch_parent
+from ..parallel import core_count, watch_parent
 from .camera import DEFAULT_SIZE, check_view, view_camera
 from .checks import check_fps, check_motion, check_output_path, check_size, check_time
 from .scene import FrameRenderer
@@ -149,8 +149,8 @@ def _render_task(times: np.ndarray) -> list:
 
 
 def _workers() -> int:
-    """Worker processes for the frames: one per core this process may use, at most 4."""
-    return min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1), 4)
+    """Worker processes for the frames: one per core this process may use (:func:`~asmm.parallel.core_count`), at most 4."""
+    return min(core_count(), 4)
 
 
 def _rendered(motion: Motion, size, view, times: np.ndarray, player: _Player):

@@ -1,21 +1,22 @@
-"""The protocol's tasks on a Dask cluster (``--scheduler``; needs ``pip install 'asmm[cluster]'``).
+"""Tasks on a Dask cluster (``--dask-address``; needs ``pip install 'asmm[cluster]'``).
 
-:func:`open_scheduler` connects to a ``dask.distributed`` scheduler, or starts a
-:class:`~distributed.LocalCluster` on this machine, and yields a :class:`DaskExecutor`: the same
-``submit(fn, *args)`` returning a :class:`concurrent.futures.Future` as the process pool of
-:func:`asmm.experiments.protocol.task_pool`, so the protocol and the sweep run the very same task
-functions on it, with the same results as in one process (each task is a pure function of its
-arguments, run with one BLAS thread, its random streams drawn from the seed alone).
+:func:`open_cluster` connects to a ``dask.distributed`` scheduler, or starts a
+:class:`~distributed.LocalCluster` on this machine, and yields a :class:`DaskExecutor`: the
+interface of the executors of :mod:`asmm.parallel.executors` (``submit(fn, *args)`` returning a
+:class:`concurrent.futures.Future`, ``slots``, ``cancel()``), so the experiments run the very same
+task functions on it, with the same results as in one process (each of their tasks is a pure
+function of its arguments, run with one BLAS thread, its random streams drawn from the seed alone).
 
-The learned maps (up to tens of MB each) are not shipped through this process: the learning task
-is *resident* (:func:`resident_tasks`), so its result stays in the memory of the worker that
-learned it and this process gets only a handle, :class:`OnWorkers`.  The evaluations that take the
-map as an argument are given the handle, which Dask turns into a dependency on the worker's copy:
-they run on that worker, or the map is copied once, worker to worker, to the one that runs them.
-Nothing else is large: the settings are a few hundred bytes, the records a few numbers.
+Large results need not travel through this process: the task functions the caller names
+*resident* (the experiments' learning, whose maps take up to tens of MB each) leave their result
+in the memory of the worker that computed it, and this process gets only a handle,
+:class:`OnWorkers`.  A task given the handle as an argument gets a dependency on the worker's copy,
+which Dask resolves: it runs on that worker, or the result is copied once, worker to worker, to
+the one that runs it.
 
 Each worker needs asmm installed at the same version as this process (checked when connecting),
-and a URDF chain's file at the same path.
+and any file a task reads (a URDF chain's, say) at the same path.  Nothing here knows what the
+tasks are: the callers pass their task functions in.
 """
 
 from __future__ import annotations
@@ -27,16 +28,16 @@ import threading
 import warnings
 from functools import partial
 
-from . import __version__
-from .errors import InvalidInputError
+from .. import __version__
+from ..errors import InvalidInputError
 
-__all__ = ["CONNECT_TIMEOUT_S", "INSTALL_HINT", "DaskExecutor", "OnWorkers", "check_scheduler", "open_scheduler", "resident_tasks"]
+__all__ = ["CONNECT_TIMEOUT_S", "INSTALL_HINT", "DaskExecutor", "OnWorkers", "check_dask_address", "open_cluster"]
 
 #: How long connecting to a scheduler may take, its first worker included [s].
 CONNECT_TIMEOUT_S = 10.0
 #: How long closing the client and a local cluster may take [s].
 CLOSE_TIMEOUT_S = 10.0
-#: What to install for ``--scheduler``.
+#: What to install for ``--dask-address``.
 INSTALL_HINT = "pip install 'asmm[cluster]'"
 
 
@@ -83,13 +84,13 @@ class DaskExecutor:
     ----------
     client : distributed.Client
     resident : iterable of callable
-        Tasks whose results stay on the workers: their futures give an :class:`OnWorkers`
-        handle instead of the object.
+        Task functions whose results stay on the workers: their futures give an
+        :class:`OnWorkers` handle instead of the object.
     """
 
     def __init__(self, client, resident=()):
         self.client = client
-        self.resident = frozenset(resident)
+        self.resident = _check_resident(resident)
         self._futures = []
 
     def submit(self, fn, *args) -> cf.Future:
@@ -115,11 +116,16 @@ class DaskExecutor:
             self.client.cancel(pending)
 
 
-def resident_tasks() -> frozenset:
-    """The tasks whose results (learned maps) stay on the workers: the protocol's learning."""
-    from .experiments.protocol import _task_learn
-
-    return frozenset({_task_learn})
+def _check_resident(resident) -> frozenset:
+    """``resident`` as a frozenset of callables, or :class:`~asmm.errors.InvalidInputError`."""
+    try:
+        functions = frozenset(resident)
+    except TypeError:  # not iterable, or a member that cannot be hashed
+        raise InvalidInputError(f"resident must be an iterable of task functions, got {resident!r}") from None
+    wrong = [f for f in functions if not callable(f)]
+    if wrong:
+        raise InvalidInputError(f"resident must be an iterable of task functions, got {wrong[0]!r} in it")
+    return functions
 
 
 def _worker_version() -> str:
@@ -133,7 +139,7 @@ def _import_distributed():
     try:
         import distributed
     except ImportError:
-        raise InvalidInputError(f"scheduler needs dask.distributed, which is not installed: {INSTALL_HINT}") from None
+        raise InvalidInputError(f"dask_address needs dask.distributed, which is not installed: {INSTALL_HINT}") from None
     return distributed
 
 
@@ -169,16 +175,16 @@ def _probe(address: str, timeout: float) -> dict:
     thread.join(2 * timeout + 1.0)
     error = box.get("error")
     if thread.is_alive() or isinstance(error, (TimeoutError, asyncio.TimeoutError)):
-        raise InvalidInputError(f"scheduler {address!r} could not be reached: no Dask scheduler answered within "
+        raise InvalidInputError(f"dask_address {address!r} could not be reached: no Dask scheduler answered within "
                                 f"{timeout:g} s (is one running there, and reachable from here?)")
     if isinstance(error, (OSError, ValueError)):  # refused, a name that does not resolve, a malformed address
-        raise InvalidInputError(f"scheduler {address!r} could not be reached: {error}") from None
+        raise InvalidInputError(f"dask_address {address!r} could not be reached: {error}") from None
     if error is not None:
-        raise InvalidInputError(f"scheduler {address!r} could not be reached: what answered there does not speak "
+        raise InvalidInputError(f"dask_address {address!r} could not be reached: what answered there does not speak "
                                 f"Dask's protocol ({type(error).__name__}: {error})") from None
     reply = box["reply"]
     if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
-        raise InvalidInputError(f"scheduler {address!r} must be a Dask scheduler, got a peer that answers "
+        raise InvalidInputError(f"dask_address {address!r} must be a Dask scheduler, got a peer that answers "
                                 f"{str(reply)[:80]!r}")
     return reply
 
@@ -191,16 +197,16 @@ def _connect(distributed, address: str):
         try:
             client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
         except Exception:  # noqa: BLE001 -- a timeout, or the scheduler gone: no workers either way
-            raise InvalidInputError(f"scheduler {address!r} has no workers: none joined within {CONNECT_TIMEOUT_S:g} s "
+            raise InvalidInputError(f"dask_address {address!r} has no workers: none joined within {CONNECT_TIMEOUT_S:g} s "
                                     "(start some with 'dask worker ADDRESS --nthreads 1')") from None
         try:
             versions = client.run(_worker_version)
         except Exception as exc:  # noqa: BLE001 -- whatever a worker without asmm raises
-            raise InvalidInputError(f"scheduler {address!r}: its workers must have asmm {__version__} installed, "
+            raise InvalidInputError(f"dask_address {address!r}: its workers must have asmm {__version__} installed, "
                                     f"got a worker that cannot run it ({type(exc).__name__}: {exc})") from None
         other = {w: v for w, v in versions.items() if v != __version__}
         if other:
-            raise InvalidInputError(f"scheduler {address!r}: its workers must run asmm {__version__}, as this process, "
+            raise InvalidInputError(f"dask_address {address!r}: its workers must run asmm {__version__}, as this process, "
                                     f"got {other}")
     except BaseException:
         client.close(timeout=CLOSE_TIMEOUT_S)
@@ -210,16 +216,16 @@ def _connect(distributed, address: str):
 
 def _check_address(address) -> str:
     if not isinstance(address, str) or not address.strip():
-        raise InvalidInputError(f"scheduler must be 'local' or a Dask scheduler address like tcp://host:8786, got {address!r}")
+        raise InvalidInputError(f"dask_address must be 'local' or a Dask scheduler address like tcp://host:8786, got {address!r}")
     address = address.strip()
     if address != "local" and ":" not in address:
-        raise InvalidInputError(f"scheduler must be 'local' or a Dask scheduler address with its port like "
+        raise InvalidInputError(f"dask_address must be 'local' or a Dask scheduler address with its port like "
                                 f"tcp://host:8786, got {address!r}")
     return address
 
 
-def check_scheduler(address) -> str:
-    """``address`` checked for :func:`open_scheduler` before any work: its form, and that Dask is installed.
+def check_dask_address(address) -> str:
+    """``address`` checked for :func:`open_cluster` before any work: its form, and that Dask is installed.
 
     Raises
     ------
@@ -235,30 +241,31 @@ def check_scheduler(address) -> str:
         try:
             get_backend(parse_address(address)[0])
         except ValueError as exc:  # an unknown scheme
-            raise InvalidInputError(f"scheduler must be 'local' or a Dask scheduler address like tcp://host:8786, "
+            raise InvalidInputError(f"dask_address must be 'local' or a Dask scheduler address like tcp://host:8786, "
                                     f"got {address!r}: {exc}") from None
     return address
 
 
 @contextlib.contextmanager
-def open_scheduler(address, workers: int = 1):
-    """The executor of a Dask cluster for the protocol's tasks, or None without ``address``.
+def open_cluster(address, workers: int = 1, resident=()):
+    """The executor of a Dask cluster.
 
     Parameters
     ----------
-    address : str or None
+    address : str
         A ``dask.distributed`` scheduler address (``tcp://host:8786``), or ``"local"`` to start a
         :class:`~distributed.LocalCluster` of ``workers`` processes of one thread each, bound to
-        127.0.0.1, without a dashboard.  None: no cluster (the caller's process pool).
+        127.0.0.1, without a dashboard.
     workers : int
         Worker processes of the ``"local"`` cluster; unused for a scheduler's address.
+    resident : iterable of callable
+        Task functions whose results stay on the workers (see the module's notes).
 
     Yields
     ------
-    DaskExecutor or None
-        With the learning tasks resident (see the module's notes).  On leaving, the client (and the
-        local cluster) is closed; on an error, Ctrl-C or SIGTERM the tasks still running are
-        cancelled first.
+    DaskExecutor
+        On leaving, the client (and the local cluster) is closed; on an error, Ctrl-C or SIGTERM the
+        tasks still running are cancelled first.
 
     Raises
     ------
@@ -266,10 +273,8 @@ def open_scheduler(address, workers: int = 1):
         Without dask.distributed (saying what to install), or when the scheduler cannot be reached
         within :data:`CONNECT_TIMEOUT_S` s, has no workers or runs another asmm version.
     """
-    if address is None:
-        yield None
-        return
-    address = check_scheduler(address)
+    address = check_dask_address(address)
+    resident = _check_resident(resident)
     distributed = _import_distributed()
     cluster = None
     if address == "local":
@@ -282,11 +287,11 @@ def open_scheduler(address, workers: int = 1):
         except Exception as exc:  # noqa: BLE001 -- any failure to start is reported as such
             if cluster is not None:
                 cluster.close(timeout=CLOSE_TIMEOUT_S)
-            raise InvalidInputError(f"scheduler 'local': the local cluster of {workers} workers could not start: "
+            raise InvalidInputError(f"dask_address 'local': the local cluster of {workers} workers could not start: "
                                     f"{type(exc).__name__}: {exc}") from None
     else:
         client = _connect(distributed, address)
-    executor = DaskExecutor(client, resident=resident_tasks())
+    executor = DaskExecutor(client, resident=resident)
     try:
         yield executor
     except BaseException:
