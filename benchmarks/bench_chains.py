@@ -5,8 +5,8 @@ of the URDF files pybullet ships (``pybullet_data``; nothing is downloaded), and
 arm, written as a URDF file by ``asmm.write_urdf`` so that the peers read it as they read the
 robots. For each chain, 250 random reachable targets (the end points of random states) from random
 starts (``asmm.experiments.draw_trials``), the same for every method, and a tolerance of 5 % of
-the chain's reach (``LoopParameters(tolerance="5%")``, which the loop resolves with
-``chain.reach()``: the largest distance of the end point from its workspace's centroid over 2,000
+the chain's workspace radius (``LoopParameters(tolerance="5%")``, which the loop resolves with
+``chain.workspace_radius()``: the largest distance of the end point from its workspace's centroid over 2,000
 random states).
 
 * ASMM with maps of N samples learned by the paper's naive algorithm, with the uniform metric and
@@ -59,10 +59,10 @@ CHAINS = {
     "panda": ("Franka Panda", "franka_panda/panda.urdf", "panda_link8"),
     "human": ("human arm", None, "tip"),
 }
-TOLERANCE = "5%"  # of each chain's reach
+TOLERANCE = "5%"  # of each chain's workspace radius
 FK_CHECK_TOL = 1e-6  # largest allowed distance between a peer's forward kinematics and the chain's [m]
 LIMIT_EPS = 1e-9  # a joint beyond its limit by more than this [rad] is outside the limits
-#: the loops compared: the paper's, and the one with joint-limit avoidance (both at 5 % of the reach)
+#: the loops compared: the paper's, and the one with joint-limit avoidance (both at 5 % of the workspace radius)
 LOOPS = {"paper loop": LoopParameters(tolerance=TOLERANCE), "limit avoidance": ROBOT_LOOP}
 #: the learnings compared: (label, LearningSettings fields)
 LEARNINGS = (("uniform `W`", dict(joint_scale="uniform")), ("per-joint `W`", dict(joint_scale="sensitivity")),
@@ -202,19 +202,19 @@ def main(argv=None) -> int:
         parser.error("--targets must be >= 1")
 
     params = LOOPS["paper loop"]
-    lines = ["| chain | DOF | reach [m] | tolerance [m] | method | N | reached | learning [s] | reaching [ms/target] | notes |",
+    lines = ["| chain | DOF | radius [m] | tolerance [m] | method | N | reached | learning [s] | reaching [ms/target] | notes |",
              "|---|---:|---:|---:|---|---:|---:|---:|---:|---|"]
     with tempfile.TemporaryDirectory() as folder:
         for key in keys:
             label, _, tip = CHAINS[key]
             chain, path = load_chain(key, folder)
-            reach = chain.reach()
-            tolerance = params.resolved(reach).tolerance
-            log(f"{chain.name}: {chain.n_dof} DOF, reach {reach:.3f} m, tolerance {TOLERANCE} = {tolerance:.4f} m")
+            radius = chain.workspace_radius()
+            tolerance = params.resolved(radius).tolerance
+            log(f"{chain.name}: {chain.n_dof} DOF, workspace radius {radius:.3f} m, tolerance {TOLERANCE} = {tolerance:.4f} m")
             rng = np.random.default_rng(args.seed)
             targets, starts = draw_trials(chain, args.targets, rng)
             q_check = chain.random_configurations(20, rng)  # drawn after the trials, which it leaves unchanged
-            head = f"| {label} | {chain.n_dof} | {reach:.2f} | {tolerance:.3f}"
+            head = f"| {label} | {chain.n_dof} | {radius:.2f} | {tolerance:.3f}"
 
             def line(method, n, success, learning, ms, notes=""):
                 lines.append(f"{head} | {method} | {n} | {success.mean() * 100:.1f} % | {learning} | {ms:.2f} | {notes} |")

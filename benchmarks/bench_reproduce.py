@@ -16,7 +16,7 @@ import tempfile
 import time
 
 from asmm.experiments import ReproduceSettings, reproduce
-from asmm.experiments.figures import aggregate
+from asmm.experiments.paper_figures import aggregate
 from asmm.parallel import core_count
 
 

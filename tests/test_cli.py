@@ -185,7 +185,7 @@ def test_learn_a_urdf_robot(tmp_path, capsys):
     assert main(["learn", "--urdf", str(urdf), "--tip", "no_link", "--samples", "300", "--out", str(out)]) == 2
     assert "tip (--tip) must be a link" in capsys.readouterr().err
     assert main(["learn", "--tip", "lbr_iiwa_link_7", "--samples", "300", "--out", str(out)]) == 2
-    assert "--urdf and --tip go together" in capsys.readouterr().err
+    assert "tip (--tip) must be given with urdf" in capsys.readouterr().err
 
 
 def test_reach_with_a_relative_tolerance(capsys):
@@ -195,7 +195,8 @@ def test_reach_with_a_relative_tolerance(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["reach", "--target", "0", "0", "1", "--gsmm", "--tolerance", "5x"])
     assert exit_info.value.code == 2
-    assert "share of the reach like 5%" in capsys.readouterr().err
+    assert "argument --tolerance: expected a distance in metres or a share of the chain's workspace radius like 5%" \
+        in capsys.readouterr().err
 
 
 def test_reach_a_urdf_robot_with_its_map(tmp_path, capsys):
@@ -267,10 +268,11 @@ def test_reproduce_on_a_urdf_robot(tmp_path, capsys, monkeypatch):
     capsys.readouterr()
     # refused before any work, with the option named
     for argv, message in (
-        ([*robot, "--height", "1.8"], "--height is the body height of the arm preset and does not apply to a URDF robot"),
+        ([*robot, "--height", "1.8"], "height (--height) is the arm preset's body height and does not apply to a URDF robot"),
         (["--urdf", urdf, "--tip", "no_link"], "tip (--tip) must be a link"),
         (["--urdf", str(tmp_path / "none.urdf"), "--tip", "x"], "path (--urdf) must be an existing URDF file"),
-        (["--tip", "lbr_iiwa_link_7"], "--urdf and --tip go together"),
+        (["--tip", "lbr_iiwa_link_7"], "tip (--tip) must be given with urdf"),
+        (["--urdf", urdf], "tip (--tip) must name a link of the URDF robot, got None"),
     ):
         assert main(["reproduce", *tiny, *argv, "--out", str(tmp_path / "refused")]) == 2
         assert message in capsys.readouterr().err
@@ -293,8 +295,7 @@ def test_reproduce_loads_the_urdf_robot_once(tmp_path, monkeypatch):
         return load_urdf(*args, **kwargs)
 
     load_urdf = asmm.kinematics.urdf.load_urdf
-    monkeypatch.setattr(asmm.kinematics.urdf, "load_urdf", counted)
-    monkeypatch.setattr(protocol, "load_urdf", counted)
+    monkeypatch.setattr(asmm.kinematics.urdf, "load_urdf", counted)  # what ChainSource.load reads
     monkeypatch.setattr(asmm.experiments, "reproduce", lambda settings, *a, **k: [])
     protocol._load_chain.cache_clear()  # loaded by the tests before
     assert main(["reproduce", "--quick", "--urdf", urdf, "--tip", "lbr_iiwa_link_7", "--tolerance", "0.1",

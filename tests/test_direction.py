@@ -133,6 +133,21 @@ def test_one_step_at_a_time_is_the_batched_reach():
         loop.step(state, targets)
 
 
+def test_the_loop_state_keeps_the_closing_rate_of_each_row():
+    """The distance's decrease per radian, observed when ``sensitivity > 0``."""
+    loop = GSMM(ARM, LoopParameters(sensitivity=0.3))
+    rng = np.random.default_rng(7)
+    state = LoopState.at_rest(ARM.random_configurations(2, rng))
+    assert np.isnan(state.closing_rate).all()
+    targets = ARM.forward(ARM.random_configurations(2, rng))
+    for _ in range(5):
+        loop.step(state, targets)
+    assert np.isfinite(state.closing_rate).all()
+    assert state.rows([1]).closing_rate[0] == state.closing_rate[1]
+    state.new_target()
+    assert np.isnan(state.closing_rate).all()
+
+
 def test_a_users_direction_model_drives_the_loop():
     class Straight(DirectionModel):
         """Move the two coordinates straight at the target point (q is the position itself)."""

@@ -162,7 +162,7 @@ def test_one_start_is_shared_by_every_target():
 
 
 def test_speed_in_the_sensory_space_makes_the_approach_more_alike_across_postures():
-    """With ``sensitivity`` the gain follows the observed progress: the time from 8 cm to 1 cm varies less."""
+    """With ``sensitivity`` the gain follows the observed closing rate: the time from 8 cm to 1 cm varies less."""
     from asmm.kinematics.presets import arm_wrist_chain
 
     wrist = arm_wrist_chain(human_arm())
@@ -199,8 +199,8 @@ def test_a_tolerance_relative_to_the_reach():
     params = LoopParameters(tolerance="5%")
     assert params.relative_tolerance == pytest.approx(0.05)
     loop = GSMM(arm, params)
-    assert loop.params.tolerance == pytest.approx(0.05 * arm.reach())  # resolved for this chain, in metres
-    assert 0.6 < arm.reach() < 1.2
+    assert loop.params.tolerance == pytest.approx(0.05 * arm.workspace_radius())  # resolved for this chain, in metres
+    assert 0.6 < arm.workspace_radius() < 1.2
     result = loop.reach(arm.forward(np.radians([40, 20, 0, 60, 0, 0, 0])), np.zeros(7))
     assert result.reached and result.residual < loop.params.tolerance
     for bad in ("5", "0%", "150%", "five%"):

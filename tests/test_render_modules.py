@@ -88,8 +88,11 @@ def test_checks_return_converted_values():
     assert check_size([64, np.int64(48)]) == (64, 48)
     assert check_time(np.float32(1.5)) == 1.5
     assert check_output_path("a/B.PNG", (".png",)) == Path("a/B.PNG")
-    with pytest.raises(InvalidInputError, match=r"size\[1\] \(height\) must be >= 1, got -3"):
-        check_size((4, -3))
+    with pytest.raises(InvalidInputError, match=r"size\[1\] \(height\) must be >= 32, got -3"):
+        check_size((40, -3))
+    assert check_size((33, 32)) == (33, 32)  # odd sizes make PNGs and GIFs; an MP4 needs even ones
+    with pytest.raises(InvalidInputError, match=r"size must be even for an MP4 \(H.264, yuv420p\), got \(33, 32\)"):
+        check_size((33, 32), even=True)
     with pytest.raises(InvalidInputError, match="path must be a file path ending in .png, got 3"):
         check_output_path(3, (".png",))
 

@@ -28,9 +28,8 @@ from .kinematics.presets import SIDES, split_chain_name
 from .motion import Motion
 from .errors import InvalidInputError
 from .estimates import render_estimate
-from .render.camera import check_view
-from .render.checks import check_fps, check_size
-from .render.video import DEFAULT_SIZE
+from .render.camera import DEFAULT_SIZE, DEFAULT_VIEW, check_view
+from .render.checks import DEFAULT_FPS, check_fps, check_size
 from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_pngs, write_videos
 
 __all__ = ["AnimationResult", "demo_program", "animate", "duration_bounds"]
@@ -144,7 +143,7 @@ def _target_report(motion: Motion) -> list:
 
 
 def animate(program: MotorProgram, out_dir, *, character: Character | None = None, maps: dict | None = None,
-            gif: bool = True, fps: int = 25, size=DEFAULT_SIZE, view: str = "front", stills: bool = True,
+            gif: bool = True, fps: int = DEFAULT_FPS, size=DEFAULT_SIZE, view: str = DEFAULT_VIEW, stills: bool = True,
             progress=None, render_check=None) -> AnimationResult:
     """Play ``program`` and write the video, the BVH, figures and a summary into ``out_dir``.
 
@@ -179,9 +178,7 @@ def animate(program: MotorProgram, out_dir, *, character: Character | None = Non
     AnimationResult
     """
     character = Character() if character is None else character
-    fps, size, view = check_fps(fps), check_size(size), check_view(view)  # before the simulation
-    if size[0] % 2 or size[1] % 2:
-        raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
+    fps, size, view = check_fps(fps), check_size(size, even=True), check_view(view)  # before the simulation
     if render_check is not None and not callable(render_check):
         raise InvalidInputError(f"render_check must be a callable render_check(estimate) or None, got {render_check!r}")
     with fresh_folder(out_dir, is_animation_output, "out_dir") as work:  # checks the folder before any work

@@ -28,7 +28,7 @@ import numpy as np
 
 from .errors import InvalidInputError
 from .render.camera import DEFAULT_SIZE
-from .render.checks import check_fps, check_size
+from .render.checks import DEFAULT_FPS, check_fps, check_size
 from .validation import check_int
 
 __all__ = ["BIG_ADAPT_REACHES", "BIG_SAMPLES", "BIG_SWEEP_REACHES", "BIG_SWEEP_SAMPLES", "BYTES_PER_SAMPLE", "FILE_BYTES",
@@ -182,7 +182,7 @@ def format_bytes(n: float) -> str:
     return f"{int(n)} bytes"
 
 
-def render_estimate(duration: float, fps: float = 25, size=DEFAULT_SIZE, *, gif: bool = True,
+def render_estimate(duration: float, fps: float = DEFAULT_FPS, size=DEFAULT_SIZE, *, gif: bool = True,
                     stills: int = 0) -> RenderEstimate:
     """About how long :func:`asmm.animation.animate` takes to render ``duration`` seconds of motion, and how large the files are.
 

@@ -1,7 +1,9 @@
-"""Safe file output: every file asmm writes goes through :func:`atomic_write` (or :func:`atomic_path`),
-and every output folder of several files through :func:`fresh_folder`.
+"""Safe file input and output: every file asmm writes goes through :func:`atomic_write` (or
+:func:`atomic_path`), every output folder of several files through :func:`fresh_folder`, and every
+file asmm reads back or is given to read (a sweep's state files, a URDF file) through
+:func:`read_regular_file`.
 
-The rules (see ``docs/reliability.md``):
+The rules of output (see ``docs/reliability.md``):
 
 * an output file is written to a temporary file beside it, named
   ``.<name>.asmm-tmp-<pid>-<random><suffix>``, and renamed to its name when complete, so no file
@@ -16,6 +18,10 @@ The rules (see ``docs/reliability.md``):
 * the folder keeps the list of the files asmm wrote in it (:data:`MANIFEST`, with their sizes and
   SHA-256), so that a file of yours whose name is one asmm writes is refused before any work
   instead of being replaced (see :func:`check_output_folder`).
+
+The rule of input: a file is read only if it is a regular file of at most a given size, checked
+before it is read (a FIFO, which would block, a device, a socket or a folder is refused unread, and
+a symbolic link too unless the user named it, as a URDF file).
 """
 
 from __future__ import annotations

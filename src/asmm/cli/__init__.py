@@ -1,4 +1,5 @@
-"""The ``asmm`` command: argument parsing (:mod:`~asmm.cli.parser`) and dispatch to one library call per command.
+"""The ``asmm`` command: argument parsing (:mod:`~asmm.cli.parser`, its options built from the library's
+settings by :mod:`~asmm.cli.options`) and dispatch to one library call per command.
 
 The commands are in :mod:`~asmm.cli.map_commands` (learn, reach, upgrade-map),
 :mod:`~asmm.cli.experiment_commands` (reproduce, sweep, adapt) and

@@ -47,11 +47,9 @@ def wrist_maps(character, cache_dir) -> dict:
 def play(program, character, args, warnings=()) -> int:
     """Learn or load the wrist maps, play ``program`` and write the files (shared by demo and animate)."""
     from ..animation import animate, is_animation_output
-    from ..render.checks import check_fps
 
-    check_fps(args.fps)  # refused before any learning, not after it
     check_output_folder(args.out, "--out", is_animation_output)
-    support.check_render(program, args)
+    support.check_render(program, args)  # --fps and --size checked there, by the estimate: before any learning
     for warning in warnings:
         support.warn(args, warning)
     maps = None if args.gsmm else wrist_maps(character, args.cache_dir)

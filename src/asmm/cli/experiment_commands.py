@@ -11,34 +11,31 @@ from pathlib import Path
 from .. import estimates
 from ..errors import ASMMError
 from ..fileio import check_output_folder
-from .map_commands import check_chain_options, learning_settings, loop_settings
-from .parser import OPTIONS
+from .map_commands import chain_source, learning_settings, loop_settings
+from .options import given, option_table
 from .support import Progress, check_map_size, warn, workers_option
 
 __all__ = ["adapt", "protocol_settings", "reproduce", "run_experiment", "sweep"]
 
 
-def protocol_settings(args, outputs, learner: str = "grnn"):
-    """The protocol's settings of reproduce and sweep: --quick, --runs, --targets, --sizes, --seed, the chain,
-    the learning and loop options, and their limits (--yes), all checked before any work; ``outputs`` tells
+def protocol_settings(args, outputs):
+    """The protocol's settings of reproduce and sweep: --quick, --runs, --targets, --sizes, --seed, --learner, the
+    chain, the learning and loop options, and their limits (--yes), all checked before any work; ``outputs`` tells
     the names of the files the command writes (see :func:`~asmm.fileio.check_output_folder`)."""
     from ..experiments import QUICK, ReproduceSettings
 
     # the chain's options checked before any work, as learn and reach do; the settings below load
     # the chain (once), refusing a bad file or link
-    check_chain_options(args)
+    source = chain_source(args)
     check_output_folder(args.out, "--out", outputs)
     if args.dask_address is not None:
         from ..parallel.cluster import check_dask_address
 
         check_dask_address(args.dask_address)
     protocol = dict(QUICK) if args.quick else {}
-    for key, value in (("runs", args.runs), ("n_targets", args.targets), ("sizes", args.sizes), ("seed", args.seed)):
-        if value is not None:
-            protocol[key] = value
+    protocol.update(given(args, ReproduceSettings, ("runs", "n_targets", "sizes", "seed", "learner")))
     # the learning and the loop default to the chain's (the paper's for the arm); options change them
-    settings = ReproduceSettings(**protocol, height=args.height, urdf=args.urdf, tip=args.tip, base=args.base,
-                                 learner=learner)
+    settings = ReproduceSettings(**protocol, height=source.height, urdf=source.urdf, tip=source.tip, base=source.base)
     changes = {"learning": learning_settings(settings.learning, args), "loop": loop_settings(settings.loop, args)}
     settings = replace(settings, **changes)
     check_map_size(max(settings.sizes), "--sizes", args.yes)
@@ -67,7 +64,7 @@ def reproduce(args) -> int:
     from ..experiments.reproduce import is_reproduce_output
 
     workers = workers_option(args)
-    settings = protocol_settings(args, is_reproduce_output, args.learner)
+    settings = protocol_settings(args, is_reproduce_output)
     return run_experiment("reproduce", run, settings, args.out, workers, dask_address=args.dask_address)
 
 
@@ -99,8 +96,8 @@ def sweep(args) -> int:
     grid = parse_grid(args.param)
     for name in grid:
         if getattr(args, name, None) is not None:
-            raise ASMMError(f"param {name} is swept with --param and fixed with {OPTIONS.get(name)}: expected one of "
-                            "them, got both")
+            raise ASMMError(f"param {name} is swept with --param and fixed with {option_table().get(name)}: expected "
+                            "one of them, got both")
     settings = sweep_module.SweepSettings(grid, protocol_settings(args, sweep_module.is_sweep_output))
     _check_sweep_cost(settings, args.yes)
     code = run_experiment("sweep", sweep_module.sweep, settings, args.out, workers, timed=True,
@@ -122,15 +119,15 @@ def adapt(args) -> int:
     from ..experiments import ADAPT_QUICK, AdaptSettings, adapt as run
     from ..experiments.adaptation import CONTROLLERS
 
+    from ..fields import describe
+
     values = dict(ADAPT_QUICK) if args.quick else {}
-    if args.change is not None:
-        values["changes"] = (args.change,)
+    if args.changes is not None:
+        values["changes"] = (args.changes,)
     if args.reaches is not None:
-        base = values.get("reaches", AdaptSettings.__dataclass_fields__["reaches"].default)
+        base = values.get("reaches", describe(AdaptSettings, "reaches").default)
         values["reaches"] = args.reaches if len(args.reaches) == 3 else (base[0], args.reaches[0], base[2])
-    for key, value in (("runs", args.runs), ("n_samples", args.samples), ("seed", args.seed), ("learner", args.learner)):
-        if value is not None:
-            values[key] = value
+    values.update(given(args, AdaptSettings, ("runs", "n_samples", "seed", "learner")))
     settings = AdaptSettings(**values)
     check_map_size(settings.n_samples, "--samples", args.yes)
     reaches = settings.n_reaches

@@ -6,57 +6,50 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..errors import ASMMError
 from ..fileio import check_not_input, check_output_file
+from .options import given
 from .support import Progress, check_map_size
 
-__all__ = ["chain", "check_chain_options", "learn", "learning_settings", "loop_settings", "reach", "upgrade_map"]
+__all__ = ["chain_source", "learn", "learning_settings", "loop_settings", "reach", "upgrade_map"]
 
 
 # ---------------------------------------------------------------------- the options
-def check_chain_options(args) -> None:
-    """Refuse --urdf, --tip, --base and --height given in a way that names no one chain."""
-    if (args.urdf is None) != (args.tip is None) or (args.base is not None and args.urdf is None):
-        raise ASMMError("--urdf and --tip go together (and --base with them)")
-    if args.urdf is not None and args.height is not None:
-        raise ASMMError("--height is the body height of the arm preset and does not apply to a URDF robot (--urdf)")
+def chain_source(args):
+    """The :class:`~asmm.chain_source.ChainSource` of --urdf, --tip, --base and --height, checked (not loaded)."""
+    from ..chain_source import ChainSource
 
-
-def chain(args):
-    """The chain of a command: the URDF robot of --urdf/--tip/--base, or the arm preset for --height."""
-    from ..kinematics import human_arm
-
-    check_chain_options(args)
-    if args.urdf is None:
-        return human_arm() if args.height is None else human_arm(args.height)
-    from ..kinematics.urdf import load_urdf
-
-    return load_urdf(args.urdf, tip=args.tip, base=args.base)
+    return ChainSource(**given(args, ChainSource))
 
 
 def learning_settings(defaults, args, **fixed):
     """The chain's learning ``defaults`` with the learning options given (and ``fixed`` fields)."""
-    options = ("n_neighbors", "novelty", "epsilon", "joint_scale", "direction_weight")
-    given = {k: getattr(args, k) for k in options if getattr(args, k, None) is not None}
-    return replace(defaults, **given, **fixed) if given or fixed else defaults
+    from ..control.settings import LearningSettings
+
+    changes = {**given(args, LearningSettings, ("n_neighbors", "novelty", "epsilon", "joint_scale", "direction_weight")),
+               **fixed}
+    return replace(defaults, **changes) if changes else defaults
 
 
 def loop_settings(defaults, args):
-    """The chain's loop ``defaults`` with the --tolerance and --limit-avoidance given."""
-    given = {k: v for k, v in (("tolerance", args.tolerance), ("limit_avoidance", args.limit_avoidance)) if v is not None}
-    return defaults.replace(**given) if given else defaults
+    """The chain's loop ``defaults`` with the --tolerance, --limit-avoidance and --max-steps given."""
+    from ..control.settings import LoopParameters
+
+    changes = given(args, LoopParameters, ("tolerance", "limit_avoidance", "max_steps"))
+    return defaults.replace(**changes) if changes else defaults
 
 
 # ---------------------------------------------------------------------- the commands
 def learn(args) -> int:
     """``asmm learn``: learn a map and save it."""
-    from ..control import ROBOT_LEARNING, LearningSettings, learn_asmm_map
+    from ..control import learn_asmm_map
 
-    settings = learning_settings(ROBOT_LEARNING if args.urdf else LearningSettings(), args, n_samples=args.samples)
+    source = chain_source(args)
+    learning, _ = source.defaults()
+    settings = learning_settings(learning, args, n_samples=args.n_samples)
     check_map_size(settings.n_samples, "--samples", args.yes)
     out = check_output_file(args.out, "--out")  # checked before the learning, not only at the save
-    check_not_input(out, {"--urdf": args.urdf})
-    arm = chain(args)
+    check_not_input(out, {"--urdf": source.urdf})
+    arm = source.load()
     progress = Progress("learning", "samples")
     try:
         learned = learn_asmm_map(arm, settings, rng=args.seed, progress=progress)
@@ -69,9 +62,11 @@ def learn(args) -> int:
 
 def reach(args) -> int:
     """``asmm reach``: one reach towards a target; exit status 1 when it is not reached."""
-    from ..control import ASMM, GSMM, ROBOT_LOOP, ASMMMap, LoopParameters
+    from ..control import ASMM, GSMM, ASMMMap
+    from ..control.settings import chain_defaults
     from ..export import write_trajectory
 
+    source = chain_source(args)
     learned = None if args.gsmm else ASMMMap.load(args.model, allow_old=args.allow_old_format)
     if args.out:  # checked before the reach; the URDF robot the map was learned on is an input too
         robot_file = None if learned is None or learned.chain_source is None else learned.chain_source["urdf"]
@@ -79,9 +74,9 @@ def reach(args) -> int:
                                                                 "the map's URDF robot": robot_file})
     # the chain: --urdf, else the URDF robot the map was learned on, else the arm preset
     arm = learned.chain(args.model) if learned is not None and args.urdf is None and args.height is None else None
-    arm = chain(args) if arm is None else arm
-    robot = getattr(arm, "source", None) is not None
-    params = loop_settings(ROBOT_LOOP if robot else LoopParameters(), args).replace(max_steps=args.max_steps)
+    arm = source.load() if arm is None else arm
+    _, loop = chain_defaults(getattr(arm, "source", None) is not None)  # a URDF robot's chain has a source
+    params = loop_settings(loop, args)
     if args.gsmm:
         loop = GSMM(arm, params)
         name = "GSMM"

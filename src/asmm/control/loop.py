@@ -44,8 +44,8 @@ At every control step of length ``dt`` the loop observes the end point
    in every posture, so with the gain above a reach's time course depends
    on where the arm is, not only on the distance.  The loop then observes,
    at each step, how much the distance shrank per radian the joints moved
-   (``progress``, from the errors it sees: no Jacobian) and multiplies the
-   gain by ``sensitivity / progress`` (within :data:`SPEED_FACTOR_RANGE`): the *end point*
+   (the *closing rate*, from the errors it sees: no Jacobian) and multiplies the
+   gain by ``sensitivity / closing rate`` (within :data:`SPEED_FACTOR_RANGE`): the *end point*
    approaches at the rate the gain asks for, ``sensitivity * go(t)`` per
    second near the target, in every posture.  The distance then decays the
    same way whatever the posture and the reach, which is what Fitts' law
@@ -236,7 +236,7 @@ class LoopState:
         Joint velocity, the second stage [rad/s].
     steps : ndarray of int, shape (n,)
         Control steps since each row's target was given: the GO signal's clock.
-    progress : ndarray of shape (n,)
+    closing_rate : ndarray of shape (n,)
         Observed decrease of the distance per radian of the loop's own joint motion [m/rad]
         (NaN before the first observation); used when ``sensitivity > 0``.
     seen : ndarray of shape (n, 2)
@@ -248,13 +248,13 @@ class LoopState:
     w: np.ndarray
     v: np.ndarray
     steps: np.ndarray
-    progress: np.ndarray = None
+    closing_rate: np.ndarray = None
     seen: np.ndarray = None
 
     def __post_init__(self):
         n = self.q.shape[0]
-        if self.progress is None:
-            self.progress = np.full(n, np.nan)
+        if self.closing_rate is None:
+            self.closing_rate = np.full(n, np.nan)
         if self.seen is None:
             self.seen = np.full((n, 2), np.nan)
 
@@ -269,17 +269,18 @@ class LoopState:
 
     def rows(self, index) -> "LoopState":
         """Some rows, selected by an integer or boolean index array (a copy)."""
-        return LoopState(self.q[index], self.w[index], self.v[index], self.steps[index], self.progress[index], self.seen[index])
+        return LoopState(self.q[index], self.w[index], self.v[index], self.steps[index], self.closing_rate[index],
+                         self.seen[index])
 
     def set_rows(self, index, other: "LoopState") -> None:
         """Write ``other`` into rows ``index``."""
         self.q[index], self.w[index], self.v[index], self.steps[index] = other.q, other.w, other.v, other.steps
-        self.progress[index], self.seen[index] = other.progress, other.seen
+        self.closing_rate[index], self.seen[index] = other.closing_rate, other.seen
 
     def new_target(self) -> None:
-        """A new target in every row: the distances seen so far do not compare with the next, the progress starts again."""
+        """A new target in every row: the distances seen so far do not compare with the next, the closing rate starts again."""
         self.seen[:] = np.nan
-        self.progress[:] = np.nan
+        self.closing_rate[:] = np.nan
 
     def stop(self, joints) -> None:
         """Zero the filter (velocity and first stage) of some joints in every row."""
@@ -288,7 +289,13 @@ class LoopState:
 
     def copy(self) -> "LoopState":
         """An independent copy."""
-        return LoopState(self.q.copy(), self.w.copy(), self.v.copy(), self.steps.copy(), self.progress.copy(), self.seen.copy())
+        return LoopState(self.q.copy(), self.w.copy(), self.v.copy(), self.steps.copy(), self.closing_rate.copy(),
+                         self.seen.copy())
+
+    @property
+    def progress(self) -> np.ndarray:
+        """Deprecated name of :attr:`closing_rate` (the same array)."""
+        return self.closing_rate
 
 
 class SensoryMotorLoop:
@@ -321,12 +328,12 @@ class SensoryMotorLoop:
         self.params = LoopParameters() if params is None else params
         if not isinstance(self.params, LoopParameters):
             raise InvalidInputError(f"params must be a LoopParameters, got {params!r}")
-        if self.params.relative_tolerance is not None:  # "5%": of this chain's reach
+        if self.params.relative_tolerance is not None:  # "5%": of this chain's workspace radius
             chain = getattr(direction_model, "chain", None)
-            if chain is None or not hasattr(chain, "reach"):
+            if chain is None or not hasattr(chain, "workspace_radius"):
                 raise InvalidInputError(f"a relative tolerance ({self.params.tolerance}) needs a direction model with a "
                                         f"chain, got {direction_model!r}")
-            self.params = self.params.resolved(chain.reach())
+            self.params = self.params.resolved(chain.workspace_radius())
 
     def __repr__(self) -> str:
         chain = getattr(self.direction_model, "chain", None)
@@ -668,27 +675,28 @@ def limit_and_normalise(direction: np.ndarray, q: np.ndarray, lower: np.ndarray,
 #: Least share of the direction's length that is rescaled to unit length (see ``limit_and_normalise``).
 _KEEP = 0.3
 
-#: Bounds of the speed factor ``sensitivity / progress`` (see the module docstring).
+#: Bounds of the speed factor ``sensitivity / closing rate`` (see the module docstring).
 SPEED_FACTOR_RANGE = (0.4, 1.6)
-#: Share of a new observation in the running estimate of the progress (an exponential average over a few steps).
-PROGRESS_SMOOTHING = 0.3
-#: A step shorter than this [rad] says too little about the progress to update it.
+#: Share of a new observation in the running estimate of the closing rate (an exponential average over a few steps).
+CLOSING_RATE_SMOOTHING = 0.3
+#: A step shorter than this [rad] says too little about the closing rate to update it.
 _SHORTEST_OBSERVED_STEP = 1e-4
 
 
 def _speed_factor(state: LoopState, distance: np.ndarray, sensitivity: float) -> np.ndarray:
-    """Update ``state.progress`` with the last step's observed progress; the gain's factor ``sensitivity / progress``."""
+    """Update ``state.closing_rate`` with the last step's observed one; the gain's factor ``sensitivity / closing rate``."""
     last_distance, last_step = state.seen[:, 0], state.seen[:, 1]
     observed = np.isfinite(last_distance) & (last_step > _SHORTEST_OBSERVED_STEP)
     if observed.any():
         seen = (last_distance[observed] - distance[observed]) / last_step[observed]
-        before = state.progress[observed]
-        state.progress = state.progress.copy()
-        state.progress[observed] = np.where(np.isfinite(before), before + PROGRESS_SMOOTHING * (seen - before), seen)
+        before = state.closing_rate[observed]
+        state.closing_rate = state.closing_rate.copy()
+        state.closing_rate[observed] = np.where(np.isfinite(before), before + CLOSING_RATE_SMOOTHING * (seen - before),
+                                                seen)
     lo, hi = SPEED_FACTOR_RANGE
-    progress = np.where(np.isfinite(state.progress), state.progress, sensitivity)
-    factor = np.minimum(np.maximum(sensitivity / np.maximum(progress, sensitivity / hi), lo), hi)  # np.clip, faster
-    # little or no progress says the direction is poor (an obstacle, a stop), not that the posture is slow:
-    # below sensitivity / hi the factor falls back to 1 at no progress
-    weak = np.minimum(np.maximum(progress * hi / sensitivity, 0.0), 1.0)
-    return np.where(progress < sensitivity / hi, 1.0 + (hi - 1.0) * weak, factor)
+    rate = np.where(np.isfinite(state.closing_rate), state.closing_rate, sensitivity)
+    factor = np.minimum(np.maximum(sensitivity / np.maximum(rate, sensitivity / hi), lo), hi)  # np.clip, faster
+    # a distance that hardly closes says the direction is poor (an obstacle, a stop), not that the posture is slow:
+    # below sensitivity / hi the factor falls back to 1 at a closing rate of 0
+    weak = np.minimum(np.maximum(rate * hi / sensitivity, 0.0), 1.0)
+    return np.where(rate < sensitivity / hi, 1.0 + (hi - 1.0) * weak, factor)

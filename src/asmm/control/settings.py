@@ -7,6 +7,11 @@
   was learned with are the settings it is used with.
 * :class:`LoopParameters`: the sensory-motor loop (:mod:`asmm.control.loop`),
   written whole into the results of the experiments.
+
+Each field is declared once, with :func:`~asmm.fields.setting`: its default, a short help, its unit,
+its choices (:data:`NOVELTY_TESTS`, :data:`JOINT_SCALES`) and the command-line option that sets it,
+from which the ``asmm`` command builds its options.  :func:`chain_defaults` says which defaults a
+chain gets: :data:`ROBOT_LEARNING` and :data:`ROBOT_LOOP` for a robot, the paper's for the arm.
 """
 
 from __future__ import annotations
@@ -16,10 +21,12 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from ..errors import InvalidInputError
+from ..fields import setting
 from ..memory import DEFAULT_N_NEIGHBORS, GRNNRegressor
 from ..validation import check_int, check_nonnegative, check_positive
 
-__all__ = ["LearningSettings", "LoopParameters", "MAX_SAMPLES", "MAX_STEPS", "JOINT_SCALES", "NOVELTY_TESTS", "ROBOT_LEARNING", "ROBOT_LOOP"]
+__all__ = ["LearningSettings", "LoopParameters", "MAX_SAMPLES", "MAX_STEPS", "JOINT_SCALES", "NOVELTY_TESTS", "ROBOT_LEARNING",
+           "ROBOT_LOOP", "chain_defaults", "parse_tolerance"]
 
 #: Most steps a reach may take (``LoopParameters.max_steps``).
 MAX_STEPS = 100_000
@@ -67,16 +74,21 @@ class LearningSettings:
         measured tuple; or a tuple of ``n_dof`` factors >= 0.
     """
 
-    n_samples: int = 85_000
-    n_neighbors: int = DEFAULT_N_NEIGHBORS
-    bandwidth: float = 1.0  # wider than the plain GRNNRegressor's 0.5: measured better for the arm's maps
-    joint_weight: float = 1.0
-    direction_weight: float = 2.0
-    epsilon: float = 0.1
-    novelty: str = "joint"
-    step: float = 0.01
-    batch_size: int = 1024
-    joint_scale: str | tuple = "uniform"
+    n_samples: int = setting(85_000, help="number N of samples to store", flag="--samples")
+    n_neighbors: int = setting(DEFAULT_N_NEIGHBORS, help="GRNN neighbours k", flag="--neighbors")
+    # wider than the plain GRNNRegressor's 0.5: measured better for the arm's maps
+    bandwidth: float = setting(1.0, help="relative bandwidth h of the kernel")
+    joint_weight: float = setting(1.0, help="weight of each joint in W", unit="1/rad^2")
+    direction_weight: float = setting(2.0, help="weight of da in W", flag="--direction-weight")
+    epsilon: float = setting(0.1, help="novelty threshold", flag="--epsilon")
+    novelty: str = setting("joint", help="what a candidate must be new in to be stored: its joint change (joint, the "
+                                         "paper's test) or the sensory change the map's estimate makes (sensory)",
+                           flag="--novelty", choices=NOVELTY_TESTS)
+    step: float = setting(0.01, help="size of the probing change", unit="rad")
+    batch_size: int = setting(1024, help="candidates drawn and estimated together")
+    joint_scale: str | tuple = setting("uniform", help="the metric over the joints: the paper's uniform one (uniform) "
+                                                       "or per-joint weights measured from probes (sensitivity)",
+                                       flag="--joint-scale", choices=JOINT_SCALES)
 
     def __post_init__(self):
         check_int(self.n_samples, "n_samples", minimum=1, maximum=MAX_SAMPLES,
@@ -150,6 +162,28 @@ class LearningSettings:
         )
 
 
+def parse_tolerance(text: str) -> float | str:
+    """A tolerance given as text: a distance in metres (``"0.05"`` -> 0.05) or a share of the chain's
+    workspace radius (``"5%"``, kept as text).
+
+    The one reading of a tolerance written by a user (the command line, a sweep's values); its value
+    is checked by :class:`LoopParameters`.
+
+    Raises
+    ------
+    InvalidInputError
+        If ``text`` is neither a number nor ends in ``%``.
+    """
+    text = str(text).strip()
+    if text.endswith("%"):
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise InvalidInputError(f"expected a distance in metres or a share of the chain's workspace radius like 5%, "
+                                f"got {text!r}") from None
+
+
 def _percent(text: str) -> float:
     """``"5%"`` -> 5.0, refusing anything but a number in (0, 100] followed by ``%``."""
     value = None
@@ -159,7 +193,8 @@ def _percent(text: str) -> float:
         except ValueError:
             value = None
     if value is None or not 0.0 < value <= 100.0:
-        raise InvalidInputError(f"tolerance must be a distance in metres or a share of the reach like '5%', got {text!r}")
+        raise InvalidInputError(f"tolerance must be a distance in metres or a share of the chain's workspace radius "
+                                f"like '5%', got {text!r}")
     return value
 
 
@@ -191,13 +226,14 @@ class LoopParameters:
         suits robot arms whose tight limits otherwise stall reaches.
     sensitivity : float
         End-point displacement per radian of joint motion the gain is meant for [m/rad]:
-        when positive, the gain is scaled by ``sensitivity`` over the observed progress per
-        radian, so that the end point, not the joints, keeps the gain's time course in every
+        when positive, the gain is scaled by ``sensitivity`` over the observed closing rate (the
+        decrease of the distance per radian), so that the end point, not the joints, keeps the gain's time course in every
         posture (:mod:`asmm.control.loop`); 0 (the paper's loop) scales nothing.
     tolerance : float or str
         A target is reached when the end point is nearer than this [m]; or a share of the
-        chain's reach, as a string such as ``"5%"`` (:meth:`~asmm.kinematics.base.ChainBase.reach`,
-        resolved by the loop that drives the chain).
+        chain's workspace radius, as a string such as ``"5%"``
+        (:meth:`~asmm.kinematics.base.ChainBase.workspace_radius`, resolved by the loop that drives
+        the chain; :func:`parse_tolerance` reads either from text).
     max_steps : int
         Longest trial [steps].
     stall_steps : int
@@ -206,19 +242,24 @@ class LoopParameters:
         Least improvement of the best distance over the window [m].
     """
 
-    dt: float = 0.02
-    max_speed: float = 3.0
-    stiffness: float = 16.0
-    onset: float = 1.0
-    go_exponent: float = 2.0
-    tau: float = 0.02
-    limit_margin: float = 0.2
-    limit_avoidance: float = 0.0
-    sensitivity: float = 0.0
-    tolerance: float | str = 0.05
-    max_steps: int = 400
-    stall_steps: int = 50
-    stall_distance: float = 0.002
+    dt: float = setting(0.02, help="control period", unit="s")
+    max_speed: float = setting(3.0, help="saturation of the gain, the joint speed far from the target", unit="rad/s")
+    stiffness: float = setting(16.0, help="final value of the GO signal", unit="rad/s per m")
+    onset: float = setting(1.0, help="time for the GO signal to reach half its final value", unit="s")
+    go_exponent: float = setting(2.0, help="how the GO signal rises (2 is VITE's)")
+    tau: float = setting(0.02, help="time constant of each stage of the filter", unit="s")
+    limit_margin: float = setting(0.2, help="angle before a joint limit over which motion towards it slows down",
+                                  unit="rad")
+    limit_avoidance: float = setting(0.0, help="push the joints towards the middle of their ranges with this weight; "
+                                               "0 is the paper's loop", flag="--limit-avoidance", metavar="WEIGHT")
+    sensitivity: float = setting(0.0, help="end-point displacement per radian the gain is meant for; 0 is the paper's "
+                                           "loop", unit="m/rad")
+    tolerance: float | str = setting(0.05, help="reached below this distance [unit], or a share of the chain's "
+                                                "workspace radius like 5%", flag="--tolerance", unit="m",
+                                     parse=parse_tolerance)
+    max_steps: int = setting(400, help="longest reach", flag="--max-steps", unit="steps")
+    stall_steps: int = setting(50, help="window of the stall test", unit="steps")
+    stall_distance: float = setting(0.002, help="least improvement of the best distance over the window", unit="m")
 
     def __post_init__(self):
         for name in ("dt", "max_speed", "stiffness", "onset", "tau"):
@@ -259,13 +300,13 @@ class LoopParameters:
 
     @property
     def relative_tolerance(self) -> float | None:
-        """The tolerance as a share of the reach (0.05 for ``"5%"``), None when it is in metres."""
+        """The tolerance as a share of the chain's workspace radius (0.05 for ``"5%"``), None when it is in metres."""
         return _percent(self.tolerance) / 100.0 if isinstance(self.tolerance, str) else None
 
-    def resolved(self, reach: float) -> "LoopParameters":
-        """These parameters with a relative tolerance turned into metres for a chain of ``reach`` [m]."""
+    def resolved(self, radius: float) -> "LoopParameters":
+        """These parameters with a relative tolerance turned into metres for a chain of workspace ``radius`` [m]."""
         share = self.relative_tolerance
-        return self if share is None else self.replace(tolerance=share * check_positive(reach, "reach"))
+        return self if share is None else self.replace(tolerance=share * check_positive(radius, "radius"))
 
     @property
     def alpha(self) -> float:
@@ -273,7 +314,7 @@ class LoopParameters:
         return float(1.0 - np.exp(-self.dt / self.tau))
 
 
-#: The loop's defaults for a robot arm (a URDF chain): a tolerance of 5 % of its reach, and joint-limit
+#: The loop's defaults for a robot arm (a URDF chain): a tolerance of 5 % of its workspace radius, and joint-limit
 #: avoidance, which lifts the reaches of the KUKA iiwa and the Franka Panda that stall with joints
 #: pinned at their stops (docs/chains.md).  The human arm keeps the paper's loop, ``LoopParameters()``.
 ROBOT_LOOP = LoopParameters(tolerance="5%", limit_avoidance=0.5)
@@ -284,3 +325,20 @@ ROBOT_LOOP = LoopParameters(tolerance="5%", limit_avoidance=0.5)
 #: Franka Panda (docs/chains.md).  ``n_samples`` is the default one; the human arm keeps the paper's
 #: learning, ``LearningSettings()``.
 ROBOT_LEARNING = LearningSettings(joint_scale="sensitivity", novelty="sensory", epsilon=0.2, n_neighbors=80)
+
+
+def chain_defaults(robot: bool) -> tuple[LearningSettings, LoopParameters]:
+    """The learning and loop defaults of a chain: the one place that says which a chain gets.
+
+    Parameters
+    ----------
+    robot : bool
+        Whether the chain is a robot arm read from a URDF file (a chain with a ``source``).
+
+    Returns
+    -------
+    (LearningSettings, LoopParameters)
+        :data:`ROBOT_LEARNING` and :data:`ROBOT_LOOP` for a robot; the paper's, ``LearningSettings()``
+        and ``LoopParameters()``, for the human arm and any other chain.
+    """
+    return (ROBOT_LEARNING, ROBOT_LOOP) if robot else (LearningSettings(), LoopParameters())

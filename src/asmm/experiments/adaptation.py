@@ -49,6 +49,7 @@ from ..control.direction import InternalModelGradient
 from ..control.online import OnlineDirection
 from ..control.parametric import LEARNERS, OnlineMLP, fit_mlp
 from ..errors import InvalidInputError
+from ..fields import setting
 from ..kinematics import human_arm
 from ..kinematics.changes import BODY_CHANGES, changed_arm
 from ..parallel import Task, check_workers, open_executor, run_tasks
@@ -107,12 +108,16 @@ class AdaptSettings:
         perceptron trains online (:class:`~asmm.control.parametric.OnlineMLP`; 0: the stream alone).
     """
 
-    changes: tuple = BODY_CHANGES
-    reaches: tuple = (50, 300, 100)
-    runs: int = 2
-    n_samples: int = 10_000
-    seed: int = 0
-    learner: str = "grnn"
+    changes: tuple = setting(BODY_CHANGES, help="the body change: a 30 deg rotation of the sensed hand, a forearm 20% "
+                                                "longer, a 15 cm tool, the elbow's range halved", flag="--change",
+                             choices=BODY_CHANGES, shown=lambda changes: "all of them")
+    reaches: tuple = setting((50, 300, 100), help="reaches after the change (N), or before, after and in the washout "
+                                                  "(B,A,W)", flag="--reaches", metavar="N|B,A,W")
+    runs: int = setting(2, help="runs per change", flag="--runs")
+    n_samples: int = setting(10_000, help="size N of the learned maps", flag="--samples")
+    seed: int = setting(0, help="random seed", flag="--seed")
+    learner: str = setting("grnn", help="grnn or mlp: a perceptron trained on the GRNN's samples (and online on its "
+                                        "stream)", flag="--learner", choices=LEARNERS)
     online: OnlineLearning = field(default_factory=OnlineLearning)
     learning: LearningSettings | None = None
     loop: LoopParameters = field(default_factory=lambda: LoopParameters(tolerance=0.02))

@@ -26,6 +26,10 @@ optima sit on the bounds) for the same minima.  On the 120 (place,
 orientation) pairs of ``benchmarks/bench_palm_oracle.py`` the default
 :data:`DEFAULT_STARTS` random starts give the same errors as 96 other starts
 (within 0.05 deg), about 0.3 s a pair.
+
+No command and no other module uses the oracle: it is a measuring instrument, run by
+``benchmarks/bench_palm_oracle.py`` alone (and by the tests), to tell the controllers' palm errors
+from those the joint ranges impose.
 """
 
 from __future__ import annotations

@@ -20,17 +20,16 @@ run in one process, in ``workers`` processes or on a Dask cluster
 from __future__ import annotations
 
 import functools
-import os
 from dataclasses import asdict, dataclass, replace
 
-from ..validation import check_int
-from ..control import ROBOT_LEARNING, ROBOT_LOOP, LearningSettings, LoopParameters
+from ..chain_source import ChainSource
+from ..control import LearningSettings, LoopParameters
 from ..control.parametric import LEARNERS
 from ..control.settings import MAX_SAMPLES
 from ..errors import InvalidInputError
-from ..kinematics import human_arm
-from ..kinematics.urdf import load_urdf
+from ..fields import int_list, setting
 from ..parallel import Task, check_workers, open_executor, run_tasks
+from ..validation import check_int
 from .tasks import task_eval_asmm, task_eval_gsmm, task_eval_sweep, task_fig9, task_learn, versions
 
 __all__ = ["ReproduceSettings", "QUICK", "run_protocol", "ProtocolResult", "useful_workers", "size_chunks", "MAX_RUNS",
@@ -57,20 +56,23 @@ class ReproduceSettings:
     seed : int
         Seed of every random stream.
     height : float, optional
-        Body height of the arm preset [m]; 1.75 by default, and refused with ``urdf``.
+        Body height of the arm preset [m]; :data:`~asmm.kinematics.presets.REFERENCE_HEIGHT` by
+        default, and refused with ``urdf``.
     urdf : str, optional
         A URDF file: the protocol runs on this robot instead of the human arm.
     tip : str, optional
         With ``urdf`` (and required by it): the link whose origin is the end point.
     base : str, optional
         With ``urdf``: the link the chain starts from (the robot's root link by default).
+        The four are checked and the chain loaded by :class:`~asmm.chain_source.ChainSource`.
     learning : LearningSettings, optional
-        Learning settings; ``n_samples`` is set to ``max(sizes)``.  By default the paper's
-        for the arm, and :data:`~asmm.control.settings.ROBOT_LEARNING` for a URDF robot.
+        Learning settings; ``n_samples`` is set to ``max(sizes)``.  By default the chain's
+        (:meth:`~asmm.chain_source.ChainSource.defaults`): the paper's for the arm, and
+        :data:`~asmm.control.settings.ROBOT_LEARNING` for a URDF robot.
     loop : LoopParameters, optional
-        The sensory-motor loop shared by ASMM and GSMM.  By default the paper's (a tolerance of
-        0.05 m) for the arm, and :data:`~asmm.control.settings.ROBOT_LOOP` (5 % of the chain's
-        reach, joint-limit avoidance) for a URDF robot.
+        The sensory-motor loop shared by ASMM and GSMM.  By default the chain's: the paper's (a
+        tolerance of 0.05 m) for the arm, and :data:`~asmm.control.settings.ROBOT_LOOP` (5 % of
+        the chain's workspace radius, joint-limit avoidance) for a URDF robot.
     w_sweep : tuple of float
         Weights of ``da`` in ``W`` for the sensitivity table.
     w_sweep_samples : int
@@ -84,20 +86,24 @@ class ReproduceSettings:
         the ASMM records then carry the GRNN's ``insert_seconds``).
     """
 
-    runs: int = 5
-    n_targets: int = 250
-    sizes: tuple = DEFAULT_SIZES
-    seed: int = 0
+    runs: int = setting(5, help="learning runs", flag="--runs")
+    n_targets: int = setting(250, help="targets per run", flag="--targets")
+    sizes: tuple = setting(DEFAULT_SIZES, help="comma-separated N values", flag="--sizes", parse=int_list,
+                           shown=lambda sizes: f"{len(sizes)} sizes, {sizes[0]} to {sizes[-1]}")
+    seed: int = setting(0, help="random seed", flag="--seed")
+    # the chain's source (checked and loaded by ChainSource), kept flat in results.json
     height: float | None = None
     urdf: str | None = None
     tip: str | None = None
     base: str | None = None
     learning: LearningSettings | None = None
     loop: LoopParameters | None = None
-    w_sweep: tuple = (0.005, 0.05, 0.5, 2.0, 8.0)
-    w_sweep_samples: int = 20000
-    fig9_tries: int = 100
-    learner: str = "grnn"
+    w_sweep: tuple = setting((0.005, 0.05, 0.5, 2.0, 8.0), help="weights of da in W of the sensitivity table")
+    w_sweep_samples: int = setting(20000, help="map size N learned for each weight of the sensitivity table")
+    fig9_tries: int = setting(100, help="seeded tries of three successive targets for figure 9")
+    learner: str = setting("grnn", help="grnn, the paper's learner, or mlp: also a perceptron trained on the same "
+                                        "samples at every N, side by side in the report and figure 6 (section 5.1)",
+                           flag="--learner", choices=LEARNERS)
 
     def __post_init__(self):
         if self.learner not in LEARNERS:
@@ -125,29 +131,21 @@ class ReproduceSettings:
             object.__setattr__(self, "learning", replace(self.learning, n_samples=sizes[-1]))
         check_int(self.w_sweep_samples, "w_sweep_samples", minimum=self.learning.n_neighbors)
 
+    @property
+    def source(self) -> ChainSource:
+        """The chain's source, :class:`~asmm.chain_source.ChainSource` of ``urdf``, ``tip``, ``base`` and ``height``."""
+        return ChainSource(urdf=self.urdf, tip=self.tip, base=self.base, height=self.height)
+
     def _resolve_chain(self):
         """Check the chain's source and fill in the defaults that depend on it."""
-        robot = self.urdf is not None
-        if robot:
-            if self.height is not None:
-                raise InvalidInputError(f"height is the arm preset's body height and does not apply to a URDF robot "
-                                        f"(urdf={self.urdf!r}), got {self.height!r}")
-            for name in ("tip", "base"):
-                link = getattr(self, name)
-                if not isinstance(link, str) and not (name == "base" and link is None):
-                    raise InvalidInputError(f"{name} must name a link of the URDF robot, got {link!r}")
-            object.__setattr__(self, "urdf", os.fspath(self.urdf))
-        else:
-            for name in ("tip", "base"):
-                if getattr(self, name) is not None:
-                    raise InvalidInputError(f"{name} must be given with urdf (the human arm has no links to choose), "
-                                            f"got {getattr(self, name)!r}")
-            if self.height is None:
-                object.__setattr__(self, "height", 1.75)
+        source = self.source  # checked there
+        object.__setattr__(self, "urdf", source.urdf)
+        object.__setattr__(self, "height", source.arm_height)
+        learning, loop = source.defaults()
         if self.learning is None:
-            object.__setattr__(self, "learning", ROBOT_LEARNING if robot else LearningSettings())
+            object.__setattr__(self, "learning", learning)
         if self.loop is None:
-            object.__setattr__(self, "loop", ROBOT_LOOP if robot else LoopParameters())
+            object.__setattr__(self, "loop", loop)
         for name, kind in (("learning", LearningSettings), ("loop", LoopParameters)):
             if not isinstance(getattr(self, name), kind):
                 raise InvalidInputError(f"{name} must be a {kind.__name__}, got {getattr(self, name)!r}")
@@ -162,17 +160,15 @@ class ReproduceSettings:
         -------
         KinematicChain
         """
-        return _load_chain(self.urdf, self.tip, self.base, self.height)
+        return _load_chain(self.source)
 
     def as_dict(self) -> dict:
         return asdict(self)
 
 
 @functools.lru_cache(maxsize=8)
-def _load_chain(urdf, tip, base, height):
-    if urdf is None:
-        return human_arm(height)
-    return load_urdf(urdf, tip=tip, base=base)
+def _load_chain(source: ChainSource):
+    return source.load()
 
 
 #: The reduced protocol of ``asmm reproduce --quick`` (a smoke test, seconds).
@@ -195,8 +191,9 @@ class ProtocolResult:
     fig9 : dict or None
         The successive-target experiment.
     chain : dict or None
-        The chain driven: ``name``, ``n_dof``, ``joint_names``, ``reach`` [m] and the
-        ``tolerance`` in metres it was given.
+        The chain driven: ``name``, ``n_dof``, ``joint_names``, ``reach``, its workspace radius [m]
+        (:meth:`~asmm.kinematics.base.ChainBase.workspace_radius`), and the ``tolerance`` in metres
+        it was given.
     """
 
     settings: dict
@@ -289,13 +286,13 @@ def useful_workers(settings: ReproduceSettings) -> int:
 
 
 def _describe(settings: ReproduceSettings) -> dict:
-    """What the report says of the chain: its name, joints, reach [m] and tolerance [m]."""
+    """What the report says of the chain: its name, joints, workspace radius (``reach``) [m] and tolerance [m]."""
     chain = settings.chain()
-    reach = chain.reach()
+    radius = chain.workspace_radius()
     return {
         "name": chain.name,
         "n_dof": int(chain.n_dof),
         "joint_names": list(chain.joint_names),
-        "reach": reach,
-        "tolerance": float(settings.loop.resolved(reach).tolerance),
+        "reach": radius,
+        "tolerance": float(settings.loop.resolved(radius).tolerance),
     }

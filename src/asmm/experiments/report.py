@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..kinematics.presets import FOREARM_FRACTION, HAND_FRACTION, UPPER_ARM_FRACTION
-from .figures import aggregate, chain_label
+from .paper_figures import aggregate, chain_label
 
 ARM_LENGTH_FRACTION = UPPER_ARM_FRACTION + FOREARM_FRACTION + HAND_FRACTION
 
@@ -205,7 +205,8 @@ def _chain_line(s: dict, chain: dict) -> str:
 
 
 def _tolerance(tolerance, chain: dict) -> str:
-    """The tolerance in metres and as a share of the chain's reach, as the settings gave it first."""
+    """The tolerance in metres and as a share of the chain's workspace radius (the report's reach), as the settings
+    gave it first."""
     metres, share = chain["tolerance"], 100.0 * chain["tolerance"] / chain["reach"]
     if isinstance(tolerance, str):  # "5%"
         return f"{metres:.3g} m ({tolerance} of the reach)"

@@ -8,7 +8,7 @@ from pathlib import Path
 from ..errors import InvalidInputError
 from ..fileio import atomic_write, check_output_folder, fresh_folder
 from ..parallel import check_workers, open_executor
-from .figures import write_figures
+from .paper_figures import write_figures
 from .protocol import ReproduceSettings, run_protocol, useful_workers
 from .report import render_report
 from .tasks import RESIDENT_TASKS

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..render.figures import save_figure
-from .figures import new_axes
+from .paper_figures import new_axes
 
 __all__ = ["MAX_FIGURES", "mean_error_rates", "write_sweep_figures"]
 

@@ -12,8 +12,9 @@ import math
 from dataclasses import fields, replace
 
 from ..control import LearningSettings, LoopParameters
-from ..control.settings import MAX_STEPS
+from ..control.settings import MAX_STEPS, parse_tolerance
 from ..errors import InvalidInputError
+from ..fields import describe
 from ..validation import check_between, check_int
 from .protocol import ReproduceSettings
 
@@ -57,39 +58,40 @@ _EXPECTED = {
     "int": "integers",
     "float": "numbers",
     "str": "words",
-    "tolerance": "distances in metres or shares of the reach like 5%",
+    "tolerance": "distances in metres or shares of the chain's workspace radius like 5%",
     "joint_scale": "'uniform', 'sensitivity' or per-joint factors joined by ':' like 1:1:0.5:0.5:1:1:1",
 }
 
 
-#: The range of each swept value beyond its setting's own checks: ``name: (low, high, unit, why)``; an int
-#: ``low`` marks an integer setting, a ``high`` of None the chain's reach [m]. ``novelty`` and ``max_steps``
-#: are bounded by their settings, ``joint_scale`` by :func:`_check_range`.
+#: The range of each swept value beyond its setting's own checks: ``name: (low, high, why)`` in the unit of
+#: the setting (:func:`~asmm.fields.describe`); an int ``low`` marks an integer setting, a ``high`` of None the
+#: chain's workspace radius [m]. ``novelty`` and ``max_steps`` are bounded by their settings, ``joint_scale`` by
+#: :func:`_check_range`.
 RANGES = {
-    "n_neighbors": (1, MAX_NEIGHBORS, "", "each estimate of the learning holds k neighbours of every candidate of a "
-                                          "batch; 25 times the paper's 40"),
-    "bandwidth": (1e-3, 1e3, "", "relative to the distance of the k-th neighbour: below, only the nearest counts; "
-                                 "above, all count alike"),
-    "joint_weight": (0.0, MAX_WEIGHT, "", _WEIGHT_WHY),
-    "direction_weight": (0.0, MAX_WEIGHT, "", _WEIGHT_WHY),
-    "epsilon": (0.0, 2.0, "", "a candidate's novelty is a distance between unit vectors, at most 2: above, none is "
-                              "ever stored"),
-    "step": (1e-9, 1.0, "rad", "a probe must move the end point by more than float64 resolves, the learning dropping "
-                               "moves under 1e-12 m, and stay a small change like the paper's 0.01 rad"),
-    "batch_size": (1, MAX_BATCH_SIZE, "", "the learning compares every two candidates of a batch, batch_size squared "
-                                          "numbers: 134 MB at 4,096, four times the default"),
-    "dt": (1e-4, 1.0, "s", "a control period from 10 kHz to 1 Hz; the paper's is 0.02 s"),
-    "max_speed": (1e-3, 1e3, "rad/s", "beyond, a reach's steps overflow or never move"),
-    "stiffness": (1e-3, 1e4, "rad/s per m", "beyond, a reach's steps overflow or never move"),
-    "onset": (1e-3, 1e3, "s", "onset**go_exponent must stay within float64"),
-    "go_exponent": (1.0, 16.0, "", "t**go_exponent and onset**go_exponent must stay within float64 over a reach"),
-    "tau": (1e-4, 1e3, "s", "beyond, the filter's smoothing factor is lost in rounding"),
-    "limit_margin": (0.0, math.pi, "rad", "half a turn, wider than any joint's half range"),
-    "limit_avoidance": (0.0, 100.0, "", "a weight relative to the unit direction, 0.5 for robot arms"),
-    "sensitivity": (0.0, 10.0, "m/rad", "an end-point displacement per radian: arms reach a few metres at most"),
-    "tolerance": (0.0, None, "m", "the chain's reach; a share of it is given as a percentage like 5%"),
-    "stall_steps": (1, MAX_STEPS, "", "the most steps a reach may take: a longer window never ends one"),
-    "stall_distance": (0.0, None, "m", "the chain's reach"),
+    "n_neighbors": (1, MAX_NEIGHBORS, "each estimate of the learning holds k neighbours of every candidate of a "
+                                      "batch; 25 times the paper's 40"),
+    "bandwidth": (1e-3, 1e3, "relative to the distance of the k-th neighbour: below, only the nearest counts; "
+                             "above, all count alike"),
+    "joint_weight": (0.0, MAX_WEIGHT, _WEIGHT_WHY),
+    "direction_weight": (0.0, MAX_WEIGHT, _WEIGHT_WHY),
+    "epsilon": (0.0, 2.0, "a candidate's novelty is a distance between unit vectors, at most 2: above, none is "
+                          "ever stored"),
+    "step": (1e-9, 1.0, "a probe must move the end point by more than float64 resolves, the learning dropping "
+                        "moves under 1e-12 m, and stay a small change like the paper's 0.01 rad"),
+    "batch_size": (1, MAX_BATCH_SIZE, "the learning compares every two candidates of a batch, batch_size squared "
+                                      "numbers: 134 MB at 4,096, four times the default"),
+    "dt": (1e-4, 1.0, "a control period from 10 kHz to 1 Hz; the paper's is 0.02 s"),
+    "max_speed": (1e-3, 1e3, "beyond, a reach's steps overflow or never move"),
+    "stiffness": (1e-3, 1e4, "beyond, a reach's steps overflow or never move"),
+    "onset": (1e-3, 1e3, "onset**go_exponent must stay within float64"),
+    "go_exponent": (1.0, 16.0, "t**go_exponent and onset**go_exponent must stay within float64 over a reach"),
+    "tau": (1e-4, 1e3, "beyond, the filter's smoothing factor is lost in rounding"),
+    "limit_margin": (0.0, math.pi, "half a turn, wider than any joint's half range"),
+    "limit_avoidance": (0.0, 100.0, "a weight relative to the unit direction, 0.5 for robot arms"),
+    "sensitivity": (0.0, 10.0, "an end-point displacement per radian: arms reach a few metres at most"),
+    "tolerance": (0.0, None, "the chain's workspace radius; a share of it is given as a percentage like 5%"),
+    "stall_steps": (1, MAX_STEPS, "the most steps a reach may take: a longer window never ends one"),
+    "stall_distance": (0.0, None, "the chain's workspace radius"),
 }
 
 
@@ -105,15 +107,16 @@ def _check_range(name: str, value, protocol: ReproduceSettings) -> None:
             for factor in value:
                 check_between(factor, label, 0.0, MAX_WEIGHT, reason=_WEIGHT_WHY)
         return
-    if name not in RANGES or isinstance(value, str):  # a share of the reach like '5%' is checked by its setting
+    if name not in RANGES or isinstance(value, str):  # a share of the radius like '5%' is checked by its setting
         return
-    low, high, unit, why = RANGES[name]
+    low, high, why = RANGES[name]
     if high is None:
-        high = protocol.chain().reach()
+        high = protocol.chain().workspace_radius()
     if isinstance(low, int):
         check_int(value, label, minimum=low, maximum=high, reason=why)
     else:
-        check_between(value, label, low, high, unit=unit, reason=why)
+        group = LearningSettings if sweepable()[name] == "learning" else LoopParameters
+        check_between(value, label, low, high, unit=describe(group, name).unit or "", reason=why)
 
 
 def _parse_value(name: str, text: str):
@@ -125,7 +128,7 @@ def _parse_value(name: str, text: str):
         if kind == "float":
             return float(text)
         if kind == "tolerance":
-            return text if text.endswith("%") else float(text)
+            return parse_tolerance(text)
         if kind == "joint_scale":
             return text if text in ("uniform", "sensitivity") or ":" not in text else tuple(float(v) for v in text.split(":"))
     except ValueError:
@@ -137,8 +140,9 @@ def parse_param(text: str) -> tuple:
     """One ``NAME=V1,V2,...`` of ``--param``, as ``(name, values)``.
 
     The values are parsed by the type of the setting (integers, numbers, words; a tolerance may be
-    a share of the reach like ``5%``, a joint scale a tuple joined by ``:``) and checked as in
-    :class:`SweepSettings`.
+    a share of the chain's workspace radius like ``5%``, read by
+    :func:`~asmm.control.settings.parse_tolerance`; a joint scale a tuple joined by ``:``) and
+    checked as in :class:`SweepSettings`.
 
     Raises
     ------

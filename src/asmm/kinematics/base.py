@@ -24,15 +24,15 @@ class ChainBase:
     def _q(self, q) -> tuple[np.ndarray, bool]:
         return as_points(q, "q", self.n_dof)
 
-    def reach(self, n: int = 2000) -> float:
-        """The chain's reach [m]: the largest distance of the end point from the centre of its workspace.
+    def workspace_radius(self, n: int = 2000) -> float:
+        """The radius of the chain's workspace [m]: the largest distance of the end point from its centre.
 
         Estimated from ``n`` states drawn uniformly within the limits with a fixed seed (the same
         number every call): the end points' centroid, then the largest distance from it.  Computed
         once per chain and ``n`` (a loop with a relative tolerance asks at every new target).
         """
         n = check_int(n, "n", minimum=1)
-        known = self.__dict__.setdefault("_reaches", {})  # chains are immutable (KinematicChain is frozen)
+        known = self.__dict__.setdefault("_workspace_radii", {})  # chains are immutable (KinematicChain is frozen)
         if n not in known:
             q = np.random.default_rng(0).uniform(self.lower, self.upper, size=(n, self.n_dof))
             ends = np.asarray(self.forward(q), dtype=np.float64)

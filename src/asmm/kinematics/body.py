@@ -27,7 +27,7 @@ from ..validation import as_float_array
 from ..errors import InvalidInputError
 from .chain import KinematicChain
 from .hand import FINGER_NAMES, human_finger
-from .presets import SIDES, WRIST_FRAME, chain_name, check_height, human_arm
+from .presets import REFERENCE_HEIGHT, SIDES, WRIST_FRAME, chain_name, check_height, human_arm
 
 __all__ = ["Bone", "Character", "LANDMARK_FRACTIONS", "SIDES"]
 
@@ -96,7 +96,7 @@ class Character:
     (12, 4)
     """
 
-    height: float = 1.75
+    height: float = REFERENCE_HEIGHT
     chains: dict = field(init=False, repr=False)
     bones: tuple = field(init=False, repr=False)
 

@@ -22,8 +22,8 @@ ring       0.336       0.259     0.165   0.107
 little     0.295       0.206     0.117   0.093
 =========  ==========  ========  ======  ======
 
-The knuckles are spread over a hand breadth of 0.049 H (8.6 cm for
-H = 1.75 m, near the adult mean of anthropometric surveys).  Joint ranges are
+The knuckles are spread over a hand breadth of 0.049 H (8.6 cm at the
+reference height :data:`~asmm.kinematics.presets.REFERENCE_HEIGHT`).  Joint ranges are
 the AAOS average ranges of motion (Greene & Heckman, *The Clinical Measurement
 of Joint Motion*, AAOS 1994): MCP flexion 90 deg and extension 45 deg, PIP
 flexion 100 deg, DIP flexion 90 deg and extension 10 deg; thumb CMC palmar
@@ -44,7 +44,7 @@ import numpy as np
 from ..validation import check_positive
 from ..errors import InvalidInputError
 from .chain import KinematicChain, rotation_matrices
-from .presets import HAND_FRACTION, chain_name, check_side, mirror_chain
+from .presets import HAND_FRACTION, REFERENCE_HEIGHT, chain_name, check_side, mirror_chain
 
 __all__ = [
     "FINGER_NAMES",
@@ -53,7 +53,6 @@ __all__ = [
     "PALM_NORMALS",
     "HAND_BREADTH_FRACTION",
     "human_finger",
-    "human_hand",
 ]
 
 FINGER_NAMES = ("thumb", "index", "middle", "ring", "little")
@@ -84,7 +83,7 @@ _THUMB_RANGES_DEG = ((0.0, 70.0), (-20.0, 15.0), (0.0, 50.0), (-20.0, 80.0))
 _THUMB_LEAN_DEG = 40.0
 
 
-def human_finger(finger: str, height: float = 1.75, side: str = "right") -> KinematicChain:
+def human_finger(finger: str, height: float = REFERENCE_HEIGHT, side: str = "right") -> KinematicChain:
     """One finger of the hand, in the frame of the last wrist joint.
 
     Parameters
@@ -146,8 +145,3 @@ def human_finger(finger: str, height: float = 1.75, side: str = "right") -> Kine
         name=chain_name("right", finger),
     )
     return right if side == "right" else mirror_chain(right, chain_name("left", finger))
-
-
-def human_hand(height: float = 1.75, side: str = "right") -> tuple[KinematicChain, ...]:
-    """The five fingers of one hand, thumb first (see :func:`human_finger`)."""
-    return tuple(human_finger(f, height, side) for f in FINGER_NAMES)

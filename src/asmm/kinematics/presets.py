@@ -39,6 +39,8 @@ from ..errors import InvalidInputError
 from .chain import KinematicChain, rotation_matrices
 
 __all__ = [
+    "REFERENCE_HEIGHT",
+    "HEIGHT_RANGE",
     "human_arm",
     "arm_wrist_chain",
     "check_side",
@@ -107,6 +109,9 @@ POSITION_JOINTS = slice(0, 4)
 #: The arm joints that turn the hand about the wrist centre without moving it: forearm and wrist.
 DISTAL_JOINTS = slice(4, 7)
 
+#: The body height H [m] of the presets by default (near the adult mean of anthropometric surveys); the sizes
+#: written for the body (its volumes, the scene's framing) are given at this height and scale with it.
+REFERENCE_HEIGHT = 1.75
 #: Accepted body heights H [m]: the segment proportions are those of human bodies, whose heights lie in this range.
 HEIGHT_RANGE = (0.5, 2.75)
 
@@ -232,7 +237,7 @@ def split_chain_name(name: str) -> tuple[str, str]:
     return side, part
 
 
-def human_arm(height: float = 1.75, side: str = "right") -> KinematicChain:
+def human_arm(height: float = REFERENCE_HEIGHT, side: str = "right") -> KinematicChain:
     """The 7-DOF human arm: shoulder 3, elbow 1, forearm 1, wrist 2.
 
     Parameters

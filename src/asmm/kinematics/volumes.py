@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .body import LANDMARK_FRACTIONS, Character
-from .presets import SIDES
+from .presets import REFERENCE_HEIGHT, SIDES
 
 __all__ = [
     "REFERENCE_HEIGHT",
@@ -41,8 +41,8 @@ __all__ = [
     "CORE_MARGIN",
 ]
 
-#: Body height [m] at which the shapes below are written; they scale with the height.
-REFERENCE_HEIGHT = 1.75
+# REFERENCE_HEIGHT (of :mod:`~asmm.kinematics.presets`, re-exported): the body height [m] at which the
+# shapes below are written; they scale with the height.
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from ..export import write_bvh
 from ..fileio import fresh_folder
 from ..gestures.gesture_writer import write_gesture_file
 from ..render import write_video
+from ..render.checks import DEFAULT_FPS
 
 __all__ = ["RECORDING_FILES", "save_recording"]
 
@@ -27,7 +28,7 @@ __all__ = ["RECORDING_FILES", "save_recording"]
 RECORDING_FILES = frozenset({"motion.bvh", "motion.mp4", "gesture.yaml"})
 
 
-def save_recording(recording, folder, *, fps: int = 25, video: bool = True) -> dict:
+def save_recording(recording, folder, *, fps: int = DEFAULT_FPS, video: bool = True) -> dict:
     """Write ``motion.bvh``, ``motion.mp4`` and ``gesture.yaml`` of ``recording`` into ``folder`` (created).
 
     Parameters

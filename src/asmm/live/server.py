@@ -44,16 +44,23 @@ from ..gestures.targets import HAND_SHAPES, PALM_ORIENTATIONS, PLACE_DEPTHS, PLA
 from ..gestures.targets import hand_shape, palm_direction, place_position
 from ..gestures.wall_clock import WallClock
 from ..kinematics.body import Character
-from ..kinematics.presets import SIDES
+from ..kinematics.presets import REFERENCE_HEIGHT, SIDES
 from ..validation import check_positive
 from ..kinematics.hand import PALM_NORMALS
 from .meshes import LimbMeshes, body_meshes, colour_u8
 from .origins import OneLineErrors, OriginPolicy, guarded_serving, user_updates_only
 
-__all__ = ["LiveViewer", "is_loopback", "gesture_files", "default_gesture_dirs", "place_names", "WORKSPACE"]
+__all__ = ["LiveViewer", "is_loopback", "gesture_files", "default_gesture_dirs", "place_names", "WORKSPACE",
+           "DEFAULT_HOST", "DEFAULT_PORT", "DEFAULT_OUT_DIR"]
 
 log = logging.getLogger("asmm.live")
 
+#: The address the viewer serves on by default: loopback, only this machine can connect.
+DEFAULT_HOST = "127.0.0.1"
+#: The viewer's port by default.
+DEFAULT_PORT = 8080
+#: Where the viewer writes recordings by default.
+DEFAULT_OUT_DIR = "out/live"
 #: Where a target may be [m]: (x, y, z) ranges about the character (a value outside is refused).
 WORKSPACE = ((-1.5, 1.5), (-1.5, 1.5), (0.0, 2.5))
 # viser warns of a client's value that does not match a message's annotation by printing the value as it came
@@ -225,8 +232,8 @@ class LiveViewer:
     which the page says meanwhile).  :meth:`close` stops everything.
     """
 
-    def __init__(self, character: Character | None = None, *, host: str = "127.0.0.1", port: int = 8080,
-                 gesture_dirs=(), out_dir="out/live", fps: float = 30.0, allowed_origins=()):
+    def __init__(self, character: Character | None = None, *, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT,
+                 gesture_dirs=(), out_dir=DEFAULT_OUT_DIR, fps: float = 30.0, allowed_origins=()):
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
             raise InvalidInputError(f"port must be an integer from 0 to 65535, got {port!r}")
         viser = _viser()
@@ -295,7 +302,7 @@ class LiveViewer:
         self._gizmos, self._marks, self._trails, self._palms = {}, {}, {}, {}
         trail = max(2, int(TRAIL_SECONDS * self.fps))
         self._trail_points = {side: collections.deque(maxlen=trail) for side in SIDES}
-        s = h / 1.75
+        s = h / REFERENCE_HEIGHT
         for side in SIDES:
             colour = colour_u8(side)
             wrist = rest[f"{side}_wrist"]

@@ -15,10 +15,11 @@ from ..errors import InvalidInputError
 from ..kinematics.body import Character
 # REFERENCE_HEIGHT, re-exported: the body height [m] the sizes of the scene (framing, body, limbs,
 # floor tiles) are given for, as are the body's volumes; they scale with it.
-from ..kinematics.volumes import REFERENCE_HEIGHT, body_ellipsoids
+from ..kinematics.presets import REFERENCE_HEIGHT
+from ..kinematics.volumes import body_ellipsoids
 
-__all__ = ["REFERENCE_HEIGHT", "DEFAULT_SIZE", "Camera", "VIEWS", "VIEW_FOV", "FRAME_MARGINS", "check_view",
-           "view_camera"]
+__all__ = ["REFERENCE_HEIGHT", "DEFAULT_SIZE", "DEFAULT_VIEW", "Camera", "VIEWS", "VIEW_FOV", "FRAME_MARGINS",
+           "check_view", "view_camera"]
 
 #: Picture size (width, height) [px] by default: a portrait frame, as the standing figure is taller
 #: than wide, holding it head to feet (the hands a seventh taller in pixels than in a 640 x 480
@@ -137,6 +138,10 @@ VIEW_FOV = 28.0
 FRAME_MARGINS = {"side": 0.04, "top": 0.04, "bottom": 0.03}
 
 
+#: The camera by default, one of :data:`VIEWS`: from the front, centred on the body.
+DEFAULT_VIEW = "front"
+
+
 def check_view(view) -> str:
     """``view`` if it is one of :data:`VIEWS`.
 
@@ -164,7 +169,7 @@ def _body_points(character: Character, n: int = 48) -> np.ndarray:
     return np.concatenate(points)
 
 
-def view_camera(character: Character, view: str = "front", size=DEFAULT_SIZE, points=None,
+def view_camera(character: Character, view: str = DEFAULT_VIEW, size=DEFAULT_SIZE, points=None,
                 bottom_rows: float = 0.0) -> Camera:
     """The camera of a view, framing the whole figure (head to feet) and ``points``.
 

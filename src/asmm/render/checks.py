@@ -17,10 +17,15 @@ from ..errors import InvalidInputError
 from ..motion.motion import Motion
 from ..validation import check_int, check_positive
 
-__all__ = ["check_motion", "check_output_path", "check_size", "check_time", "check_fps", "MAX_FPS", "MAX_SIZE"]
+__all__ = ["check_motion", "check_output_path", "check_size", "check_time", "check_fps", "size_rule", "DEFAULT_FPS",
+           "MAX_FPS", "MIN_SIZE", "MAX_SIZE"]
 
+#: Video frame rate by default [frames/s] (the GIF is written at half of it).
+DEFAULT_FPS = 25
 #: Highest video frame rate [frames/s]: above the refresh rate of screens, while the motion is sampled at 50 Hz.
 MAX_FPS = 120
+#: Smallest image width or height [px]: below, the figure is a few pixels tall (and the GIF, at half the size, fewer).
+MIN_SIZE = 32
 #: Largest image width or height [px].
 MAX_SIZE = 4096
 
@@ -57,8 +62,16 @@ def check_output_path(path, suffixes) -> Path:
     return p
 
 
-def check_size(size) -> tuple:
-    """An image size (width, height) [px] as two ints >= 1, from a tuple or list of two integers.
+def size_rule(even: bool = False) -> str:
+    """The rule of :func:`check_size` in words: ``"two even numbers of pixels from 32 to 4096"``."""
+    return f"two {'even ' if even else ''}numbers of pixels from {MIN_SIZE} to {MAX_SIZE}"
+
+
+def check_size(size, even: bool = False) -> tuple:
+    """An image size (width, height) [px] as two ints from :data:`MIN_SIZE` to :data:`MAX_SIZE`, from a tuple or
+    list of two integers; both even with ``even`` (an MP4: H.264 with yuv420p chroma needs it).
+
+    The one rule of image sizes, of the renderer's functions and of the command line's ``--size``.
 
     Raises
     ------
@@ -66,10 +79,13 @@ def check_size(size) -> tuple:
         Otherwise.
     """
     if not isinstance(size, (tuple, list)) or len(size) != 2:
-        raise InvalidInputError(f"size must be two positive integers (width, height) [px], got {size!r}")
+        raise InvalidInputError(f"size must be {size_rule(even)} (width, height), got {size!r}")
     why = "a 4K frame; the rendering time and memory grow with the number of pixels"
-    return (check_int(size[0], "size[0] (width)", minimum=1, maximum=MAX_SIZE, reason=why),
-            check_int(size[1], "size[1] (height)", minimum=1, maximum=MAX_SIZE, reason=why))
+    checked = (check_int(size[0], "size[0] (width)", minimum=MIN_SIZE, maximum=MAX_SIZE, reason=why),
+               check_int(size[1], "size[1] (height)", minimum=MIN_SIZE, maximum=MAX_SIZE, reason=why))
+    if even and (checked[0] % 2 or checked[1] % 2):
+        raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {checked}")
+    return checked
 
 
 def check_fps(fps, name: str = "fps") -> float:

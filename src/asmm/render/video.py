@@ -38,8 +38,8 @@ from ..errors import InvalidInputError
 from ..kinematics.presets import SIDES, chain_name
 from ..motion.motion import Motion
 from ..parallel import core_count, watch_parent
-from .camera import DEFAULT_SIZE, check_view, view_camera
-from .checks import check_fps, check_motion, check_output_path, check_size, check_time
+from .camera import DEFAULT_SIZE, DEFAULT_VIEW, check_view, view_camera
+from .checks import DEFAULT_FPS, check_fps, check_motion, check_output_path, check_size, check_time
 from .scene import FrameRenderer
 from .shading import COLOURS
 from .text import caption_rows
@@ -64,7 +64,7 @@ def _target_side(mark) -> str:
 class _Player:
     """Poses, targets, captions and wrist trails of a motion at arbitrary times."""
 
-    def __init__(self, motion: Motion, size, view="front"):
+    def __init__(self, motion: Motion, size, view=DEFAULT_VIEW):
         self.motion = motion
         character = motion.character
         camera = view_camera(character, view, size, self._extent_points(motion), caption_rows(size))
@@ -176,7 +176,7 @@ def _frame_times(motion: Motion, fps: float) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- public API
-def render_frame(motion: Motion, time: float, *, size=DEFAULT_SIZE, view: str = "front") -> np.ndarray:
+def render_frame(motion: Motion, time: float, *, size=DEFAULT_SIZE, view: str = DEFAULT_VIEW) -> np.ndarray:
     """The picture of ``motion`` at one time.
 
     Parameters
@@ -199,8 +199,8 @@ def render_frame(motion: Motion, time: float, *, size=DEFAULT_SIZE, view: str = 
     Raises
     ------
     InvalidInputError
-        If ``motion`` is not a Motion, ``time`` is not finite, ``size`` not two positive integers or
-        ``view`` not one of the views.
+        If ``motion`` is not a Motion, ``time`` is not finite, ``size`` not two integers within the
+        limits of :func:`~asmm.render.checks.check_size` or ``view`` not one of the views.
     """
     motion = check_motion(motion)
     time = float(np.clip(check_time(time), motion.times[0], motion.times[-1]))
@@ -208,7 +208,7 @@ def render_frame(motion: Motion, time: float, *, size=DEFAULT_SIZE, view: str = 
     return next(_Player(motion, size, check_view(view)).render(np.array([time])))
 
 
-def render_frames(motion: Motion, *, fps: float = 25, size=DEFAULT_SIZE, view: str = "front"):
+def render_frames(motion: Motion, *, fps: float = DEFAULT_FPS, size=DEFAULT_SIZE, view: str = DEFAULT_VIEW):
     """The pictures of ``motion`` at a fixed frame rate, from its first sample to its last.
 
     Parameters
@@ -240,7 +240,7 @@ def render_frames(motion: Motion, *, fps: float = 25, size=DEFAULT_SIZE, view: s
     return player.render(_frame_times(motion, fps))
 
 
-def write_png(motion: Motion, path, time: float, *, size=DEFAULT_SIZE, view: str = "front") -> Path:
+def write_png(motion: Motion, path, time: float, *, size=DEFAULT_SIZE, view: str = DEFAULT_VIEW) -> Path:
     """Write the picture of ``motion`` at ``time`` as a PNG file.
 
     Parameters
@@ -269,7 +269,7 @@ def write_png(motion: Motion, path, time: float, *, size=DEFAULT_SIZE, view: str
     return write_pngs(motion, [(path, time)], size=size, view=view)[0]
 
 
-def write_pngs(motion: Motion, stills, *, size=DEFAULT_SIZE, view: str = "front") -> list:
+def write_pngs(motion: Motion, stills, *, size=DEFAULT_SIZE, view: str = DEFAULT_VIEW) -> list:
     """Write several pictures of ``motion`` as PNG files, drawn with one renderer.
 
     Parameters
@@ -303,7 +303,7 @@ def write_pngs(motion: Motion, stills, *, size=DEFAULT_SIZE, view: str = "front"
     return written
 
 
-def write_video(motion: Motion, path, *, fps: float = 25, size=DEFAULT_SIZE, view: str = "front",
+def write_video(motion: Motion, path, *, fps: float = DEFAULT_FPS, size=DEFAULT_SIZE, view: str = DEFAULT_VIEW,
                 progress=None) -> Path:
     """Write a video of ``motion``: MP4 (H.264) or animated GIF, chosen by the suffix of ``path``.
 
@@ -318,8 +318,8 @@ def write_video(motion: Motion, path, *, fps: float = 25, size=DEFAULT_SIZE, vie
         Frames per second of an MP4.  A GIF is written at half this rate.
     size : tuple of 2 int
         Frame (width, height) [px] of an MP4, both even (as H.264 with
-        yuv420p chroma needs).  A GIF is written at half this size (rounded
-        down, at least 1 pixel), to keep the file small.
+        yuv420p chroma needs; :func:`~asmm.render.checks.check_size`).  A GIF is written at half
+        this size (rounded down), to keep the file small.
     view : str
         The camera: ``"front"``, ``"three-quarter"``, ``"side"`` or ``"top"``
         (see :data:`~asmm.render.camera.VIEWS`).
@@ -350,7 +350,7 @@ def write_video(motion: Motion, path, *, fps: float = 25, size=DEFAULT_SIZE, vie
                         progress=progress)[0]
 
 
-def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=DEFAULT_SIZE, view: str = "front",
+def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = DEFAULT_FPS, size=DEFAULT_SIZE, view: str = DEFAULT_VIEW,
                  progress=None) -> list:
     """Write an MP4 and a GIF of ``motion`` from one rendering of its frames.
 
@@ -373,7 +373,7 @@ def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=DE
     """
     motion = check_motion(motion)
     fps = check_fps(fps)
-    size = check_size(size)
+    size = check_size(size, even=mp4 is not None)
     view = check_view(view)
     if progress is not None and not callable(progress):
         raise InvalidInputError(f"progress must be a callable progress(done, total) or None, got {progress!r}")
@@ -384,8 +384,6 @@ def write_videos(motion: Motion, mp4=None, gif=None, *, fps: float = 25, size=DE
     for path in (mp4, gif):
         if path is not None and not path.parent.is_dir():
             raise InvalidInputError(f"output file must be in an existing directory, got {str(path)!r}")
-    if mp4 is not None and (size[0] % 2 or size[1] % 2):
-        raise InvalidInputError(f"size must be even for an MP4 (H.264, yuv420p), got {size}")
     _write_both(motion, mp4, gif, fps, size, view, progress)
     return [p for p in (mp4, gif) if p is not None]
 
