@@ -23,6 +23,7 @@ the six named orientations), one reach with each expressivity preset, and the po
 inside the body, mirror symmetry, rest) of the demo, the examples and random two-hand gestures.
 
     python benchmarks/bench_motion.py [--random 40] [--gestures 200] [--seed 0] [--figure docs/motion_paths.png]
+    python benchmarks/bench_motion.py --only human --file my_gestures.yaml   # your own gesture files instead
 """
 
 import argparse
@@ -54,8 +55,7 @@ from asmm.gestures.targets import (
     place_position,
 )
 from asmm.kinematics.body import Character
-from asmm.kinematics.volumes import limb_capsules
-from asmm.motion.posture import elbow_asymmetry, intrusion_frames, rest_error
+from asmm.motion.posture import elbow_asymmetry, hands_gap, intrusion_frames, rest_error
 from asmm.motion.quality import fitts_fit, measure_movement, movements
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -169,21 +169,6 @@ def bvh_wrists(motion, folder):
     return {k: np.array(v) for k, v in out.items()}
 
 
-def capsule_gap(motion):
-    """Per frame, the smallest distance between the two hands' capsules (surface to surface) [m], shape (T,)."""
-    frames = motion.bone_frames()
-    segments = {}
-    for side in ("right", "left"):
-        segments[side] = (frames[f"{side}_wrist"][:, :3, 3], frames[f"{side}_middle1"][:, :3, 3])
-    radius = limb_capsules("right")[2].radii(motion.character.height)
-    t = np.linspace(0.0, 1.0, 11)
-    (a0, a1), (b0, b1) = segments["right"], segments["left"]
-    pa = a0[:, None] + t[None, :, None] * (a1 - a0)[:, None]
-    pb = b0[:, None] + t[None, :, None] * (b1 - b0)[:, None]
-    d = np.linalg.norm(pa[:, :, None] - pb[:, None, :], axis=-1).min(axis=(1, 2))
-    return d - 2 * float(np.max(radius))
-
-
 def end_postures(motion):
     """At the end of each gesture, for each arm that had a position target: (elbow over shoulder [m], |wrist flexion| [deg])."""
     frames = motion.bone_frames()
@@ -201,11 +186,13 @@ def end_postures(motion):
     return out
 
 
-def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figure=None):
-    """Print the human-likeness measures of every program, pooled, with the human reference beside them."""
+def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figure=None, files=()):
+    """Print the human-likeness measures of every program (or of the gesture ``files`` only), pooled, with the
+    human reference beside them."""
     import tempfile
 
-    programs = human_programs(character, n_random, rng)
+    programs = ({f"{Path(f).name}": load_gesture_file(f, character)[0] for f in files} if files
+                else human_programs(character, n_random, rng))
     pooled, motions = [], {}
     print("## Human-likeness of the reaches (ASMM, neutral expressivity)")
     print("| program | movements (reach/rest/flowing/path) | path ratio p50 / p90 | jerk gap p50 / p10 | "
@@ -226,7 +213,7 @@ def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figu
         jerk = f"{np.median([r.jerk_gap for r in reach]):.2f} / {np.quantile([r.jerk_gap for r in reach], 0.1):.2f}" if reach else "-"
         acc = np.quantile([x.measures.peak_acceleration for x in moves], 0.9) if moves else float("nan")
         print(f"| {name} | {'/'.join(map(str, kinds))} | {ratio} | {jerk} | {acc:.1f} | {int((gap < 0.04).sum())} | "
-              f"{int((capsule_gap(m) < 0).sum())} |")
+              f"{int((hands_gap(m) < 0).sum())} |")
     reach = [x.measures for _, x in pooled if x.kind == "reach"]
     rests = [x.measures for _, x in pooled if x.kind == "rest"]
     every = [x.measures for _, x in pooled]
@@ -248,7 +235,7 @@ def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figu
           f"10th percentile {q([r.peak_time for r in reach], 0.1):.2f} | 0.4-0.5; minimum jerk 0.5 |")
     if rests:
         print(f"| rests: share of the movement above 90 % of peak speed | median {np.median([r.flat_share for r in rests]):.2f} | "
-              f"minimum jerk 0.24 |")
+              f"minimum jerk 0.26, the bell of order 3.5 0.24 |")
         print(f"| rests: path ratio | median {np.median([r.path_ratio for r in rests]):.3f} | |")
     neutral = [x.measures for _, x in pooled if x.kind == "reach" and abs(x.time_scale - 1.0) < 1e-6]
     n_slope, n_intercept, n_r2 = fitts_fit([r.distance for r in neutral], [r.duration for r in neutral], width=0.02)
@@ -266,12 +253,16 @@ def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figu
     worst = sorted(((n, x) for n, x in pooled if x.kind == "reach"), key=lambda t: t[1].measures.jerk_gap)[:5]
     print("jerkiest reaches: " + "; ".join(f"{n}, {x.chain} to {x.label or 'a position'} "
                                            f"(jerk gap {x.measures.jerk_gap:.2f}, ratio {x.measures.path_ratio:.2f})" for n, x in worst))
+    if files:  # the user's own files: no built-in program to compare with
+        print()
+        return motions
     g = [x.measures for x in movements(gsmm.run(programs["random reaches between places"])) if x.kind == "reach"]
     print(f"GSMM, the random reaches ({len(g)}): path ratio median {np.median([r.path_ratio for r in g]):.3f}, "
           f"90th percentile {q([r.path_ratio for r in g], 0.9):.3f}; jerk gap median {np.median([r.jerk_gap for r in g]):.2f}; "
           f"peak acceleration 90th percentile {q([r.peak_acceleration for r in g], 0.9):.1f} m/s^2")
     print()
     power_law_report(motions["examples/drawing.yaml"], programs["examples/drawing.yaml"])
+    out_of_reach_report(character, scheduler)
     leaving_rest_report(character, scheduler)
     if figure is not None:
         draw_paths(motions["asmm demo"], figure)
@@ -298,6 +289,39 @@ def power_law_report(motion, program):
         size = f"{np.ptp(points[:, 0]) * 100:.1f} x {np.ptp(points[:, 2]) * 100:.1f}"
         print(f"| {name} | {beta:.3f} | {r2:.2f} | {size} |")
     print("| people (Lacquaniti et al. 1983; Viviani & Flash 1995) | about 1/3 | | |")
+    print()
+
+
+def out_of_reach_report(character, scheduler):
+    """Targets the right hand cannot reach (beyond its arm, across or into the body): how far the wrist stays, and
+    whether it comes to rest there (its motion above 5 Hz, and its mean speed, over the last second of the gesture)."""
+    from asmm.motion.quality import tremor
+
+    far = [p for p in places() if not reachable(character, place_position(character, p))]
+    gestures = []
+    for p in far + [p for p in ("chest left near", "waist left near", "chin left near") if p not in far]:
+        gestures += [Gesture("ready", [HandTarget("right", position=place_position(character, "chest right far"))], hold=0.5),
+                     Gesture(p, [HandTarget("right", position=place_position(character, p), label=p)], hold=1.0, timeout=4.0)]
+    m = scheduler.run(MotorProgram(gestures))
+    wrists = wrist(m)
+    rows = []
+    for g, caption in zip(gestures, m.captions):
+        if g.name == "ready":
+            continue
+        last = (m.times > caption.end - 1.0) & (m.times <= caption.end)
+        points = wrists[last]
+        stayed = float(np.linalg.norm(points[-1] - place_position(character, g.name)))
+        speed = float(np.linalg.norm(points[-1] - points[0]) / (m.dt * (len(points) - 1)))
+        rows.append((g.name, stayed, tremor(points, m.dt), speed))
+    shake = np.array([r[2] for r in rows])
+    print(f"## Targets out of reach of the right hand ({len(rows)}: {len(far)} places beyond the arm or into the body, and the other places across the body)")
+    print(f"how far the wrist stays: median {np.median([r[1] for r in rows]) * 100:.1f} cm, largest {max(r[1] for r in rows) * 100:.1f} cm; "
+          f"over the last second of each: motion above 5 Hz median {np.median(shake) * 1000:.2f} mm RMS, largest "
+          f"{shake.max() * 1000:.2f} mm ({int((shake >= 0.001).sum())} of {len(rows)} at 1 mm or more), mean speed largest "
+          f"{max(r[3] for r in rows) * 1000:.1f} mm/s")
+    shaking = [f"{p} ({t * 1000:.1f} mm, {v * 1000:.0f} mm/s)" for p, _, t, v in rows if t >= 0.001]
+    if shaking:
+        print("at 1 mm or more: " + ", ".join(shaking))
     print()
 
 
@@ -407,15 +431,20 @@ def posture_report(character, scheduler, n_gestures, rng, played):
     ends = [c.end - m.dt for c in m.captions]
     asym = [elbow_asymmetry(m, t) for t, k in zip(ends, kinds) if k == "mirrored"]
     rest = [max(rest_error(m, t).values()) for t, k in zip(ends, kinds) if k == "rest"]
-    gap = capsule_gap(m)
+    gap = hands_gap(m)
     print(f"the {n_gestures} random two-hand gestures: {int((gap < 0).sum())} frames with the hands' capsules inside each "
           f"other (deepest {max(0.0, -gap.min()) * 100:.1f} cm)")
     print(f"elbows at the end of {len(asym)} mirrored two-hand gestures, distance from mirror symmetry: "
           f"median {np.median(asym) * 100:.1f} cm, largest {np.max(asym) * 100:.1f} cm, within 5 cm: {np.mean(np.array(asym) < 0.05) * 100:.0f} %")
-    demo = motions["asmm demo"]
-    demo_rest = [max(rest_error(demo, c.end - demo.dt).values()) for c in demo.captions if c.text == "back to rest"]
-    print(f"largest arm joint distance from rest at the end of {len(rest)} rests: {np.degrees(max(rest)):.2f} deg "
-          f"(asmm demo's {len(demo_rest)} rests: {np.degrees(max(demo_rest)):.2f} deg)")
+    line = f"largest arm joint distance from rest at the end of {len(rest)} rests: {np.degrees(max(rest)):.2f} deg"
+    if "asmm demo" in motions:  # played by the human section
+        demo = motions["asmm demo"]
+        demo_rest = [max(rest_error(demo, c.end - demo.dt).values()) for c in demo.captions if c.text == "back to rest"]
+        line += f" (asmm demo's {len(demo_rest)} rests: {np.degrees(max(demo_rest)):.2f} deg)"
+    print(line)
+
+
+SECTIONS = ["human", "palm", "expressivity", "postures"]
 
 
 def main():
@@ -425,6 +454,10 @@ def main():
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--from-bvh", action="store_true", help="measure the wrists read back from each program's BVH file")
     parser.add_argument("--figure", default=None, help="draw the demo's hand paths and speed profiles into this PNG")
+    parser.add_argument("--file", action="append", default=[],
+                        help="measure this gesture file instead of the built-in programs in the human section (repeatable)")
+    parser.add_argument("--only", choices=SECTIONS, nargs="+", default=SECTIONS,
+                        help="the sections to run (default: all; the postures' mirror test reuses the human programs' motions)")
     args = parser.parse_args()
     character = Character()
     rng = np.random.default_rng(args.seed)
@@ -432,7 +465,20 @@ def main():
     scheduler = Scheduler(character, maps)
 
     # ---------------------------------------------------------------- human-likeness
-    played = human_report(character, scheduler, Scheduler(character), args.random, rng, args.from_bvh, args.figure)
+    played = {}
+    if "human" in args.only:
+        played = human_report(character, scheduler, Scheduler(character), args.random, rng, args.from_bvh, args.figure,
+                              args.file)
+    if "palm" in args.only:
+        palm_report(character, scheduler)
+    if "expressivity" in args.only:
+        expressivity_report(character, scheduler)
+    if "postures" in args.only:
+        posture_report(character, scheduler, args.gestures, rng, played)
+
+
+def palm_report(character, scheduler):
+    """Wrist and palm errors at the end of the 120 palm gestures, and their end postures."""
 
     # ---------------------------------------------------------------- palm accuracy
     reachable_places = [p for p in places() if reachable(character, place_position(character, p))]
@@ -450,8 +496,23 @@ def main():
         palm_err.append(np.degrees(np.arccos(np.clip(palms[i] @ palm_direction(o), -1, 1))))
     pos_err, palm_err = np.array(pos_err), np.array(palm_err)
     by_orientation = {o: np.median([e for (p, oo), e in zip(palm_targets, palm_err) if oo == o]) for o in PALM_ORIENTATIONS}
+    print(f"## Position and palm targets ({len(palm_targets)}: the {len(reachable_places)} reachable places of "
+          f"{len(places())} x {len(PALM_ORIENTATIONS)} palms, played in that order)")
+    print(f"wrist error at the end of each gesture: median {np.median(pos_err) * 1000:.1f} mm, "
+          f"90th percentile {np.quantile(pos_err, 0.9) * 1000:.1f} mm")
+    print(f"palm error: median {np.median(palm_err):.1f} deg, 90th percentile {np.quantile(palm_err, 0.9):.1f} deg, "
+          f"within 10 deg: {np.mean(palm_err < 10) * 100:.0f} %")
+    print("median palm error by orientation: " + ", ".join(f"{o} {e:.1f} deg" for o, e in by_orientation.items()))
+    rise, flexion = np.array(end_postures(palm_motion)).T
+    high = [(p, o, r) for (p, o), r in zip(palm_targets, rise) if r > 0.05]
+    print(f"end postures of these gestures: elbow over its shoulder largest {rise.max() * 100:.1f} cm "
+          f"({len(high)} of {rise.size} above 5 cm" + (": " + ", ".join(f"{p} palm {o} {r * 100:.0f} cm" for p, o, r in high) if high else "")
+          + f"); wrist flexion 95th percentile {np.quantile(flexion, 0.95):.0f} deg, largest {flexion.max():.0f} deg")
+    print()
 
-    # ---------------------------------------------------------------- expressivity
+
+def expressivity_report(character, scheduler):
+    """One reach played with each expressivity preset: peak speed, time to the target, speed peaks."""
     expressive = {}
     start_place, goal_place = place_position(character, "waist right near"), place_position(character, "shoulder right far")
     for name, expressivity in EXPRESSIVITY_PRESETS.items():
@@ -467,27 +528,14 @@ def main():
         d = np.linalg.norm(wrist(part) - goal_place, axis=1)
         tol = ARM_PARAMETERS.tolerance
         expressive[name] = (v.max(), np.argmax(d < tol) * part.dt if (d < tol).any() else float("nan"), len(peaks))
-
-    print(f"## Position and palm targets ({len(palm_targets)}: the {len(reachable_places)} reachable places of "
-          f"{len(places())} x {len(PALM_ORIENTATIONS)} palms, played in that order)")
-    print(f"wrist error at the end of each gesture: median {np.median(pos_err) * 1000:.1f} mm, "
-          f"90th percentile {np.quantile(pos_err, 0.9) * 1000:.1f} mm")
-    print(f"palm error: median {np.median(palm_err):.1f} deg, 90th percentile {np.quantile(palm_err, 0.9):.1f} deg, "
-          f"within 10 deg: {np.mean(palm_err < 10) * 100:.0f} %")
-    print("median palm error by orientation: " + ", ".join(f"{o} {e:.1f} deg" for o, e in by_orientation.items()))
-    rise, flexion = np.array(end_postures(palm_motion)).T
-    high = [(p, o, r) for (p, o), r in zip(palm_targets, rise) if r > 0.05]
-    print(f"end postures of these gestures: elbow over its shoulder largest {rise.max() * 100:.1f} cm "
-          f"({len(high)} of {rise.size} above 5 cm" + (": " + ", ".join(f"{p} palm {o} {r * 100:.0f} cm" for p, o, r in high) if high else "")
-          + f"); wrist flexion 95th percentile {np.quantile(flexion, 0.95):.0f} deg, largest {flexion.max():.0f} deg")
-    print()
     print(f"## Expressivity: waist right near -> shoulder right far "
           f"({np.linalg.norm(goal_place - start_place):.2f} m)")
     for name, (peak, duration, n_peaks) in expressive.items():
         print(f"{name:10s} peak wrist speed {peak:.2f} m/s, within {ARM_PARAMETERS.tolerance:g} m after {duration:.2f} s, "
               f"{n_peaks} speed peak(s)")
+    peak = {name: values[0] for name, values in expressive.items()}
+    print(f"energetic / calm peak speed: {peak['energetic'] / peak['calm']:.2f}")
     print()
-    posture_report(character, scheduler, args.gestures, rng, played)
 
 
 if __name__ == "__main__":

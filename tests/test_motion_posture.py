@@ -11,7 +11,7 @@ from asmm.control.cache import wrist_maps
 from asmm.errors import InvalidInputError
 from asmm.gestures import Scheduler, load_gesture_file
 from asmm.kinematics.body import Character
-from asmm.motion.posture import elbow_asymmetry, intrusion_frames, rest_error
+from asmm.motion.posture import elbow_asymmetry, hands_gap, intrusion_frames, rest_error
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 CHARACTER = Character()
@@ -61,3 +61,15 @@ def test_a_limb_through_the_body_is_counted(demo):
     assert rest_error(crossed, 0.5)["right"] == pytest.approx(np.radians(100.0 - 15.0))  # the elbow rests at 15 deg
     with pytest.raises(InvalidInputError, match="time must be within the motion"):
         rest_error(crossed, 5.0)
+
+
+def test_the_hands_gap_is_wide_at_rest_and_negative_for_hands_inside_each_other(demo):
+    motion = demo.slice(0.0, 1.0)
+    assert hands_gap(motion).shape == (motion.n_frames,) and hands_gap(motion)[0] > 0.2  # hanging at the sides
+    q = {name: angles.copy() for name, angles in motion.q.items()}
+    q["right_arm"][:] = np.radians([0.0, -30.0, 0.0, 60.0, 0.0, 0.0, 0.0])  # the hand across the midline
+    q["left_arm"][:] = q["right_arm"][0]  # (the left arm is the right one mirrored: the same angles, mirrored)
+    crossed = hands_gap(type(motion)(motion.character, motion.times, q))
+    assert (crossed < 0).all()
+    with pytest.raises(InvalidInputError, match="motion"):
+        hands_gap("not a motion")

@@ -85,3 +85,17 @@ def test_power_law_fit_tells_the_two_thirds_law_from_a_constant_speed():
     at = np.interp(np.linspace(0.0, arc[-1], 101), arc, dense)
     constant = np.c_[0.15 * np.cos(at), np.zeros(101), 0.075 * np.sin(at)]
     assert abs(q.power_law_fit(constant, DT)[0]) < 0.05
+
+
+def test_tremor_is_the_motion_above_five_hertz():
+    from asmm.motion.quality import tremor
+
+    t = np.arange(0.0, 3.0, 0.02)
+    from asmm.control.trajectory import minimum_jerk
+
+    reach = np.c_[0.3 * minimum_jerk(t / 3.0)[0], np.zeros_like(t), np.zeros_like(t)]  # a slow movement: no tremor
+    assert tremor(reach, 0.02) < 1e-4
+    shaking = reach + np.c_[np.zeros_like(t), 0.001 * np.sign(np.sin(2 * np.pi * 10.0 * t)), np.zeros_like(t)]
+    assert 0.0008 < tremor(shaking, 0.02) < 0.0012  # a 1 mm square wave at 10 Hz
+    with pytest.raises(InvalidInputError, match="points"):
+        tremor(np.zeros((2, 3)), 0.02)

@@ -104,7 +104,6 @@ def test_expressivity_changes_timing_not_destination():
 
 
 def test_a_mark_says_how_much_faster_than_neutral_its_movement_was_planned():
-    from asmm.control.controllers import ARM_PARAMETERS
 
     calm = EXPRESSIVITY_PRESETS["calm"]
     program = MotorProgram([
@@ -115,7 +114,8 @@ def test_a_mark_says_how_much_faster_than_neutral_its_movement_was_planned():
     ])
     marks = Scheduler(CHARACTER).run(program).targets
     assert marks[0].time_scale == 1.0
-    assert marks[1].time_scale == pytest.approx(ARM_PARAMETERS.onset / calm.apply(ARM_PARAMETERS).onset) and marks[1].time_scale < 1.0
+    s, k, f = calm.speed, 2.0 ** (2.0 * (calm.tension - 0.5)), 3.0 ** (2.0 * (calm.fluidity - 0.5))
+    assert marks[1].time_scale == pytest.approx(s * k / np.sqrt(f)) and marks[1].time_scale < 1.0  # Expressivity's Notes
     by_chain = {m.chain: m.time_scale for m in marks[2:]}
     assert min(by_chain.values()) < 1.0 and max(by_chain.values()) == 1.0  # the shorter reach slowed to arrive with the other
 
@@ -197,15 +197,19 @@ def test_a_moving_target_is_reached_only_at_the_end_of_its_path():
     assert mark.reached_at is not None and mark.reached_at - mark.start >= 1.5 - 1e-9
 
 
-def test_both_hands_sent_to_one_place_meet_side_by_side():
+@pytest.mark.parametrize("where", ["chest centre far", "chin centre near"])
+def test_both_hands_sent_to_one_place_meet_side_by_side_touching(where):
     from asmm.gestures.hands import HAND_SEPARATION
+    from asmm.motion.posture import elbow_asymmetry, hands_gap
 
-    target = HandTarget("right", position=place("chest centre far"), sync="both")
+    target = HandTarget("right", position=place(where), sync="both")
     motion = Scheduler(CHARACTER).run(MotorProgram([Gesture("meet", [target, target.mirrored()])]))
     right, left = motion.control_points("right_arm"), motion.control_points("left_arm")
     gap = np.linalg.norm(right - left, axis=1)
     assert gap.min() > 0.04  # never through each other (both wrists used to end on one point)
-    assert right[-1, 0] > left[-1, 0]  # each hand on its own side
-    assert gap[-1] == pytest.approx(HAND_SEPARATION, abs=0.01)
+    assert right[-1, 0] > 0.0 > left[-1, 0]  # each hand on its own side
+    hands = hands_gap(motion)
+    assert hands.min() >= 0.0 and hands[-1] < 0.02  # never inside each other; touching at the end (palms 0-2 cm apart)
     marks = {m.chain: m.position for m in motion.targets}
-    assert marks["right_arm"][0] - marks["left_arm"][0] == pytest.approx(HAND_SEPARATION)
+    assert marks["right_arm"][0] - marks["left_arm"][0] >= HAND_SEPARATION - 1e-9  # moved apart, at least that much
+    assert elbow_asymmetry(motion, motion.times[-1]) < 0.02

@@ -43,7 +43,7 @@ from .learned_map import ASMMMap
 from .loop import LoopState, RowParameters, SensoryMotorLoop, advance_rows
 from .online import OnlineDirection, OnlineLearning
 from .settings import LoopParameters
-from .trajectory import ArcTimedPath, Plan, minimum_jerk, reach_duration
+from .trajectory import ArcTimedPath, Plan, bell_stretch, minimum_jerk, reach_duration
 
 __all__ = ["AngleController", "ArmController", "step_controllers", "SETTLED_SPEED", "REST_TOLERANCE", "POSTURE_TOLERANCE", "POSTURE_STALL", "TRANSPORT_DISTANCE", "FINGER_PARAMETERS", "PALM_PARAMETERS", "ARM_PARAMETERS"]
 
@@ -67,6 +67,10 @@ TRANSPORT_DISTANCE = 0.1
 #: times the distance to the plan's point (a time constant of 40 ms, well under a reach's duration), at most
 #: 0.5 / dt (a larger one makes the discrete loop ring: 25/s at the 50 Hz control rate).
 TRACKING_GAIN = 25.0
+#: Largest wrist speed [m/s] the tracking's feedback asks for on the plan of a fixed target, beyond the plan's own speed
+#: (which also comes on top): at a target out of reach the plan's end leaves the wrist 10 cm or more behind, and 25/s
+#: of that flung the arm back and forth at 25 Hz.
+FEEDBACK_SPEED = 0.25
 #: Bounds of the tracking gain's factor from the expressivity (its stiffness over the neutral one).
 GAIN_RANGE = (0.5, 1.0)
 #: Share of its error the unit direction asked of the direction model is corrected by at each step: the
@@ -89,6 +93,10 @@ LEAVE_BLEND = 0.5
 #: to the paper's loop; once that comes no nearer either, the plan stops where the wrist is (as near as it gets).
 HOLD_TIME = 0.3
 HOLD_PROGRESS = 0.001
+#: Order of the bell a rest's wrist speed follows (:func:`~asmm.control.trajectory.bell`; 3 is minimum jerk): a
+#: little more peaked than a reach's, the arm let go rather than placed, its duration stretched so that the peak
+#: acceleration stays minimum jerk's (:func:`~asmm.control.trajectory.bell_stretch`, 7 %).
+REST_BELL = 3.5
 #: Bounds of the observed wrist displacement per radian of the position joints [m/rad] (the tracking's step size).
 _SENSITIVITY_RANGE = (0.05, 1.0)
 #: Comfortable postures (traded against the palm's accuracy): the palm's swivel may not raise the elbow more than
@@ -98,8 +106,10 @@ COMFORT_ELBOW_RISE = 0.04
 COMFORT_WRIST_FLEXION = np.radians(60.0)
 #: The other arm (signed distances between capsules): the wrist closes the gap between its forearm or hand and the
 #: other arm's at most at the gap over CONTACT_TIME [s] (so it slows down smoothly and touches at no speed), and is
-#: pushed apart at the tracking's gain within _SKIN; a turn of the palm that would bring the hand within _SKIN of the
-#: other arm waits; pairs further apart than ARMS_MARGIN [m] are not looked at.
+#: pushed apart at the tracking's gain within _SKIN; a turn of the palm that would bring the hand within half of _SKIN
+#: of the other arm waits (a turn that only comes nearer is taken: the push keeps the gap); pairs further apart than
+#: ARMS_MARGIN [m] are not looked at.  The midline between two hands that meet is kept to the same way (the palm's
+#: turns do not wait for it).
 CONTACT_TIME = 0.1
 ARMS_MARGIN = 0.1
 _SKIN = 0.006  # gap [m] the other arm is kept at (the capsules' surfaces touch at this)
@@ -247,7 +257,7 @@ def _step_angle_rows(group: list) -> None:
     """:meth:`AngleController.step` of several controllers at once (see :func:`step_controllers`)."""
     loops = [c._loop for c in group]
     state = LoopState(*(np.concatenate([getattr(sub.state, name) for sub in loops])
-                        for name in ("q", "w", "v", "steps", "progress", "seen")))
+                        for name in ("q", "w", "v", "steps", "closing_rate", "seen")))
     has_target = np.array([c.target is not None for c in group])
     goal = np.stack([sub.state.q[0] if c.target is None else c.target for c, sub in zip(group, loops)])
     # the angle gradient is q_c - q whatever the chain: one model serves every row
@@ -269,7 +279,7 @@ def _step_angle_rows(group: list) -> None:
     advance_rows(state, direction, distance, *kept)
     for i, sub in enumerate(loops):
         row = slice(i, i + 1)
-        sub.state = LoopState(state.q[row], state.w[row], state.v[row], state.steps[row], state.progress[row], state.seen[row])
+        sub.state = LoopState(state.q[row], state.w[row], state.v[row], state.steps[row], state.closing_rate[row], state.seen[row])
         sub.moved()
 
 
@@ -424,6 +434,9 @@ class ArmController:
         self._limb_radii = (forearm.radii(height), hand.radii(height))
         self._knuckle = human_finger("middle", height, side).frames(np.zeros(4))[1, :3, 3]  # in the last wrist frame
         self.others = ()
+        #: x [m] of the plane between this hand and the other while the two meet (see :meth:`set_position`), or None.
+        self.midline: float | None = None
+        self._side = -1.0 if side == "left" else 1.0  # the sign of x on this arm's side of the body
         self._pos = _SubLoop(self.position_model, q0[POSITION_JOINTS], ARM_PARAMETERS if position_params is None else position_params)
         # the palm sub-loop moves the swivel angle (a virtual, unbounded coordinate) and the distal joints
         self._palm = _SubLoop(self.palm_model, np.r_[0.0, q0[DISTAL_JOINTS]],
@@ -468,10 +481,13 @@ class ArmController:
         """(position, palm) neutral loop parameters."""
         return self._pos.neutral, self._palm.neutral
 
-    def set_position(self, target, params: LoopParameters | None = None) -> None:
+    def set_position(self, target, params: LoopParameters | None = None, midline: float | None = None) -> None:
         """A new wrist target: a position [m] of shape (3,), or a callable ``elapsed [s] -> position`` (a path).
 
-        A path is followed from its start: its time is counted from this call.
+        A path is followed from its start: its time is counted from this call.  ``midline``, the x [m] of
+        the plane between this hand and the other when the two meet (:func:`~asmm.gestures.hands.meeting_targets`),
+        keeps the forearm and the hand on their side of it, as they keep out of the other arm (but the palm's
+        turns do not wait for it): two hands that meet then end mirrored whichever arrives first.
 
         The wrist follows a planned trajectory (:mod:`asmm.control.trajectory`): a straight line
         with a minimum-jerk speed profile, lasting :func:`~asmm.control.trajectory.reach_duration`
@@ -488,6 +504,7 @@ class ArmController:
         self.resting = False
         self._posture_best = None
         self.target_position = target
+        self.midline = None if midline is None else float(midline)
         params = self._pos.neutral if params is None else params
         self._pos.retarget(params, previous_reached)
         self._path_start = self._pos.elapsed
@@ -528,28 +545,35 @@ class ArmController:
         """Go back to the rest posture (:data:`~asmm.kinematics.presets.ARM_REST`: the arm hanging, the elbow a little bent).
 
         Every joint moves on one straight line in joint space to its rest angle, timed so that the
-        wrist's speed is minimum jerk (:class:`~asmm.control.trajectory.ArcTimedPath`) over the
-        duration of the wrist's distance; a later position or palm target ends the rest.
+        wrist's speed is a bell of order :data:`REST_BELL` (:class:`~asmm.control.trajectory.ArcTimedPath`)
+        over the duration of the wrist's distance, stretched to keep minimum jerk's peak acceleration;
+        a later position or palm target ends the rest.
         """
         position_done = self.rest_reached() or self.position_reached()
         palm_done = self.rest_reached() or self.palm_reached()
         self.resting = True
         self.target_position = self.target_palm = None
+        self.midline = None
         position_params = self._pos.neutral if position_params is None else position_params
         self._pos.retarget(position_params, position_done)
         self._palm.retarget(self._palm.neutral if palm_params is None else palm_params, palm_done)
         self._path_start = self._pos.elapsed
-        # every joint on one straight line, timed so that the wrist's speed is minimum jerk, as long as its way back takes
+        # every joint on one straight line, timed so that the wrist's speed is a bell, as long as its way back takes
         scale = self.time_scale(position_params)
         distance = float(np.linalg.norm(self.wrist_position() - self.rest_wrist))
         self._path = None
         self._plan = ArcTimedPath(np.stack([self.q, ARM_REST]), lambda q: self.arm.frames(q)[:, WRIST_FRAME, :3, 3],
-                                  self._clock, reach_duration(distance) / scale)
+                                  self._clock, reach_duration(distance) * bell_stretch(REST_BELL) / scale, REST_BELL)
 
     def time_scale(self, params: LoopParameters) -> float:
-        """How much faster than neutral a movement with the position loop's ``params`` is planned: the ratio of the
-        neutral ``onset`` to theirs (the expressivity's speed times the synchronisation's slowing)."""
-        return self._pos.neutral.onset / params.onset
+        """How much faster than neutral a movement with the position loop's ``params`` is planned.
+
+        The geometric mean of how much faster the GO signal rises (the neutral ``onset`` over theirs) and how
+        much stiffer the loop is (their ``stiffness`` over the neutral one): ``s * k / sqrt(f)`` for an
+        expressivity (:class:`~asmm.gestures.program.Expressivity`), times the synchronisation's factor.
+        """
+        neutral = self._pos.neutral
+        return float(np.sqrt(neutral.onset / params.onset * params.stiffness / neutral.stiffness))
 
     def posture_settled(self) -> bool:
         """Whether the swivel has found the natural posture or comes no nearer.
@@ -599,6 +623,11 @@ class ArmController:
         knuckle = frames[-1, :3, :3] @ self._knuckle + frames[-1, :3, 3]
         (f0, f1), (h0, h1) = self._limb_radii
         return (elbow, wrist, f0, f1), (wrist, knuckle, h0, h1)
+
+    def side_gaps(self, x: float) -> tuple[float, float]:
+        """How far the forearm's and the hand's capsules keep from the plane at ``x`` [m] on this arm's side (the
+        right arm's is ``+x``), surface to plane [m]: negative across it."""
+        return tuple(min(self._side * (c[0][0] - x) - c[2], self._side * (c[1][0] - x) - c[3]) for c in self.capsules())
 
     def frames(self) -> np.ndarray:
         """Joint frames of the arm at its current angles, shape (7, 4, 4) (computed when first asked for after a step)."""
@@ -681,10 +710,10 @@ class ArmController:
             wrist_before = self.wrist_position().copy()
             moved = self._track_step(target, wrist_before)
         swivel_before = self._palm.q[0]
-        touching = self._touching and bool(self.others)
+        touching = self._touching
         if touching:  # the other arm is near: a turn of the palm that would close the gap to it is not taken (below)
             self._frames = self._q_now = None
-            gap_before = min((gap for gap, _ in self._contacts()), default=np.inf)
+            gap_before = self._arm_gap()
             palm_before, shoulder_before = self._palm.q.copy(), self._pos.q[:3].copy()
         if self.target_palm is not None:
             far = self.position_distance() > TRANSPORT_DISTANCE  # (NaN without a position target: not far)
@@ -707,7 +736,7 @@ class ArmController:
             else:
                 self._pos.q[:3] = shoulder
         self._frames = self._q_now = None  # the angles have changed
-        if touching and min((gap for gap, _ in self._contacts()), default=np.inf) < min(gap_before, _SKIN):
+        if touching and self._arm_gap() < min(gap_before, 0.5 * _SKIN):
             self._palm.q[:] = palm_before  # the hand would turn into the other arm: it waits
             self._pos.q[:3] = shoulder_before
             self._palm.state.stop(slice(None))
@@ -716,12 +745,13 @@ class ArmController:
         if wrist_before is not None:
             shift = self.wrist_position() - wrist_before
             self._wrist_velocity = shift / self._pos.params.dt
-        if moved is not None and moved > 1e-4 and self._asked is not None:
-            # what the step did, observed: the wrist's displacement per radian of the position joints, and its direction
+        if moved is not None and moved > 1e-4:
+            # what the step did, observed: the wrist's displacement per radian of the position joints (on the way out
+            # of rest too, so that a plan taking over from it starts with it), and its direction
             length = float(np.sqrt(shift @ shift))
             lo, hi = _SENSITIVITY_RANGE
             self._sensitivity = min(max(self._sensitivity + SENSITIVITY_SMOOTHING * (length / moved - self._sensitivity), lo), hi)
-            if length > 1e-5:
+            if length > 1e-5 and self._asked is not None:
                 seen_direction = shift / length
                 # a direction the arm cannot take (near a singular posture, a stop, the body) is not corrected for
                 gain = DIRECTION_CORRECTION if float(self._asked @ seen_direction) > CORRECTION_ALIGNMENT else 0.0
@@ -824,17 +854,24 @@ class ArmController:
             return None
         self._pos.saw(distance)
         contacts = self._contacts()
-        self._touching = any(gap < _TOUCHING for gap, _ in contacts)
-        if self._leave is not None and self._leave.moving(self._clock) and any(gap < _LEAVE_CONTACT for gap, _ in contacts):
+        self._touching = any(gap < _TOUCHING for gap, _, _ in contacts)
+        if self._mode == "held" and not any(other and gap < _TOUCHING for gap, _, other in contacts):
+            self._pos.step(None, None)  # at rest where it is (the palm and the swivel go on: they do not move the wrist)
+            self._last_wrist = None
+            return None
+        if self._leave is not None and self._leave.moving(self._clock) and any(gap < _LEAVE_CONTACT for gap, _, other in contacts
+                                                                                if other):
             # the other arm is in the way out of rest: the wrist tracks a plan that avoids it from here on
             remaining = self._glide_on(wrist)
             self._plan.add(self._clock, target, remaining)
             self._leave = None
         if self._leave is not None and self._leave.moving(self._clock):
             q_point, q_velocity = self._leave.point(self._clock)
+            self._asked = None  # (no direction asked: the way is in joint space)
             before = self._pos.q.copy()
             _drive_joints(self._pos, q_velocity + gain * (q_point - self._pos.q))
-            self._last_wrist = None
+            # the wrist seen on the way, so that a plan taking over predicts it from its speed at once
+            self._last_wrist = (wrist.copy() if self._last_wrist is None else self._last_wrist[1], wrist.copy())
             step = self._pos.q - before
             return float(np.sqrt(step @ step))
         point, velocity = self._planned()
@@ -843,14 +880,18 @@ class ArmController:
         # with the last step's speed alone at 25 Hz, every other step)
         older = wrist if self._last_wrist is None else self._last_wrist[0]
         self._last_wrist = (wrist.copy() if self._last_wrist is None else self._last_wrist[1], wrist.copy())
-        wanted = velocity + gain * (point - (wrist + 0.5 * (wrist - older)))
-        for gap, normal in contacts:  # the other arm: approached ever slower (the gap over CONTACT_TIME), pushed off inside
+        feedback = gain * (point - (wrist + 0.5 * (wrist - older)))
+        size, most = float(np.sqrt(feedback @ feedback)), FEEDBACK_SPEED + float(np.sqrt(velocity @ velocity))
+        if size > most and self._path is None:  # (a plan of a fixed target ending far from the wrist: out of reach)
+            feedback *= most / size
+        wanted = velocity + feedback
+        for gap, normal, _ in contacts:  # the other arm: approached ever slower (the gap over CONTACT_TIME), pushed off inside
             closing = float(wanted @ normal)
             allowed = -max(gap - _SKIN, 0.0) / CONTACT_TIME
             if closing < allowed:
                 wanted = wanted + (allowed - closing) * normal
-            if gap < _SKIN:
-                wanted = wanted + _PUSH * gain * (_SKIN - gap) * normal
+            if gap < _SKIN:  # (at most as hard as at two skins deep: a hand far across the midline is not flung back)
+                wanted = wanted + _PUSH * gain * min(_SKIN - gap, 3.0 * _SKIN) * normal
         speed = float(np.sqrt(wanted @ wanted))
         state = self._pos.state
         before = state.q.copy()
@@ -877,24 +918,31 @@ class ArmController:
         remaining = max(self._leave.end_time - self._clock, 2 * self._pos.params.dt)
         self._plan = Plan(wrist)
         self._plan.glide(self._clock, self._wrist_velocity, remaining)
-        self._sensitivity = ARM_PARAMETERS.sensitivity
         self._correction = np.zeros(3)
         return remaining
 
     def _contacts(self) -> list:
-        """(gap [m], unit normal opening it) of each pair of this arm's forearm and hand and the other arm's
-        (:attr:`others`) whose bounding spheres come within :data:`ARMS_MARGIN`."""
-        if not self.others:
-            return []
+        """(gap [m], unit normal opening it, whether it is the other arm's) of each pair of this arm's forearm and
+        hand and the other arm's (:attr:`others`) whose bounding spheres come within :data:`ARMS_MARGIN`, and of
+        each of the two and the :attr:`midline`."""
         out = []
+        if self.midline is not None:
+            normal = np.array([self._side, 0.0, 0.0])
+            out.extend((gap, normal, False) for gap in self.side_gaps(self.midline))
+        if not self.others:
+            return out
         for own in self.capsules():
             middle, reach = 0.5 * (own[0] + own[1]), 0.5 * float(np.linalg.norm(own[1] - own[0])) + max(own[2], own[3])
             for other in self.others:
                 centre = 0.5 * (other[0] + other[1])
                 bound = reach + 0.5 * float(np.linalg.norm(other[1] - other[0])) + max(other[2], other[3]) + ARMS_MARGIN
                 if float(np.linalg.norm(middle - centre)) < bound:
-                    out.append(capsule_contact(own, other))
+                    out.append((*capsule_contact(own, other), True))
         return out
+
+    def _arm_gap(self) -> float:
+        """The smallest gap [m] between this arm's forearm and hand and the other arm's (inf when far)."""
+        return min((gap for gap, _, other in self._contacts() if other), default=np.inf)
 
     def _tracking_gain(self) -> float:
         """:data:`TRACKING_GAIN` [1/s] scaled by the expressivity's stiffness (within :data:`GAIN_RANGE`), at most 0.5 / dt."""

@@ -292,11 +292,6 @@ class LoopState:
         return LoopState(self.q.copy(), self.w.copy(), self.v.copy(), self.steps.copy(), self.closing_rate.copy(),
                          self.seen.copy())
 
-    @property
-    def progress(self) -> np.ndarray:
-        """Deprecated name of :attr:`closing_rate` (the same array)."""
-        return self.closing_rate
-
 
 class SensoryMotorLoop:
     """The closed loop of section 4, driven by any direction model.

@@ -20,11 +20,12 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.interpolate import CubicSpline
+from scipy.special import beta as beta_function, betainc
 
 from ..errors import InvalidInputError
 from ..validation import as_float_array, check_nonnegative, check_positive
 
-__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "reach_duration", "Plan", "ArcTimedPath", "SmoothPath",
+__all__ = ["FITTS_INTERCEPT", "FITTS_SLOPE", "FITTS_WIDTH", "minimum_jerk", "bell", "bell_stretch", "reach_duration", "Plan", "ArcTimedPath", "SmoothPath",
            "power_law_path", "POWER_LAW_RADII", "POWER_LAW_RAMP"]
 
 #: Intercept ``a`` of the planned duration ``a + b log2(2 D / W)`` [s].
@@ -61,6 +62,66 @@ def minimum_jerk(phase) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ds = 30.0 * p2 * (1.0 - p) ** 2
     dds = 60.0 * p * (1.0 - p) * (1.0 - 2.0 * p)
     return s, ds, dds
+
+
+def bell(phase, order: float = 3.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A bell-shaped profile of the family of minimum jerk: speed ``p^(a-1) (1 - p)^(a-1) / B(a, a)``.
+
+    The position share is the regularized incomplete beta function ``I_p(a, a)``; ``a = 3`` is the
+    minimum-jerk profile (:func:`minimum_jerk`), ``a = 4`` minimum snap's.  A larger order gives a
+    more peaked bell (peak speed 1.875 times the mean at 3, 2.04 at 3.5, 2.19 at 4), at rest with zero
+    acceleration at both ends for any order above 2.
+
+    Parameters
+    ----------
+    phase : array_like
+        Time over duration; clipped to [0, 1] (at rest before and after).
+    order : float
+        ``a``, at least 3.
+
+    Returns
+    -------
+    s, ds, dds : ndarray
+        Position share (0 to 1), its rate and its acceleration per unit of phase.
+
+    Examples
+    --------
+    >>> s, ds, _ = bell([0.0, 0.5, 1.0], 3.5)
+    >>> s.round(3).tolist(), ds.round(3).tolist()
+    ([0.0, 0.5, 1.0], [0.0, 2.037, 0.0])
+    """
+    order = _bell_order(order)
+    if order == 3.0:
+        return minimum_jerk(phase)
+    p = np.clip(np.asarray(phase, dtype=np.float64), 0.0, 1.0)
+    u = p * (1.0 - p)
+    norm = 1.0 / beta_function(order, order)
+    return betainc(order, order, p), norm * u ** (order - 1.0), norm * (order - 1.0) * u ** (order - 2.0) * (1.0 - 2.0 * p)
+
+
+def bell_stretch(order: float) -> float:
+    """How much longer a :func:`bell` of ``order`` must last than minimum jerk's for the same peak acceleration.
+
+    The peak of ``|dds|`` is ``(a - 1) u^(a-2) sqrt(1 - 4u) / B(a, a)`` at ``u = p (1 - p) = (a - 2) / (4a - 6)``;
+    the acceleration scales as the inverse square of the duration.
+
+    Examples
+    --------
+    >>> bell_stretch(3.0), round(bell_stretch(3.5), 3)
+    (1.0, 1.07)
+    """
+    def peak(a):
+        u = (a - 2.0) / (4.0 * a - 6.0)
+        return (a - 1.0) * u ** (a - 2.0) * np.sqrt(1.0 - 4.0 * u) / beta_function(a, a)
+    return float(np.sqrt(peak(_bell_order(order)) / peak(3.0)))
+
+
+def _bell_order(order) -> float:
+    """``order`` as a float, checked to be at least 3."""
+    order = check_positive(order, "order")
+    if order < 3.0:
+        raise InvalidInputError(f"order must be at least 3 (minimum jerk), got {order!r}")
+    return float(order)
 
 
 def reach_duration(distance: float, width: float = FITTS_WIDTH, intercept: float = FITTS_INTERCEPT,
@@ -189,6 +250,8 @@ class ArcTimedPath:
         When the movement starts [s].
     duration : float
         How long it lasts [s].
+    order : float
+        The :func:`bell` the moved point's distance travelled follows (3, the default: minimum jerk).
 
     Examples
     --------
@@ -197,7 +260,7 @@ class ArcTimedPath:
     ([0.5, 1.0], False)
     """
 
-    def __init__(self, places, forward, time: float, duration: float):
+    def __init__(self, places, forward, time: float, duration: float, order: float = 3.0):
         places = as_float_array(places, "places", shape=(None, None))
         if places.shape[0] < 2:
             raise InvalidInputError(f"places must give at least 2 places along the path, got {places.shape[0]}")
@@ -213,6 +276,7 @@ class ArcTimedPath:
         self.start = self._places[0].copy()
         self._t0 = float(time)
         self._duration = check_positive(duration, "duration")
+        self._order = _bell_order(order)
 
     @property
     def end_time(self) -> float:
@@ -225,7 +289,7 @@ class ArcTimedPath:
 
     def point(self, time: float) -> tuple[np.ndarray, np.ndarray]:
         """The place on the path and its velocity at ``time`` [s], two arrays of shape (d,)."""
-        s, ds, _ = minimum_jerk((time - self._t0) / self._duration)
+        s, ds, _ = bell((time - self._t0) / self._duration, self._order)
         k = min(max(int(np.searchsorted(self._arc, s, side="right")), 1), self._arc.size - 1)
         width = max(self._arc[k] - self._arc[k - 1], 1e-12)
         x = min(max((s - self._arc[k - 1]) / width, 0.0), 1.0)

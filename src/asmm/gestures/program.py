@@ -99,7 +99,10 @@ class Expressivity:
     stiff the final approach is.  Fluidity lengthens the filter's time
     constant and lowers the stiffness by the same factor, which keeps the
     product ``stiffness * tau`` (what decides whether the approach overshoots)
-    unchanged.
+    unchanged.  A planned arm movement lasts its neutral duration divided by
+    ``s * k / sqrt(f)``, the geometric mean of the GO signal's and the
+    stiffness's factors (:meth:`~asmm.control.controllers.ArmController.time_scale`):
+    a fluid movement is more sustained, a tense one quicker.
     """
 
     speed: float = 1.0

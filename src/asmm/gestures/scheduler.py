@@ -22,7 +22,8 @@ clock, with targets that arrive at any time from outside
   (wrist, palm, fingers) and of targets sharing a ``sync`` label are then
   slowed by :meth:`~asmm.control.settings.LoopParameters.time_scaled` with the
   ratio of their predicted arrival to the latest one (but not below
-  :data:`MIN_TIME_SCALE`), so that they arrive together.  A moving target is tracked, not synchronised.
+  :data:`MIN_TIME_SCALE`), so that they arrive together; a wrist waits only for the other wrist
+  (a slower palm or fingers finish after it).  A moving target is tracked, not synchronised.
 * **Co-articulation.**  A target is handed over at its time whatever the
   state of the previous one, and the loop's filter carries the motion over.
 * A gesture ends when all its targets have been handed over and every
@@ -34,7 +35,6 @@ clock, with targets that arrive at any time from outside
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -49,8 +49,9 @@ from ..kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
 from ..kinematics.hand import FINGER_NAMES, PALM_NORMALS
 from ..motion import Caption, Motion, TargetMark
 from .program import Expressivity, Gesture, HandTarget, MotorProgram
-from .hands import meeting_targets
-from .targets import hand_shape, palm_direction
+from .hands import meet_hands
+from .units import Unit, apply_unit, dry_run, position_reached, unit_arrived
+from .targets import hand_shape
 
 __all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE"]
 
@@ -58,34 +59,12 @@ __all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE"]
 #: that already faces the right way) keeps enough speed to hold it while the arm moves.
 MIN_TIME_SCALE = 0.2
 
+#: The units that move a wrist (synchronised with each other only, see Scheduler._synchronise).
+_WRIST_PARTS = ("position", "rest")
+
 #: Accepted control periods [s]: finer is slow for nothing, coarser makes the loops overshoot.
 DT_RANGE = (0.001, 0.05)
 
-
-@dataclass
-class _Unit:
-    """One sub-loop that received a target: for the dry run and synchronisation."""
-
-    chain: str
-    part: str  # "position", "rest" (both sub-loops of an arm), "palm" or "shape"
-    group: str
-    params: object
-    target: object
-    path_end: float = 0.0  # a moving target has arrived only once its path has ended [s]
-    source: HandTarget | None = None  # the target of a position unit, for its mark
-    palm_params: object = None  # a rest unit's parameters of the palm sub-loop (it drives both)
-
-    @property
-    def slots(self) -> set:
-        """The (chain, sub-loop) pairs this unit drives: a rest drives both sub-loops of its arm."""
-        parts = ("position", "palm") if self.part == "rest" else (self.part,)
-        return {(self.chain, part) for part in parts}
-
-    def scaled(self, factor: float) -> None:
-        """Slow the unit's loops by ``factor`` (<= 1), see :meth:`LoopParameters.time_scaled`."""
-        self.params = self.params.time_scaled(factor)
-        if self.palm_params is not None:
-            self.palm_params = self.palm_params.time_scaled(factor)
 
 
 class Scheduler:
@@ -219,7 +198,7 @@ class Scheduler:
         ctrl = self._ctrl
         start = self._t
         pending = list(gesture.targets)
-        active_units: list[_Unit] = []
+        active_units: list[Unit] = []
         last_handover = start
         eps = 1e-9
         stepped = False
@@ -232,7 +211,7 @@ class Scheduler:
                 active_units = [u for u in active_units if not (u.slots & replaced)] + units
                 last_handover = self._t
             if not pending and stepped and (self._t - last_handover >= gesture.timeout
-                                            or all(_unit_arrived(ctrl[u.chain], u) for u in active_units)):
+                                            or all(unit_arrived(ctrl[u.chain], u) for u in active_units)):
                 break
             yield
             stepped = True
@@ -284,7 +263,7 @@ class Scheduler:
             self._q[name].append(c.q.copy())
             self._errors[name].append(c.error())
         for m in self._marks:
-            if "end" not in m and m.get("reached_at") is None and _position_reached(ctrl[m["chain"]], m["path_end"]):
+            if "end" not in m and m.get("reached_at") is None and position_reached(ctrl[m["chain"]], m["path_end"]):
                 m["reached_at"] = self._t
 
     def _step(self, ctrl) -> None:
@@ -316,23 +295,23 @@ class Scheduler:
             pos_params, palm_params = arm.neutral_params
             if target.position is not None or target.path is not None:
                 goal = target.position if target.path is None else target.position_at
-                units.append(_Unit(arm_name, "position", "track" if target.moving else group,
+                units.append(Unit(arm_name, "position", "track" if target.moving else group,
                                    expressivity.apply(pos_params), goal, target.path_end, target))
             if target.rest:  # both sub-loops back to the rest angles, each with its own parameters
-                units.append(_Unit(arm_name, "rest", group, expressivity.apply(pos_params), None, 0.0, target,
+                units.append(Unit(arm_name, "rest", group, expressivity.apply(pos_params), None, 0.0, target,
                                    expressivity.apply(palm_params)))
             if target.palm is not None:
-                units.append(_Unit(arm_name, "palm", group, expressivity.apply(palm_params), target.palm))
+                units.append(Unit(arm_name, "palm", group, expressivity.apply(palm_params), target.palm))
             if target.shape is not None:
                 for finger in FINGER_NAMES:
                     name = chain_name(target.side, finger)
                     params = expressivity.apply(ctrl[name].neutral_params)
-                    units.append(_Unit(name, "shape", group, params, target.shape[finger]))
+                    units.append(Unit(name, "shape", group, params, target.shape[finger]))
         kept = []
         for unit in units:  # two targets of one hand handed over together: the later one wins
             kept = [u for u in kept if not (u.slots & unit.slots)] + [unit]
         units = kept
-        _meet_hands(units, ctrl, self.character.height, gesture_expressivity)
+        meet_hands(units, ctrl, self.character.height, gesture_expressivity, horizon, self.dt)
         self._synchronise(units, ctrl, horizon)
         if self.listener is not None:
             self.listener(self._t, list(due), gesture_expressivity, None)
@@ -341,7 +320,7 @@ class Scheduler:
                 self._open_mark(unit.chain, unit.source, ctrl[unit.chain],
                                 position=unit.target if unit.part == "position" and not callable(unit.target) else None,
                                 time_scale=ctrl[unit.chain].time_scale(unit.params))
-            _apply(ctrl[unit.chain], unit, unit.params)
+            apply_unit(ctrl[unit.chain], unit, unit.params)
         return units
 
     def track(self, side: str, position, expressivity: Expressivity | None = None) -> bool:
@@ -374,7 +353,7 @@ class Scheduler:
         if self.listener is not None:
             self.listener(self._t, [source], expressivity, tracker)
         self._open_mark(arm_name, source, arm, moving=True)
-        _apply(arm, _Unit(arm_name, "position", "track", params, tracker, 0.0, source), params)
+        apply_unit(arm, Unit(arm_name, "position", "track", params, tracker, 0.0, source), params)
         return True
 
     def _synchronise(self, units: list, ctrl, horizon: float) -> None:
@@ -386,14 +365,16 @@ class Scheduler:
         groups = {g: us for g, us in groups.items() if len(us) > 1}
         if not groups:
             return
-        arrival = _dry_run(ctrl, units, [u for us in groups.values() for u in us], horizon, self.dt)
+        arrival = dry_run(ctrl, units, [u for us in groups.values() for u in us], horizon, self.dt)
         for us in groups.values():
             times = [arrival[(u.chain, u.part)] for u in us]
             finite = [t for t in times if t is not None and t > 0]
             if not finite:
                 continue
-            latest = max(finite)
+            # a wrist waits for the other wrist, not for a palm or fingers slower than it (they finish after)
+            arms = [t for u, t in zip(us, times) if u.part in _WRIST_PARTS and t is not None and t > 0]
             for u, t in zip(us, times):
+                latest = max(arms, default=0.0) if u.part in _WRIST_PARTS else max(finite)
                 if t is not None and 0 < t < latest:
                     u.scaled(max(t / latest, MIN_TIME_SCALE))
 
@@ -420,80 +401,5 @@ class _Track:
         return self.position
 
 
-def _meet_hands(units: list, ctrl, height: float, expressivity: Expressivity) -> None:
-    """Fixed wrist targets of both hands among ``units`` that meet are moved apart (:func:`meeting_targets`), and a
-    hand given no palm then faces the other (its own direction, the forearm's, would cross the other's)."""
-    fixed = {u.chain: u for u in units if u.part == "position" and not callable(u.target)}
-    right, left = fixed.get(chain_name("right", "arm")), fixed.get(chain_name("left", "arm"))
-    moved = None if right is None or left is None else meeting_targets(right.target, left.target, height)
-    if moved is None:
-        return
-    right.target, left.target = moved
-    for side, unit in (("right", right), ("left", left)):
-        if not any(u.chain == unit.chain and u.part == "palm" for u in units):
-            own = expressivity if unit.source.expressivity is None else unit.source.expressivity
-            units.append(_Unit(unit.chain, "palm", unit.group, own.apply(ctrl[unit.chain].neutral_params[1]),
-                               palm_direction("inward", side)))
-
-
 def _with_dt(params, dt):
     return params if params.dt == dt else params.replace(dt=dt)
-
-
-def _apply(controller, unit: _Unit, params) -> None:
-    if unit.part == "position":
-        controller.set_position(unit.target, params)
-    elif unit.part == "rest":
-        controller.set_rest(params, unit.palm_params)
-    elif unit.part == "palm":
-        controller.set_palm(unit.target, params)
-    else:
-        controller.set_target(unit.target, params)
-
-
-def _position_reached(arm, path_end: float) -> bool:
-    """The wrist is within tolerance of its target (every joint of a resting arm within tolerance of rest), and a
-    moving target has reached the end of its path."""
-    if arm.resting:
-        return arm.rest_reached()
-    return arm.time_on_target() >= path_end - 1e-9 and arm.position_reached()
-
-
-def _unit_arrived(controller, unit: _Unit, posture: bool = True) -> bool:
-    """Reached, or come to rest as near as the loop gets (a palm orientation beyond the joint limits, say).
-
-    A wrist has arrived once the swivel has found its natural posture too (or comes no nearer), unless
-    ``posture`` is False (the synchronisation's prediction: the hands arrive together, the elbows settle after).
-    """
-    part = unit.part
-    if part == "position":
-        wrist = _position_reached(controller, unit.path_end) or (
-            controller.time_on_target() >= unit.path_end and controller.position_settled())
-        return wrist and (not posture or controller.posture_settled())
-    if part == "rest":
-        return controller.rest_reached() or controller.rest_settled()
-    if part == "palm":
-        return controller.palm_reached() or controller.palm_settled()
-    return controller.reached() or controller.settled()
-
-
-def _dry_run(ctrl, handed: list, units: list, horizon: float, dt: float) -> dict:
-    """Predicted arrival time [s] of each (chain, part) of ``units`` (None if not within ``horizon``).
-
-    The controllers of ``units`` are copied, given every target of ``handed``
-    that concerns them, and run ahead.
-    """
-    copies = {name: ctrl[name].copy() for name in {u.chain for u in units}}
-    for unit in handed:
-        if unit.chain in copies:
-            _apply(copies[unit.chain], unit, unit.params)
-    arrival = {(u.chain, u.part): None for u in units}
-    steps = int(np.ceil(horizon / dt))
-    for k in range(1, steps + 1):
-        step_controllers(copies.values())
-        for u in units:
-            if arrival[(u.chain, u.part)] is None and _unit_arrived(copies[u.chain], u, posture=False):
-                arrival[(u.chain, u.part)] = k * dt
-        if all(v is not None for v in arrival.values()):
-            break
-    return arrival

@@ -7,7 +7,8 @@ never the controllers that made it:
   inside the body's core (:func:`~asmm.kinematics.volumes.limb_intrusions`);
 * :func:`elbow_asymmetry`: how far the left elbow is from the mirror image of
   the right one [m] at a time;
-* :func:`rest_error`: how far each arm joint is from its rest angle at a time.
+* :func:`rest_error`: how far each arm joint is from its rest angle at a time;
+* :func:`hands_gap`: how far apart the two hands' capsules are, frame by frame.
 """
 
 from __future__ import annotations
@@ -16,10 +17,10 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from ..kinematics.presets import ARM_REST, SIDES, chain_name, mirror_vectors
-from ..kinematics.volumes import CORE_MARGIN, limb_intrusions
+from ..kinematics.volumes import CORE_MARGIN, capsule_contact, limb_capsules, limb_intrusions
 from .motion import Motion
 
-__all__ = ["intrusion_frames", "elbow_asymmetry", "rest_error"]
+__all__ = ["intrusion_frames", "elbow_asymmetry", "rest_error", "hands_gap"]
 
 #: Index of the elbow joint in an arm chain.
 _ELBOW = 3
@@ -69,3 +70,14 @@ def rest_error(motion: Motion, time: float) -> dict:
     """Largest distance of a joint of each arm from its rest angle at ``time`` [s]: side -> [rad]."""
     i = _frame(_check(motion), time)
     return {side: float(np.max(np.abs(motion.q[chain_name(side, "arm")][i] - ARM_REST))) for side in SIDES}
+
+
+def hands_gap(motion: Motion) -> np.ndarray:
+    """The gap between the two hands' capsules (wrist centre to the middle finger's knuckle, the radii of
+    :func:`~asmm.kinematics.volumes.limb_capsules`), surface to surface, at each frame [m], shape (T,):
+    negative where they are inside each other."""
+    frames = _check(motion).bone_frames()
+    radii = limb_capsules("right")[2].radii(motion.character.height)
+    axes = {side: (frames[f"{side}_wrist"][:, :3, 3], frames[f"{side}_middle1"][:, :3, 3]) for side in SIDES}
+    (a0, a1), (b0, b1) = axes["right"], axes["left"]
+    return np.array([capsule_contact((a0[i], a1[i], *radii), (b0[i], b1[i], *radii))[0] for i in range(motion.n_frames)])

@@ -30,7 +30,7 @@ from scipy.signal import butter, sosfiltfilt
 from ..errors import InvalidInputError
 from ..validation import as_float_array, check_positive
 
-__all__ = ["LOWPASS_HZ", "SPAN_SHARE", "lowpass", "movement_span", "path_ratio", "largest_deviation", "minimum_jerk_path",
+__all__ = ["LOWPASS_HZ", "SPAN_SHARE", "TREMOR_HZ", "tremor", "lowpass", "movement_span", "path_ratio", "largest_deviation", "minimum_jerk_path",
            "log_dimensionless_jerk", "jerk_gap", "peak_time", "flat_share", "peak_acceleration", "fitts_fit", "power_law_fit",
            "MovementMeasures", "measure_movement", "Movement", "movements"]
 
@@ -215,11 +215,43 @@ def peak_time(speed) -> float:
 
 
 def flat_share(speed, level: float = 0.9) -> float:
-    """Share of the movement (:func:`movement_span`) with the speed above ``level`` of its peak (0.23 for minimum jerk)."""
+    """Share of the movement (:func:`movement_span`) with the speed above ``level`` of its peak (0.26 for minimum jerk).
+
+    Both times are measured between the samples (the speed interpolated linearly, 20 points a sample), so that
+    the share of a movement of 45 samples does not jump by a sample's 2 %.
+
+    Examples
+    --------
+    >>> p = np.linspace(0.0, 1.0, 46)
+    >>> round(flat_share(30 * p**2 * (1 - p)**2), 3)   # minimum jerk at 50 Hz over 0.9 s (0.257 finely sampled)
+    0.255
+    """
     speed = np.asarray(speed, dtype=np.float64).ravel()
-    first, last = movement_span(speed)
-    part = speed[first:last + 1]
-    return float(np.mean(part > level * speed.max()))
+    movement_span(speed)  # (checks the speed)
+    fine = np.interp(np.linspace(0.0, speed.size - 1.0, 20 * (speed.size - 1) + 1), np.arange(speed.size), speed)
+    first, last = movement_span(fine)
+    return float(np.mean(fine[first:last + 1] > level * fine.max()))
+
+
+#: Frequency [Hz] above which a hand at rest is trembling (:func:`tremor`).
+TREMOR_HZ = 5.0
+
+
+def tremor(points, dt: float, cutoff: float = TREMOR_HZ) -> float:
+    """RMS distance [m] of the positions from themselves low-passed at ``cutoff``: the motion above it.
+
+    A hand at rest should not tremble: under 1 mm above 5 Hz.
+
+    Examples
+    --------
+    >>> t = np.arange(0.0, 2.0, 0.02)
+    >>> drifting = np.c_[np.zeros_like(t), np.zeros_like(t), 0.001 * t]   # 1 mm/s, slowly
+    >>> shaking = drifting + np.c_[0.002 * np.sin(2 * np.pi * 12.0 * t), np.zeros_like(t), np.zeros_like(t)]
+    >>> tremor(drifting, 0.02) < 1e-5, round(tremor(shaking, 0.02) * 1000, 1)
+    (True, 1.4)
+    """
+    points = _points(points, least=3)
+    return float(np.sqrt(np.mean(np.sum((points - lowpass(points, dt, cutoff)) ** 2, axis=1))))
 
 
 def peak_acceleration(points, dt: float, cutoff: float = LOWPASS_HZ) -> float:
