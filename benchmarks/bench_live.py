@@ -29,15 +29,16 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from asmm.control.cache import wrist_maps
-from asmm.control.controllers import ArmController, step_controllers
+from asmm.character.arm_controller import ArmController
+from asmm.character.cache import wrist_maps
+from asmm.character.stepping import step_controllers
 import asmm.gestures.scheduler as scheduler_module
+from asmm.character.body import Character
 from asmm.gestures.gesture_file import load_gesture_file
 from asmm.gestures.program import HandTarget
 from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import hand_shape, place_position
 from asmm.gestures.wall_clock import WallClock
-from asmm.kinematics.body import Character
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -34,8 +34,9 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from asmm.animation import demo_program
-from asmm.control.cache import wrist_maps
-from asmm.control.controllers import ARM_PARAMETERS
+from asmm.character.body import Character
+from asmm.character.cache import wrist_maps
+from asmm.character.parameters import ARM_PARAMETERS
 from asmm.gestures import load_gesture_file
 from asmm.gestures.program import (
     EXPRESSIVITY_PRESETS,
@@ -54,7 +55,6 @@ from asmm.gestures.targets import (
     palm_direction,
     place_position,
 )
-from asmm.kinematics.body import Character
 from asmm.motion.posture import elbow_asymmetry, hands_gap, intrusion_frames, rest_error
 from asmm.motion.quality import fitts_fit, measure_movement, movements
 
@@ -332,8 +332,8 @@ def leaving_rest_report(character, scheduler):
     how closely its first 0.3 s follow the direction asked (the cosine between the direction to the target and
     the wrist's displacement over each step), and the time a hand-over from rest takes with the copy run ahead.
     """
-    from asmm.control.controllers import ArmController
-    from asmm.kinematics.hand import PALM_NORMALS
+    from asmm.character.arm_controller import ArmController
+    from asmm.character.hand import PALM_NORMALS
 
     arm = character.arm("right")
     reachable_places = [p for p in places() if reachable(character, place_position(character, p))]

@@ -25,11 +25,11 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from asmm import human_arm
+from asmm.character.changes import BODY_CHANGES, changed_arm
 from asmm.control import ASMM, OnlineLearning, SensoryMotorLoop, learn_asmm_map
 from asmm.control.online import OnlineDirection
 from asmm.control.parametric import OnlineMLP, fit_mlp
 from asmm.experiments.adaptation import PHASES, AdaptSettings, _sequence, _stream, reach_metrics
-from asmm.kinematics.changes import BODY_CHANGES, changed_arm
 
 
 def _row(name: str, metrics: list, window: int) -> str:

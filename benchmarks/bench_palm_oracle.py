@@ -4,7 +4,7 @@ For each of the 120 palm targets of ``benchmarks/bench_motion.py`` (the 20
 places within 95 % of the right wrist's reach times the six named palm
 orientations) it asks :func:`asmm.experiments.palm_oracle.palm_oracle` for
 the smallest palm error any posture of the right arm within the AAOS joint
-ranges (:data:`asmm.kinematics.presets.ARM_RANGES_DEG`) reaches with the
+ranges (:data:`asmm.character.arm.ARM_RANGES_DEG`) reaches with the
 wrist centre at the place, and which joint limits that best posture presses
 against.  It prints
 
@@ -41,10 +41,10 @@ from collections import Counter
 
 import numpy as np
 
+from asmm.character.arm import ARM_JOINT_NAMES, ARM_RANGES_DEG
+from asmm.character.body import Character
 from asmm.experiments.palm_oracle import WRIST_TOLERANCE, oracle_table, palm_oracle, reachable_places, swivel_oracle
 from asmm.gestures.targets import PALM_ORIENTATIONS, palm_direction, place_position
-from asmm.kinematics.body import Character
-from asmm.kinematics.presets import ARM_JOINT_NAMES, ARM_RANGES_DEG
 
 #: A pair the oracle cannot bring within this palm error [deg] is "unreachable".
 THRESHOLD = 5.0
@@ -183,11 +183,11 @@ def main():
 
 def play(character, rows):
     """Play the pairs of ``rows`` with the character (as bench_motion.py) and print how near the oracle it comes."""
-    from asmm.control.cache import wrist_maps
+    from asmm.character.cache import wrist_maps
     from asmm.gestures.program import Gesture, HandTarget, MotorProgram
-    from asmm.control.posture import SwivelPosture
+    from asmm.character.swivel import SwivelPosture
     from asmm.gestures.scheduler import Scheduler
-    from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+    from asmm.character.volumes import OBSTACLE_PARTS, body_ellipsoids
 
     start = time.perf_counter()
     maps, _ = wrist_maps(character)

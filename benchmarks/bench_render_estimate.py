@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from asmm.animation import demo_program
+from asmm.character.body import Character
 from asmm.estimates import render_estimate
 from asmm.gestures.scheduler import Scheduler
-from asmm.kinematics.body import Character
 from asmm.render import write_videos
 
 

@@ -17,9 +17,9 @@ import time
 from pathlib import Path
 
 from asmm.animation import demo_program
-from asmm.control.cache import wrist_maps
+from asmm.character.body import Character
+from asmm.character.cache import wrist_maps
 from asmm.gestures.scheduler import Scheduler
-from asmm.kinematics.body import Character
 from asmm.render import video, write_videos
 
 

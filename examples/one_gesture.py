@@ -5,15 +5,15 @@
 The right hand goes to the chest, palm inward, in a V shape, while the left
 hand goes to the chin, palm down, flat; both targets share a sync label so
 that the two hands arrive together.  The arms are driven by GSMM here
-(no learned maps needed); pass the maps of ``asmm.control.cache.wrist_maps``
+(no learned maps needed); pass the maps of ``asmm.character.cache.wrist_maps``
 to ``animate`` for ASMM.
 """
 
 import sys
 
 from asmm.animation import animate
+from asmm.character.body import Character
 from asmm.gestures import Gesture, HandTarget, MotorProgram, hand_shape, palm_direction, place_position
-from asmm.kinematics.body import Character
 
 OUT_DIR = "out/one_gesture"
 FPS = 25

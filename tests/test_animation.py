@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 
 from asmm.animation import animate, demo_program
+from asmm.character.body import Character
 from asmm.gestures import Gesture, HandTarget, MotorProgram, Scheduler, load_gesture_file
-from asmm.kinematics.body import Character
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 CHARACTER = Character()

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from asmm.character.body import Character
+from asmm.character.hand import FINGER_NAMES, human_finger
 from asmm.errors import InvalidInputError
-from asmm.kinematics.body import Character
-from asmm.kinematics.hand import FINGER_NAMES, human_finger
 
 MIRROR = np.diag([-1.0, 1.0, 1.0])
 

@@ -12,7 +12,7 @@ glm = pytest.importorskip("glm")
 import asmm.export.bvh as bvh_module  # noqa: E402
 from asmm.errors import InvalidInputError  # noqa: E402
 from asmm.export import write_bvh  # noqa: E402
-from asmm.kinematics.body import Character  # noqa: E402
+from asmm.character.body import Character  # noqa: E402
 from asmm.motion import Motion  # noqa: E402
 
 T = 30

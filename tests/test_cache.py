@@ -1,10 +1,9 @@
 import numpy as np
 import pytest
 
+from asmm.character.arm import arm_wrist_chain, human_arm
+from asmm.character.cache import CacheRepairWarning, cache_dir, cached_map, map_cache_path
 from asmm.control import LearningSettings
-from asmm.control.cache import CacheRepairWarning, cache_dir, cached_map, map_cache_path
-from asmm.kinematics import human_arm
-from asmm.kinematics.presets import arm_wrist_chain
 
 SMALL = LearningSettings(n_samples=300, batch_size=128)
 

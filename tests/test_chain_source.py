@@ -3,14 +3,15 @@ import os
 import pytest
 
 from asmm.chain_source import ChainSource
+from asmm.character import arm as arm_preset
+from asmm.character.arm import human_arm
 from asmm.control import ROBOT_LEARNING, ROBOT_LOOP, LearningSettings, LoopParameters
 from asmm.errors import InvalidInputError
-from asmm.kinematics import human_arm, presets
 
 
 def test_the_arm_preset_at_the_reference_height_by_default():
     source = ChainSource()
-    assert not source.is_robot and source.height is None and source.arm_height == presets.REFERENCE_HEIGHT
+    assert not source.is_robot and source.height is None and source.arm_height == arm_preset.REFERENCE_HEIGHT
     arm = source.load()
     assert arm.name == "right_arm" and arm.geometry_digest() == human_arm().geometry_digest()
     assert source.defaults() == (LearningSettings(), LoopParameters())  # the paper's
@@ -24,7 +25,7 @@ def test_a_height_is_checked_and_scales_the_arm():
 
 
 def test_the_reference_height_is_read_where_it_is_declared(monkeypatch):
-    monkeypatch.setattr(presets, "REFERENCE_HEIGHT", 1.6)
+    monkeypatch.setattr(arm_preset, "REFERENCE_HEIGHT", 1.6)
     assert ChainSource().arm_height == 1.6 and ChainSource().load().geometry_digest() == human_arm(1.6).geometry_digest()
 
 

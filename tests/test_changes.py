@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from asmm import human_arm
+from asmm.character.arm import FOREARM_FRACTION, WRIST_FRAME
+from asmm.character.changes import BODY_CHANGES, TOOL_LENGTH, changed_arm
 from asmm.errors import InvalidInputError
-from asmm.kinematics.changes import BODY_CHANGES, TOOL_LENGTH, changed_arm
-from asmm.kinematics.presets import FOREARM_FRACTION, WRIST_FRAME
 
 
 def test_each_change_alters_what_it_says():

@@ -349,7 +349,7 @@ def test_reach_does_not_write_over_the_urdf_its_map_needs(tmp_path, capsys):
     # yourdfpy is the optional asmm[urdf] extra, in the test extra that .ci/run installs: skipped only where it was not installed
     pytest.importorskip("yourdfpy")
     from asmm.control import LearningSettings, learn_asmm_map
-    from asmm.kinematics.presets import human_arm
+    from asmm.character.arm import human_arm
     from asmm.kinematics.urdf import load_urdf, write_urdf
 
     urdf = write_urdf(human_arm(), tmp_path / "robot.urdf")

@@ -84,14 +84,14 @@ def test_every_other_option_with_a_default_shows_it():
 
 
 def test_a_default_changed_in_one_place_is_the_one_the_help_shows(monkeypatch):
-    from asmm.kinematics import presets
+    from asmm.character import arm as arm_preset
     from asmm.render import camera, checks
 
     runs = next(f for f in dataclasses.fields(ReproduceSettings) if f.name == "runs")
     monkeypatch.setattr(runs, "default", 7)  # where the protocol's runs are declared
     monkeypatch.setattr(settings, "ROBOT_LEARNING", dataclasses.replace(settings.ROBOT_LEARNING, n_neighbors=99))
     monkeypatch.setattr(settings, "ROBOT_LOOP", settings.ROBOT_LOOP.replace(tolerance="10%"))
-    monkeypatch.setattr(presets, "REFERENCE_HEIGHT", 1.6)
+    monkeypatch.setattr(arm_preset, "REFERENCE_HEIGHT", 1.6)
     monkeypatch.setattr(checks, "DEFAULT_FPS", 30)
     monkeypatch.setattr(camera, "DEFAULT_SIZE", (640, 480))
     monkeypatch.setattr(camera, "DEFAULT_VIEW", "side")

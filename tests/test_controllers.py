@@ -1,11 +1,12 @@
 import numpy as np
 import pytest
 
-from asmm.control.controllers import AngleController, ArmController
+from asmm.character.arm_controller import ArmController
+from asmm.character.body import Character
+from asmm.character.fingers import AngleController
+from asmm.character.hand import PALM_NORMALS
 from asmm.errors import InvalidInputError
 from asmm.gestures.targets import palm_direction, place_position
-from asmm.kinematics.body import Character
-from asmm.kinematics.hand import PALM_NORMALS
 
 CHARACTER = Character()
 
@@ -61,7 +62,8 @@ def test_a_blocked_reach_settles_by_the_stall_rule():
 
 
 def test_fingers_stepped_together_move_as_stepped_one_by_one():
-    from asmm.control.controllers import FINGER_PARAMETERS, step_controllers
+    from asmm.character.parameters import FINGER_PARAMETERS
+    from asmm.character.stepping import step_controllers
 
     fingers = Character().fingers("right")
     rng = np.random.default_rng(0)
@@ -86,8 +88,8 @@ def test_fingers_stepped_together_move_as_stepped_one_by_one():
 
 
 def test_rows_stepped_together_must_share_all_but_their_time_scale():
-    from asmm.control.controllers import FINGER_PARAMETERS
-    from asmm.control.loop import RowParameters
+    from asmm.character.parameters import FINGER_PARAMETERS
+    from asmm.control.loop_state import RowParameters
 
     rows = RowParameters.stack([FINGER_PARAMETERS, FINGER_PARAMETERS.time_scaled(2.0)])
     assert rows.max_speed.tolist() == [FINGER_PARAMETERS.max_speed, 2 * FINGER_PARAMETERS.max_speed]
@@ -107,7 +109,7 @@ def _run(ctrl, steps):
 
 def _between(a, b, palm=None):
     """A GSMM arm with the body, at rest at ``a``, then sent to ``b``: the wrist positions of the second reach."""
-    from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+    from asmm.character.volumes import OBSTACLE_PARTS, body_ellipsoids
 
     arm = CHARACTER.arm("right")
     ctrl = ArmController(arm, None, PALM_NORMALS["right"], body=body_ellipsoids(CHARACTER.height, OBSTACLE_PARTS))
@@ -179,7 +181,7 @@ def test_at_a_target_out_of_reach_the_hand_comes_to_rest():
 def test_a_rest_goes_back_to_the_rest_posture_with_one_speed_peak():
     from scipy.signal import find_peaks
 
-    from asmm.kinematics.presets import ARM_REST
+    from asmm.character.arm import ARM_REST
 
     arm = CHARACTER.arm("right")
     ctrl = ArmController(arm, None, PALM_NORMALS["right"])
@@ -199,7 +201,7 @@ def test_a_reach_from_rest_leaves_it_smoothly(place):
     # from the hanging arm a straight line cannot be followed (the first steps went sideways, then back: jerk
     # gap about -2.2 below minimum jerk, path ratio 1.3 with the true gradient); the arm now follows a smooth
     # joint-space way to the posture its own loop finds on a copy
-    from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+    from asmm.character.volumes import OBSTACLE_PARTS, body_ellipsoids
     from asmm.motion.quality import measure_movement
 
     arm = CHARACTER.arm("right")
@@ -213,8 +215,8 @@ def test_a_reach_from_rest_leaves_it_smoothly(place):
 
 def _hands_to_one_point(together: bool):
     """Both GSMM arms sent to one point in front of the chest; the smallest gap between their capsules [m]."""
-    from asmm.control.controllers import step_controllers
-    from asmm.kinematics.volumes import capsule_contact
+    from asmm.character.stepping import step_controllers
+    from asmm.character.volumes import capsule_contact
 
     arms = {side: ArmController(CHARACTER.arm(side), None, PALM_NORMALS[side]) for side in ("right", "left")}
     for arm in arms.values():

@@ -2,6 +2,9 @@ import numpy as np
 import pytest
 
 from asmm import BlackBoxChain, InvalidInputError, human_arm
+from asmm.character.arm import DISTAL_JOINTS, POSITION_JOINTS, arm_wrist_chain, swivel_shoulder
+from asmm.character.hand import PALM_NORMALS
+from asmm.character.palm import PalmNormalGradient
 from asmm.control import (
     GSMM,
     AngleGradient,
@@ -12,12 +15,9 @@ from asmm.control import (
     LearningSettings,
     LoopParameters,
     LoopState,
-    PalmNormalGradient,
     SensoryMotorLoop,
     learn_asmm_map,
 )
-from asmm.kinematics.hand import PALM_NORMALS
-from asmm.kinematics.presets import DISTAL_JOINTS, POSITION_JOINTS, arm_wrist_chain, swivel_shoulder
 
 ARM = human_arm()
 
@@ -168,9 +168,9 @@ def test_a_users_direction_model_drives_the_loop():
 
 def _palm_up_after_palm_down(character, place):
     """An arm (GSMM wrist, body volumes, natural posture) brought to ``place`` palm down, then asked for palm up."""
-    from asmm.control.controllers import ArmController
+    from asmm.character.arm_controller import ArmController
     from asmm.gestures.targets import palm_direction, place_position
-    from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
+    from asmm.character.volumes import OBSTACLE_PARTS, body_ellipsoids
 
     arm = character.arm("right")
     body = body_ellipsoids(character.height, OBSTACLE_PARTS)
@@ -193,7 +193,7 @@ def test_palm_up_from_palm_down_is_reached_as_near_as_the_oracle(place):
     # into its stop, 90 deg off): the look-ahead picks the turn with room
     from asmm.experiments.palm_oracle import palm_oracle
     from asmm.gestures.targets import palm_direction
-    from asmm.kinematics.body import Character
+    from asmm.character.body import Character
 
     character = Character()
     ctrl, wrist = _palm_up_after_palm_down(character, place)
@@ -224,7 +224,7 @@ def test_the_look_ahead_keeps_the_wrist_and_beats_the_current_posture():
 def test_the_look_ahead_picks_the_same_posture_whatever_the_swivel_it_starts_from():
     """Mirrored or not, the palm's goal for a wrist and a palm target does not depend on the path: two postures of
     one wrist that differ by a swivel turn (a multiple of the look-ahead's step) lead to the same goal posture."""
-    from asmm.control.posture import SwivelPosture
+    from asmm.character.swivel import SwivelPosture
 
     model = PalmNormalGradient(ARM, PALM_NORMALS["right"], posture=SwivelPosture(ARM))
     rng = np.random.default_rng(2)
@@ -248,7 +248,7 @@ def test_the_look_ahead_picks_the_same_posture_whatever_the_swivel_it_starts_fro
 
 
 def test_without_the_swivel_the_palm_turns_the_distal_joints_only():
-    from asmm.control.posture import SwivelPosture
+    from asmm.character.swivel import SwivelPosture
 
     q = np.radians([[50.0, 10.0, 20.0, 80.0, 10.0, 0.0, 0.0]])
     target = np.array([[0.0, 0.0, 1.0]])

@@ -14,12 +14,12 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from asmm.character.body import Character
 from asmm.errors import GestureFileError, InvalidInputError
 from asmm.gestures import gesture_file
 from asmm.gestures.gesture_file import load_gesture_file, parse_gesture_text
 from asmm.gestures.program import EXPRESSIVITY_PRESETS, Expressivity, Gesture, MotorProgram
 from asmm.gestures.targets import HAND_SHAPES, PALM_ORIENTATIONS, hand_shape, palm_direction, place_position
-from asmm.kinematics.body import Character
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"

@@ -163,7 +163,7 @@ def test_one_start_is_shared_by_every_target():
 
 def test_speed_in_the_sensory_space_makes_the_approach_more_alike_across_postures():
     """With ``sensitivity`` the gain follows the observed closing rate: the time from 8 cm to 1 cm varies less."""
-    from asmm.kinematics.presets import arm_wrist_chain
+    from asmm.character.arm import arm_wrist_chain
 
     wrist = arm_wrist_chain(human_arm())
     rng = np.random.default_rng(3)

@@ -562,8 +562,8 @@ def _measured(command, stderr_path):
 
 # ---------------------------------------------------------------------- the cache and the chain of a map
 def test_a_map_of_the_left_arm_is_refused_for_the_right_one(tmp_path, capsys):
-    from asmm.control.cache import CacheRepairWarning, cached_map, map_cache_path
-    from asmm.kinematics.presets import arm_wrist_chain
+    from asmm.character.cache import CacheRepairWarning, cached_map, map_cache_path
+    from asmm.character.arm import arm_wrist_chain
 
     small = LearningSettings(n_samples=100, batch_size=64)
     right, left = arm_wrist_chain(human_arm()), arm_wrist_chain(human_arm(side="left"))
@@ -655,7 +655,7 @@ def test_the_render_estimate_and_the_bounds_of_a_program():
     from asmm.animation import demo_program, duration_bounds
     from asmm.estimates import render_estimate
     from asmm.gestures.scheduler import Scheduler
-    from asmm.kinematics.body import Character
+    from asmm.character.body import Character
 
     character = Character()
     program = demo_program(character)

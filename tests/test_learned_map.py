@@ -176,7 +176,7 @@ def test_a_map_of_a_robot_refuses_the_robot_changed_since(tmp_path):
     from dataclasses import replace
 
     from asmm.errors import ModelFileError
-    from asmm.kinematics.presets import human_arm
+    from asmm.character.arm import human_arm
     from asmm.kinematics.urdf import load_urdf, write_urdf
 
     path = write_urdf(human_arm(), tmp_path / "robot.urdf")

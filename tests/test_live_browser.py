@@ -11,7 +11,7 @@ import pytest
 # an optional extra (asmm[urdf]/asmm[live]/bvhio), in the test extra that .ci/run installs: skipped only where it was not installed
 pytest.importorskip("viser")
 
-from asmm.kinematics.body import Character  # noqa: E402
+from asmm.character.body import Character  # noqa: E402
 from asmm.render.shading import COLOURS  # noqa: E402
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

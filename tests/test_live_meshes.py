@@ -1,7 +1,7 @@
 import numpy as np
 
-from asmm.kinematics.body import Character
-from asmm.kinematics.volumes import body_ellipsoids, limb_capsules
+from asmm.character.body import Character
+from asmm.character.volumes import body_ellipsoids, limb_capsules
 from asmm.live.meshes import LimbMeshes, body_meshes, colour_u8, unit_sphere
 from asmm.render.shading import COLOURS
 
@@ -49,7 +49,7 @@ def test_a_pose_moves_the_vertices():
 
 
 def test_the_palm_shows_on_the_palm_face_only():
-    from asmm.kinematics.hand import PALM_NORMALS
+    from asmm.character.hand import PALM_NORMALS
 
     character = Character()
     limbs = LimbMeshes(character)

@@ -1,13 +1,13 @@
 import numpy as np
 import pytest
 
+from asmm.character.body import Character
 from asmm.errors import InvalidInputError
 from asmm.fileio import MANIFEST, TMP_MARK
 from asmm.gestures.gesture_file import load_gesture_file
 from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import place_position
 from asmm.gestures.wall_clock import WallClock
-from asmm.kinematics.body import Character
 from asmm.live import recording as recording_module
 from asmm.live.recording import save_recording
 

@@ -10,7 +10,7 @@ pytest.importorskip("viser")
 
 from asmm.errors import InvalidInputError  # noqa: E402
 from asmm.gestures.targets import hand_shape, place_position  # noqa: E402
-from asmm.kinematics.body import Character  # noqa: E402
+from asmm.character.body import Character  # noqa: E402
 from asmm.live.server import LiveViewer, gesture_files, is_loopback, place_names  # noqa: E402
 
 CHARACTER = Character()

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from asmm.animation import demo_program
+from asmm.character.body import Character
+from asmm.character.cache import wrist_maps
 from asmm.control import LearningSettings
-from asmm.control.cache import wrist_maps
 from asmm.errors import InvalidInputError
 from asmm.gestures import Scheduler, load_gesture_file
-from asmm.kinematics.body import Character
 from asmm.motion.posture import elbow_asymmetry, hands_gap, intrusion_frames, rest_error
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

@@ -2,12 +2,12 @@ import numpy as np
 import pytest
 
 from asmm import human_arm
+from asmm.character.arm import arm_wrist_chain
+from asmm.character.arm_controller import ArmController
+from asmm.character.changes import changed_arm
 from asmm.control import ASMM, LearningSettings, OnlineLearning, learn_asmm_map
-from asmm.control.controllers import ArmController
 from asmm.control.online import OnlineDirection
 from asmm.errors import InvalidInputError
-from asmm.kinematics.changes import changed_arm
-from asmm.kinematics.presets import arm_wrist_chain
 
 
 @pytest.fixture(scope="module")

@@ -3,6 +3,9 @@
 import numpy as np
 import pytest
 
+from asmm.character.arm import WRIST_FRAME
+from asmm.character.body import Character
+from asmm.character.hand import PALM_NORMALS
 from asmm.errors import InvalidInputError
 from asmm.experiments.palm_oracle import (
     LIMIT_TOLERANCE,
@@ -14,9 +17,6 @@ from asmm.experiments.palm_oracle import (
     swivel_oracle,
 )
 from asmm.gestures.targets import palm_direction, place_position
-from asmm.kinematics.body import Character
-from asmm.kinematics.hand import PALM_NORMALS
-from asmm.kinematics.presets import WRIST_FRAME
 
 STARTS = 8
 

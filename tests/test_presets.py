@@ -1,17 +1,10 @@
 import numpy as np
 import pytest
 
+from asmm.character.arm import WRIST_FRAME, chain_name, human_arm, other_side, split_chain_name, swivel_shoulder
+from asmm.character.body import Character
 from asmm.errors import InvalidInputError
-from asmm.kinematics.body import Character
-from asmm.kinematics.presets import (
-    WRIST_FRAME,
-    chain_name,
-    human_arm,
-    mirror_vectors,
-    other_side,
-    split_chain_name,
-    swivel_shoulder,
-)
+from asmm.kinematics.mirror import mirror_vectors
 
 CHARACTER = Character()
 

@@ -6,10 +6,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from asmm.character.arm import human_arm
 from asmm.control import GSMM
 from asmm.errors import InvalidInputError
 from asmm.export import write_trajectory
-from asmm.kinematics import human_arm
 
 
 def test_the_trajectory_has_a_row_per_step_with_the_end_point_and_distance(tmp_path):

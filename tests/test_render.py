@@ -3,8 +3,8 @@ import pytest
 
 import imageio.v3 as iio
 
+from asmm.character.body import Character
 from asmm.errors import InvalidInputError
-from asmm.kinematics.body import Character
 from asmm.motion import Caption, Motion, TargetMark
 from asmm.render import (
     plot_errors,

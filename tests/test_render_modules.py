@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import asmm.render
+from asmm.character.body import Character
 from asmm.errors import InvalidInputError
-from asmm.kinematics.body import Character
 from asmm.render.checks import check_output_path, check_size, check_time
 from asmm.render.outlines import N_VERTICES, capsule_polygons, convex_hull, pad_polygon
 from asmm.render.scene import FrameRenderer

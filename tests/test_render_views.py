@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import asmm.render.limbs as limbs
+from asmm.character.body import Character
+from asmm.character.hand import PALM_NORMALS
+from asmm.character.volumes import body_ellipsoids
 from asmm.errors import InvalidInputError
-from asmm.kinematics.body import Character
-from asmm.kinematics.hand import PALM_NORMALS
-from asmm.kinematics.volumes import body_ellipsoids
 from asmm.motion import Motion
 from asmm.render import render_frame, write_video
 from asmm.render.camera import FRAME_MARGINS, VIEWS, view_camera

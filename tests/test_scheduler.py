@@ -1,13 +1,13 @@
 import numpy as np
 import pytest
 
+from asmm.character.arm import ARM_REST, arm_wrist_chain
+from asmm.character.body import Character
 from asmm.control import LearningSettings, learn_asmm_map
 from asmm.errors import InvalidInputError
 from asmm.gestures.program import EXPRESSIVITY_PRESETS, Expressivity, Gesture, HandTarget, MotorProgram
 from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import hand_shape, palm_direction, place_position
-from asmm.kinematics.body import Character
-from asmm.kinematics.presets import ARM_REST, arm_wrist_chain
 
 CHARACTER = Character()
 

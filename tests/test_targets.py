@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from asmm.character.arm import SIDES, other_side
+from asmm.character.body import Character
 from asmm.gestures.targets import (
     PALM_ORIENTATIONS,
     PLACE_DEPTHS,
@@ -12,8 +14,7 @@ from asmm.gestures.targets import (
     palm_direction,
     place_position,
 )
-from asmm.kinematics.body import Character
-from asmm.kinematics.presets import SIDES, mirror_vectors, other_side
+from asmm.kinematics.mirror import mirror_vectors
 
 CHARACTER = Character()
 

@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from asmm.control.controllers import ARM_PARAMETERS, ArmController
+from asmm.character.arm_controller import ArmController
+from asmm.character.body import Character
+from asmm.character.hand import PALM_NORMALS
+from asmm.character.parameters import ARM_PARAMETERS
 from asmm.gestures.targets import place_position
 from asmm.gestures.units import Unit, apply_unit, dry_run, run_alone, unit_arrived
-from asmm.kinematics.body import Character
-from asmm.kinematics.hand import PALM_NORMALS
 
 CHARACTER = Character()
 

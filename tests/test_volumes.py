@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from asmm.kinematics.body import Character
-from asmm.kinematics.volumes import (
+from asmm.character.body import Character
+from asmm.character.volumes import (
     LIMB_CAPSULES,
     OBSTACLE_PARTS,
     REFERENCE_HEIGHT,
@@ -210,7 +210,7 @@ def _brute_force_gap(a, b, n=401):
 
 
 def test_capsule_contact_matches_a_dense_sampling_of_both_axes():
-    from asmm.kinematics.volumes import capsule_contact
+    from asmm.character.volumes import capsule_contact
 
     rng = np.random.default_rng(3)
     for _ in range(200):
@@ -224,7 +224,7 @@ def test_capsule_contact_matches_a_dense_sampling_of_both_axes():
 
 
 def test_capsule_contact_of_crossed_and_parallel_capsules():
-    from asmm.kinematics.volumes import capsule_contact
+    from asmm.character.volumes import capsule_contact
 
     crossed = capsule_contact(([-0.1, 0, 0], [0.1, 0, 0], 0.03, 0.03), ([0, -0.1, 0], [0, 0.1, 0], 0.03, 0.03))
     assert crossed[0] == pytest.approx(-0.06)  # the axes meet: overlapping by both radii

@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from asmm.character.body import Character
 from asmm.errors import InvalidInputError
 from asmm.gestures.gesture_file import load_gesture_file, parse_gesture_text
 from asmm.gestures.gesture_writer import gesture_file_text
@@ -12,7 +13,6 @@ from asmm.gestures.program import EXPRESSIVITY_PRESETS, HandTarget
 from asmm.gestures.scheduler import Scheduler
 from asmm.gestures.targets import hand_shape, place_position
 from asmm.gestures.wall_clock import HISTORY_SECONDS, WallClock
-from asmm.kinematics.body import Character
 
 CHARACTER = Character()
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

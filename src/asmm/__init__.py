@@ -10,7 +10,8 @@ neighbours, and the paper's experiments.
 __version__ = "0.1.0"
 
 from .errors import ASMMError, InvalidInputError, ModelFileError  # noqa: E402
-from .kinematics import BlackBoxChain, KinematicChain, human_arm  # noqa: E402
+from .kinematics import BlackBoxChain, KinematicChain  # noqa: E402
+from .character.arm import human_arm  # noqa: E402
 
 __all__ = [
     "__version__",
@@ -36,7 +37,7 @@ _LAZY = {
     "write_urdf": "asmm.kinematics.urdf",
     "GSMM": "asmm.control",
     "ASMM": "asmm.control",
-    "Character": "asmm.kinematics.body",
+    "Character": "asmm.character.body",
     "Scheduler": "asmm.gestures",
 }
 

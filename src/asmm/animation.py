@@ -2,7 +2,7 @@
 
 :func:`animate` plays a :class:`~asmm.gestures.program.MotorProgram` on the
 character with one ASMM per arm (learned on first use and cached, see
-:mod:`asmm.control.cache`) and writes the video (MP4 and GIF), the BVH, still
+:mod:`asmm.character.cache`) and writes the video (MP4 and GIF), the BVH, still
 frames, figures and a short summary.  :func:`demo_program` is the program of
 ``asmm demo``: the figure 11 sequence, a pointing gesture with
 co-articulation, and one gesture played calm and then energetic.
@@ -18,19 +18,19 @@ from pathlib import Path
 
 import numpy as np
 
-from .fileio import atomic_write, fresh_folder
+from .character.arm import SIDES, split_chain_name
+from .character.body import Character
+from .errors import InvalidInputError
+from .estimates import render_estimate
 from .export import write_bvh
+from .fileio import atomic_write, fresh_folder
 from .gestures.program import EXPRESSIVITY_PRESETS, Gesture, HandTarget, MotorProgram
 from .gestures.scheduler import Scheduler
 from .gestures.targets import hand_shape, palm_direction, place_position
-from .kinematics.body import Character
-from .kinematics.presets import SIDES, split_chain_name
 from .motion import Motion
-from .errors import InvalidInputError
-from .estimates import render_estimate
+from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_pngs, write_videos
 from .render.camera import DEFAULT_SIZE, DEFAULT_VIEW, check_view
 from .render.checks import DEFAULT_FPS, check_fps, check_size
-from .render import plot_errors, plot_expressivity, plot_speed_profiles, write_pngs, write_videos
 
 __all__ = ["AnimationResult", "demo_program", "animate", "duration_bounds"]
 

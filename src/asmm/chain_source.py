@@ -18,10 +18,10 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
+from .character import arm
 from .control.settings import chain_defaults
 from .errors import InvalidInputError
 from .fields import format_value, setting
-from .kinematics import presets
 
 __all__ = ["ChainSource"]
 
@@ -31,7 +31,7 @@ def _height(text: str) -> float:
     try:
         return float(text)
     except ValueError:
-        raise InvalidInputError(f"expected a body height in metres like {presets.REFERENCE_HEIGHT:g}, got {text!r}") from None
+        raise InvalidInputError(f"expected a body height in metres like {arm.REFERENCE_HEIGHT:g}, got {text!r}") from None
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ class ChainSource:
     base : str, optional
         With ``urdf``: the link the chain starts from (the robot's root link by default).
     height : float, optional
-        Body height of the arm preset [m], :data:`~asmm.kinematics.presets.REFERENCE_HEIGHT` by
+        Body height of the arm preset [m], :data:`~asmm.character.arm.REFERENCE_HEIGHT` by
         default; refused with ``urdf``.
 
     Raises
@@ -64,7 +64,7 @@ class ChainSource:
     base: str | None = setting(None, help="with --urdf: the link the chain starts from, by default the root link",
                                flag="--base")
     height: float | None = setting(None, help="body height of the arm, not with --urdf", flag="--height", unit="m",
-                                   parse=_height, shown=lambda height: format_value(presets.REFERENCE_HEIGHT))
+                                   parse=_height, shown=lambda height: format_value(arm.REFERENCE_HEIGHT))
 
     def __post_init__(self):
         if self.urdf is not None:
@@ -82,7 +82,7 @@ class ChainSource:
                     raise InvalidInputError(f"{name} must be given with urdf (the human arm has no links to choose), "
                                             f"got {getattr(self, name)!r}")
             if self.height is not None:
-                object.__setattr__(self, "height", presets.check_height(self.height))
+                object.__setattr__(self, "height", arm.check_height(self.height))
 
     @property
     def is_robot(self) -> bool:
@@ -94,7 +94,7 @@ class ChainSource:
         """The body height of the arm preset [m] (``height`` or the reference height), None for a robot."""
         if self.is_robot:
             return None
-        return presets.REFERENCE_HEIGHT if self.height is None else self.height
+        return arm.REFERENCE_HEIGHT if self.height is None else self.height
 
     def load(self):
         """The chain: the URDF robot (read from its file), or the human arm preset of :attr:`arm_height`.
@@ -109,7 +109,7 @@ class ChainSource:
             If the URDF file or a link is not there, or the file is not a URDF robot.
         """
         if not self.is_robot:
-            return presets.human_arm(self.arm_height)
+            return arm.human_arm(self.arm_height)
         from .kinematics.urdf import load_urdf
 
         return load_urdf(self.urdf, tip=self.tip, base=self.base)

@@ -13,7 +13,7 @@ __all__ = ["animate", "demo", "live", "play", "wrist_maps"]
 
 def wrist_maps(character, cache_dir) -> dict:
     """The wrist maps of both arms, learned with a progress bar (first run only) or loaded from the cache."""
-    from ..control.cache import wrist_maps as learned_or_cached
+    from ..character.cache import wrist_maps as learned_or_cached
 
     bars = {}
 
@@ -24,7 +24,7 @@ def wrist_maps(character, cache_dir) -> dict:
 
     import warnings
 
-    from ..control.cache import CacheRepairWarning
+    from ..character.cache import CacheRepairWarning
 
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -84,7 +84,7 @@ def play(program, character, args, warnings=()) -> int:
 def demo(args) -> int:
     """``asmm demo``: the gesture demo."""
     from ..animation import demo_program
-    from ..kinematics.body import Character
+    from ..character.body import Character
 
     character = Character()
     return play(demo_program(character), character, args)
@@ -93,7 +93,7 @@ def demo(args) -> int:
 def animate(args) -> int:
     """``asmm animate``: play a gesture file."""
     from ..gestures import load_gesture_file
-    from ..kinematics.body import Character
+    from ..character.body import Character
 
     character = Character()
     program, warnings = load_gesture_file(args.gesture_file, character)
@@ -105,7 +105,7 @@ def live(args) -> int:
     import logging
     import time
 
-    from ..kinematics.body import Character
+    from ..character.body import Character
     from ..live.server import LiveViewer, check_host, default_gesture_dirs, is_loopback
 
     check_host(args.host)

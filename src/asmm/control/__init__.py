@@ -1,4 +1,8 @@
-"""Control: direction models, the sensory-motor loop, GSMM, ASMM and the learning of ASMM maps."""
+"""Control: direction models, the sensory-motor loop, GSMM, ASMM and the learning of ASMM maps.
+
+The paper's engine, for any chain; the character's controllers and tasks (the palm, the posture, the
+body kept out of the way) are in :mod:`asmm.character`.
+"""
 
 from .asmm import ASMM
 from .direction import (
@@ -7,14 +11,14 @@ from .direction import (
     FiniteDifferenceGradient,
     JacobianGradient,
     LearnedDirection,
-    PalmNormalGradient,
     gradient_model,
 )
 from .gsmm import GSMM
 from .learned_map import ASMMMap
 from .learning import learn_asmm_map
+from .loop import BatchReachResult, ReachResult, SensoryMotorLoop, gain
+from .loop_state import LoopState
 from .online import OnlineDirection, OnlineLearning
-from .loop import BatchReachResult, LoopState, ReachResult, SensoryMotorLoop, gain
 from .settings import ROBOT_LEARNING, ROBOT_LOOP, LearningSettings, LoopParameters
 
 __all__ = [
@@ -37,7 +41,6 @@ __all__ = [
     "JacobianGradient",
     "FiniteDifferenceGradient",
     "LearnedDirection",
-    "PalmNormalGradient",
     "AngleGradient",
     "gradient_model",
 ]

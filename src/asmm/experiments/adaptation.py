@@ -1,7 +1,7 @@
 """Adaptation to a change of the body: plasticity, measured the way motor-control research does.
 
 A map of the 7-DOF arm is learned on the normal arm (ASMM, paper section 5);
-then the body changes (:mod:`asmm.kinematics.changes`: a 30 deg visuomotor
+then the body changes (:mod:`asmm.character.changes`: a 30 deg visuomotor
 rotation, a longer forearm, a tool, a stiff elbow) and, as in the
 visuomotor-rotation paradigm of Krakauer et al. (J. Neurosci. 20(23), 2000),
 a sequence of centre-out reaches follows: ``before`` the change, ``after``
@@ -44,20 +44,20 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from ..character.arm import human_arm
+from ..character.changes import BODY_CHANGES, changed_arm
 from ..control import ASMM, LearningSettings, LoopParameters, OnlineLearning, SensoryMotorLoop, learn_asmm_map
 from ..control.direction import InternalModelGradient
 from ..control.online import OnlineDirection
 from ..control.parametric import LEARNERS, OnlineMLP, fit_mlp
 from ..errors import InvalidInputError
 from ..fields import setting
-from ..kinematics import human_arm
-from ..kinematics.changes import BODY_CHANGES, changed_arm
 from ..parallel import Task, check_workers, open_executor, run_tasks
 from ..validation import check_int, check_positive
 from .protocol import MAX_RUNS
 from .tasks import versions
 
-__all__ = ["AdaptSettings", "ADAPT_QUICK", "CONTROLLERS", "PHASES", "RECORD_KEYS", "run_adaptation", "reach_metrics"]
+__all__ = ["AdaptSettings", "ADAPT_QUICK", "CONTROLLERS", "PHASES", "RECORD_KEYS", "run_adaptation", "reach_metrics", "signed_direction_deg"]
 
 #: The controllers compared, in the order of the records.
 CONTROLLERS = ("asmm-online", "asmm-frozen", "gsmm-nominal", "asmm-relearned")
@@ -65,7 +65,7 @@ CONTROLLERS = ("asmm-online", "asmm-frozen", "gsmm-nominal", "asmm-relearned")
 PHASES = ("before", "after", "washout")
 #: The keys of every record of ``adapt.json``.
 RECORD_KEYS = ("controller", "change", "run", "phase", "reach", "reached", "time_to_target",
-               "initial_direction_error_deg", "path_ratio")
+               "initial_direction_error_deg", "initial_direction_signed_deg", "path_ratio")
 
 
 #: Most reaches in one phase of :class:`AdaptSettings` (the human experiments use a few hundred).
@@ -79,7 +79,7 @@ class AdaptSettings:
     Parameters
     ----------
     changes : tuple of str
-        Body changes (:data:`~asmm.kinematics.changes.BODY_CHANGES`).
+        Body changes (:data:`~asmm.character.changes.BODY_CHANGES`).
     reaches : tuple of int
         Reaches before the change, after it and in the washout (50, 300, 100).
     runs : int
@@ -208,8 +208,9 @@ def reach_metrics(body, result, targets: np.ndarray, window: float) -> list[dict
     -------
     list of dict
         ``reached``, ``time_to_target`` [s] (None when not reached), ``initial_direction_error_deg``
-        (None when the hand did not move) and ``path_ratio`` (path length over the straight
-        distance from the start to the target).
+        (None when the hand did not move), ``initial_direction_signed_deg`` (:func:`signed_direction_deg`;
+        None when the hand did not move across the horizontal plane) and ``path_ratio`` (path length over
+        the straight distance from the start to the target).
     """
     k = max(1, int(round(window / result.dt)))
     out = []
@@ -229,9 +230,29 @@ def reach_metrics(body, result, targets: np.ndarray, window: float) -> list[dict
             "reached": reached,
             "time_to_target": float(n * result.dt) if reached else None,
             "initial_direction_error_deg": angle,
+            "initial_direction_signed_deg": signed_direction_deg(to_target, moved),
             "path_ratio": path / float(np.linalg.norm(to_target)),
         })
     return out
+
+
+def signed_direction_deg(to_target, moved) -> float | None:
+    """The angle [deg] from the direction to the target to the hand's displacement, both projected on the
+    horizontal plane, positive counter-clockwise seen from above (``+z`` up: the sense of the rotation of
+    :func:`~asmm.character.changes.changed_arm`), in -180..180; None when either has no horizontal part.
+
+    Examples
+    --------
+    >>> round(signed_direction_deg([1.0, 0.0, 0.0], [1.0, 1.0, 0.3]), 1)   # turned left, seen from above
+    45.0
+    >>> round(signed_direction_deg([0.0, 1.0, 0.0], [1.0, 1.0, 0.0]), 1)
+    -45.0
+    """
+    a = np.asarray(to_target, dtype=float)[:2]
+    b = np.asarray(moved, dtype=float)[:2]
+    if np.linalg.norm(a) < 1e-12 or np.linalg.norm(b) < 1e-12:
+        return None
+    return float(np.degrees(np.arctan2(a[0] * b[1] - a[1] * b[0], a @ b)))
 
 
 def _learned(settings: AdaptSettings, learned_map, seed: int):

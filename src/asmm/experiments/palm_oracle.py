@@ -1,9 +1,9 @@
 """The palm oracle: the best palm orientation the arm's joint ranges allow at a wrist position.
 
-The controllers of :mod:`asmm.control.controllers` bring the wrist to a place
+The controllers of :mod:`asmm.character` bring the wrist to a place
 and then turn the palm towards its target; how near they come depends on the
 controllers *and* on the joint ranges of the arm
-(:data:`~asmm.kinematics.presets.ARM_RANGES_DEG`).  The oracle separates the
+(:data:`~asmm.character.arm.ARM_RANGES_DEG`).  The oracle separates the
 two: it searches every posture of the seven arm joints within their limits
 for the one whose wrist centre is at the place and whose palm normal is
 nearest the target, by a many-start bounded least-squares optimisation
@@ -39,12 +39,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..character.arm import DISTAL_JOINTS, POSITION_JOINTS, WRIST_FRAME, check_side, swivel_shoulders
+from ..character.body import Character
+from ..character.hand import PALM_NORMALS
 from ..errors import InvalidInputError
-from ..gestures.targets import PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, palm_direction, place_position
-from ..kinematics.body import Character
-from ..kinematics.hand import PALM_NORMALS
+from ..gestures.targets import (PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, palm_direction,
+                                place_position)
 from ..kinematics.chain import rotation_matrices
-from ..kinematics.presets import DISTAL_JOINTS, POSITION_JOINTS, WRIST_FRAME, check_side, swivel_shoulders
 from ..validation import as_float_array, check_int, check_positive, check_rng
 
 __all__ = [
@@ -206,7 +207,7 @@ def palm_oracle(character, side, place_position, palm_normal, starts=DEFAULT_STA
     Raises
     ------
     InvalidInputError
-        On a character that is not a :class:`~asmm.kinematics.body.Character`,
+        On a character that is not a :class:`~asmm.character.body.Character`,
         an unknown side, a place or normal that is not 3 finite numbers, a zero
         normal, a negative number of starts or bad limits.
 
@@ -268,9 +269,9 @@ def swivel_oracle(character, side, q, palm_normal, step=SWIVEL_STEP) -> OracleRe
     """The smallest palm error the palm sub-loop can reach from a posture: by the swivel and the distal joints alone.
 
     :func:`palm_oracle` searches every posture with the wrist at the place;
-    the palm sub-loop of :class:`~asmm.control.controllers.ArmController`
+    the palm sub-loop of :class:`~asmm.character.arm_controller.ArmController`
     only turns the arm about the shoulder-wrist line (the swivel, carried out
-    by :func:`~asmm.kinematics.presets.swivel_shoulder`) and moves the three
+    by :func:`~asmm.character.arm.swivel_shoulder`) and moves the three
     distal joints.  The swivel is followed from ``q`` both ways in steps of
     ``step`` while the shoulder stays within its range (up to a full turn):
     the postures it passes are those the palm can reach without moving the
@@ -373,7 +374,7 @@ def reachable_places(character, side="right") -> list:
 
     The choice of ``benchmarks/bench_motion.py`` (its "reachable places"):
     the place is nearer the shoulder than ``REACH_FRACTION`` times
-    :meth:`~asmm.kinematics.body.Character.arm_reach`.  Places are the
+    :meth:`~asmm.character.body.Character.arm_reach`.  Places are the
     right-hand ones (mirrored for the left arm).
 
     Parameters

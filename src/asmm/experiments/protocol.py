@@ -56,7 +56,7 @@ class ReproduceSettings:
     seed : int
         Seed of every random stream.
     height : float, optional
-        Body height of the arm preset [m]; :data:`~asmm.kinematics.presets.REFERENCE_HEIGHT` by
+        Body height of the arm preset [m]; :data:`~asmm.character.arm.REFERENCE_HEIGHT` by
         default, and refused with ``urdf``.
     urdf : str, optional
         A URDF file: the protocol runs on this robot instead of the human arm.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kinematics.presets import FOREARM_FRACTION, HAND_FRACTION, UPPER_ARM_FRACTION
+from ..character.arm import FOREARM_FRACTION, HAND_FRACTION, UPPER_ARM_FRACTION
 from .paper_figures import aggregate, chain_label
 
 ARM_LENGTH_FRACTION = UPPER_ARM_FRACTION + FOREARM_FRACTION + HAND_FRACTION

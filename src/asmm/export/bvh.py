@@ -1,7 +1,7 @@
 """BVH (Biovision Hierarchy) export of a :class:`~asmm.motion.Motion`.
 
 Skeleton
-    One BVH joint per :class:`~asmm.kinematics.body.Bone` of the character,
+    One BVH joint per :class:`~asmm.character.body.Bone` of the character,
     with the same names and parents.  The root ``hips`` has six channels
     ``Xposition Yposition Zposition Zrotation Xrotation Yrotation``, every
     other joint three, ``Zrotation Xrotation Yrotation``.  A bone with an
@@ -23,7 +23,7 @@ Rotations
     BVH channel rotation is the local ``L(t) = Q_parent(t).T @ Q(t)`` (the
     root: ``Q(t)`` itself).  The BVH forward kinematics
     ``p_child = p_parent + Q_parent @ OFFSET`` then gives back the bone
-    positions of :meth:`~asmm.kinematics.body.Character.bone_frames`.
+    positions of :meth:`~asmm.character.body.Character.bone_frames`.
     The three angles [deg] of ``Zrotation Xrotation Yrotation`` are the
     intrinsic Euler angles ``(z, x, y)`` with ``L = Rz(z) @ Rx(x) @ Ry(y)``
     (``scipy.spatial.transform.Rotation.as_euler("ZXY")``).  Of the two angle
@@ -116,7 +116,7 @@ def write_bvh(motion, path, *, scale: float = 100.0) -> Path:
     Examples
     --------
     >>> import tempfile, numpy as np
-    >>> from asmm.kinematics.body import Character
+    >>> from asmm.character.body import Character
     >>> from asmm.motion import Motion
     >>> c = Character()
     >>> motion = Motion(c, np.arange(3) * 0.04, {n: np.zeros((3, ch.n_dof)) for n, ch in c.chains.items()})

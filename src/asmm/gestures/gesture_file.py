@@ -36,11 +36,11 @@ from pathlib import Path
 import numpy as np
 from yaml.nodes import MappingNode, SequenceNode
 
-from ..errors import GestureFileError, InvalidInputError
-from ..kinematics.body import Character
-from ..kinematics.hand import FINGER_NAMES
-from ..kinematics.presets import SIDES
+from ..character.arm import SIDES
+from ..character.body import Character
+from ..character.hand import FINGER_NAMES
 from ..control.trajectory import power_law_path
+from ..errors import GestureFileError, InvalidInputError
 from .gesture_lints import warn_out_of_reach, warn_path_beyond_timeout, warn_shape_out_of_range, warn_sync_apart
 from .program import EXPRESSIVITY_PRESETS, Expressivity, Gesture, HandTarget, MotorProgram
 from .targets import HAND_SHAPES, PALM_ORIENTATIONS, format_vector, hand_shape, palm_direction, place_position
@@ -114,7 +114,7 @@ def load_gesture_file(path, character: Character | None = None) -> tuple[MotorPr
         file, the line and column, the place in the document, what was
         expected and what was found.
     InvalidInputError
-        If ``character`` is not a :class:`~asmm.kinematics.body.Character`.
+        If ``character`` is not a :class:`~asmm.character.body.Character`.
     """
     try:
         source = os.fspath(path)
@@ -167,7 +167,7 @@ def parse_gesture_text(
         expected and what was found.  No other exception comes out of a bad
         document.
     InvalidInputError
-        If ``character`` is not a :class:`~asmm.kinematics.body.Character`.
+        If ``character`` is not a :class:`~asmm.character.body.Character`.
 
     Examples
     --------

@@ -16,9 +16,9 @@ import weakref
 
 import numpy as np
 
-from ..kinematics.body import Character
-from ..kinematics.hand import FINGER_JOINT_NAMES, THUMB_JOINT_NAMES
-from ..kinematics.presets import chain_name
+from ..character.arm import chain_name
+from ..character.body import Character
+from ..character.hand import FINGER_JOINT_NAMES, THUMB_JOINT_NAMES
 from .program import Gesture, HandTarget
 from .targets import format_vector
 from .yaml_nodes import NodeReader

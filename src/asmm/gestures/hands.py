@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kinematics.presets import chain_name
-from ..kinematics.volumes import REFERENCE_HEIGHT, limb_capsules
+from ..character.arm import chain_name
+from ..character.volumes import REFERENCE_HEIGHT, limb_capsules
 from ..validation import as_float_array, check_positive
 from .program import Expressivity
 from .targets import palm_direction
@@ -24,7 +24,7 @@ from .units import Unit, run_alone
 __all__ = ["HAND_SEPARATION", "MEETING_GAP", "meeting_targets", "meet_hands"]
 
 #: Least distance [m] across the body between the wrist targets of two hands handed over together (at the
-#: reference height): twice the radius of a hand's capsule (:func:`~asmm.kinematics.volumes.limb_capsules`)
+#: reference height): twice the radius of a hand's capsule (:func:`~asmm.character.volumes.limb_capsules`)
 #: and 1 cm, so the hands meet side by side, palms about 1 cm apart, instead of at one point.
 HAND_SEPARATION = 2.0 * max(limb_capsules("right")[2].radii(REFERENCE_HEIGHT)) + 0.01
 
@@ -71,7 +71,7 @@ def meet_hands(units: list, ctrl, height: float, expressivity: Expressivity, hor
     hand given no palm then faces the other (its own direction, the forearm's, would cross the other's), and
     both are moved apart further while, in the postures each arm alone ends in (a dry run), a forearm or hand
     would come nearer the midline between them than :data:`MEETING_GAP`: each then keeps to its own side of it
-    (``midline``, :meth:`~asmm.control.controllers.ArmController.set_position`), and two hands that meet end
+    (``midline``, :meth:`~asmm.character.arm_controller.ArmController.set_position`), and two hands that meet end
     mirrored whichever arrives first."""
     fixed = {u.chain: u for u in units if u.part == "position" and not callable(u.target)}
     right, left = fixed.get(chain_name("right", "arm")), fixed.get(chain_name("left", "arm"))

@@ -25,12 +25,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..validation import as_float_array, check_nonnegative, check_positive
+from ..character.arm import check_side, other_side
+from ..character.hand import FINGER_NAMES
 from ..control.settings import LoopParameters
 from ..control.trajectory import SmoothPath
 from ..errors import InvalidInputError
-from ..kinematics.hand import FINGER_NAMES
-from ..kinematics.presets import check_side, mirror_vectors, other_side
+from ..kinematics.mirror import mirror_vectors
+from ..validation import as_float_array, check_nonnegative, check_positive
 from .targets import hand_shape, mirror_label, palm_direction
 
 __all__ = ["Expressivity", "EXPRESSIVITY_PRESETS", "HandTarget", "Gesture", "MotorProgram", "MAX_SECONDS"]
@@ -101,7 +102,7 @@ class Expressivity:
     product ``stiffness * tau`` (what decides whether the approach overshoots)
     unchanged.  A planned arm movement lasts its neutral duration divided by
     ``s * k / sqrt(f)``, the geometric mean of the GO signal's and the
-    stiffness's factors (:meth:`~asmm.control.controllers.ArmController.time_scale`):
+    stiffness's factors (:meth:`~asmm.character.arm_controller.ArmController.time_scale`):
     a fluid movement is more sustained, a tense one quicker.
     """
 
@@ -252,9 +253,9 @@ class HandTarget:
     def mirrored(self) -> "HandTarget":
         """The same target for the other hand: its mirror image through the body's midline.
 
-        The side is swapped (:func:`~asmm.kinematics.presets.other_side`); the
+        The side is swapped (:func:`~asmm.character.arm.other_side`); the
         position, the points of the path and the palm normal are reflected
-        with :func:`~asmm.kinematics.presets.mirror_vectors`; the time, the
+        with :func:`~asmm.kinematics.mirror.mirror_vectors`; the time, the
         hand shape, the sync label and the expressivity are kept; the label is adapted with
         :func:`~asmm.gestures.targets.mirror_label` (``chest right far``
         becomes ``chest left far``).

@@ -10,10 +10,10 @@ program in simulated time, as fast as it computes; the wall-clock mode
 clock, with targets that arrive at any time from outside
 (:meth:`Scheduler.hand_over`, :meth:`Scheduler.track`).
 
-* Each arm has an :class:`~asmm.control.controllers.ArmController` (its wrist
+* Each arm has an :class:`~asmm.character.arm_controller.ArmController` (its wrist
   driven by an ASMM map when one is given, by GSMM otherwise, and a palm
   sub-loop); each finger an angle-driven
-  :class:`~asmm.control.controllers.AngleController`.
+  :class:`~asmm.character.fingers.AngleController`.
 * A target's :class:`~asmm.gestures.program.Expressivity` sets the loop
   parameters of every sub-loop it drives.
 * **Synchronisation.**  When targets are handed over, the scheduler runs the
@@ -39,19 +39,21 @@ from __future__ import annotations
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..validation import as_float_array, check_positive
-from ..control.controllers import (ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAMETERS, AngleController, ArmController,
-                                   step_controllers)
+from ..character.arm import chain_name
+from ..character.arm_controller import ArmController
+from ..character.body import SIDES, Character
+from ..character.fingers import AngleController
+from ..character.hand import FINGER_NAMES, PALM_NORMALS
+from ..character.parameters import ARM_PARAMETERS, FINGER_PARAMETERS, PALM_PARAMETERS
+from ..character.stepping import step_controllers
+from ..character.volumes import OBSTACLE_PARTS, body_ellipsoids
 from ..errors import InvalidInputError
-from ..kinematics.body import SIDES, Character
-from ..kinematics.presets import chain_name
-from ..kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids
-from ..kinematics.hand import FINGER_NAMES, PALM_NORMALS
 from ..motion import Caption, Motion, TargetMark
-from .program import Expressivity, Gesture, HandTarget, MotorProgram
+from ..validation import as_float_array, check_positive
 from .hands import meet_hands
-from .units import Unit, apply_unit, dry_run, position_reached, unit_arrived
+from .program import Expressivity, Gesture, HandTarget, MotorProgram
 from .targets import hand_shape
+from .units import Unit, apply_unit, dry_run, position_reached, unit_arrived
 
 __all__ = ["Scheduler", "MIN_TIME_SCALE", "DT_RANGE"]
 

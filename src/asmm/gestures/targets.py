@@ -2,7 +2,7 @@
 
 * **Places** of the signing space in front of the body: a height (``head``,
   ``chin``, ``shoulder``, ``chest``, ``waist``: the landmarks of
-  :data:`asmm.kinematics.body.LANDMARK_FRACTIONS`), a side (``right``,
+  :data:`asmm.character.body.LANDMARK_FRACTIONS`), a side (``right``,
   ``centre``, ``left``: the character's own right and left) and a depth
   (``near``, ``far``).  A place is the position of the **wrist** [m].
 * **Palm orientations**: the direction the palm faces, a unit vector in the
@@ -11,7 +11,7 @@
   hand, and the left hand's are their mirror images (only ``inward`` and
   ``outward`` change).
 * **Hand shapes**: joint angles of the five fingers [deg], thumb first, in the
-  joint order of :mod:`asmm.kinematics.hand`.
+  joint order of :mod:`asmm.character.hand`.
 """
 
 from __future__ import annotations
@@ -20,10 +20,11 @@ import re
 
 import numpy as np
 
+from ..character.arm import SIDES, check_side, other_side
+from ..character.body import Character
+from ..character.hand import FINGER_NAMES
 from ..errors import InvalidInputError
-from ..kinematics.body import Character
-from ..kinematics.hand import FINGER_NAMES
-from ..kinematics.presets import SIDES, check_side, mirror_vectors, other_side
+from ..kinematics.mirror import mirror_vectors
 
 __all__ = [
     "HAND_SHAPES",
@@ -126,7 +127,7 @@ def place_position(character: Character, text: str, mirror: bool = False) -> np.
         A place, see :func:`parse_place`.
     mirror : bool
         Reflect the place through the midline with
-        :func:`~asmm.kinematics.presets.mirror_vectors` (where the left hand
+        :func:`~asmm.kinematics.mirror.mirror_vectors` (where the left hand
         goes for a right-hand place, as :meth:`HandTarget.mirrored
         <asmm.gestures.program.HandTarget.mirrored>` sends it).
 

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control.controllers import ArmController, step_controllers
+from ..character.arm_controller import ArmController
+from ..character.stepping import step_controllers
 from .program import HandTarget
 
 __all__ = ["Unit", "apply_unit", "position_reached", "unit_arrived", "dry_run", "run_alone"]

@@ -32,10 +32,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..control.controllers import REST_TOLERANCE
+from ..character.arm import ARM_REST, SIDES, chain_name
+from ..character.hand import FINGER_NAMES
+from ..character.parameters import REST_TOLERANCE
 from ..errors import InvalidInputError
-from ..kinematics.hand import FINGER_NAMES
-from ..kinematics.presets import ARM_REST, SIDES, chain_name
 from ..motion import Motion
 from .program import Expressivity, Gesture, HandTarget, MotorProgram
 from .scheduler import Scheduler

@@ -1,21 +1,21 @@
-"""Kinematics: serial chains of revolute joints, the human arm preset, black-box chains.
+"""Kinematics: serial chains of revolute and prismatic joints, URDF robots, black-box chains.
 
 The forward map ``M`` of the paper (section 3) takes a state ``q`` (joint
 angles, the *state space*) to the end-point position (the *sensory space*).
+Any chain is made here; the human arm and hand of the character are in
+:mod:`asmm.character`.
 """
 
 from .base import ChainBase
 from .blackbox import BlackBoxChain
 from .chain import KinematicChain, rotation_matrices
-from .presets import ARM_JOINT_NAMES, ARM_RANGES_DEG, human_arm, mirror_chain
+from .mirror import mirror_chain, mirror_vectors
 
 __all__ = [
     "ChainBase",
     "BlackBoxChain",
     "KinematicChain",
     "rotation_matrices",
-    "human_arm",
     "mirror_chain",
-    "ARM_JOINT_NAMES",
-    "ARM_RANGES_DEG",
+    "mirror_vectors",
 ]

@@ -221,7 +221,7 @@ class KinematicChain(ChainBase):
             if isinstance(value, np.ndarray):
                 value.flags.writeable = False
             object.__setattr__(self, attr, value)
-        # per joint, whether its origin rotation is not the identity (skipped in _frames when it is)
+        # per joint, whether its origin rotation is not the identity (skipped in batch_frames when it is)
         object.__setattr__(self, "_turned", tuple(bool(np.abs(r - np.eye(3)).max() > 0.0) for r in self.origin_rotations))
         object.__setattr__(self, "_prismatic", np.array([t == "prismatic" for t in types]))
         object.__setattr__(self, "_local_parts", _local_parts(self.axes, self.offsets, self.origin_rotations, self._prismatic))
@@ -240,9 +240,20 @@ class KinematicChain(ChainBase):
         """True: the analytic Jacobian is known (GSMM can drive this chain)."""
         return True
 
-    def _frames(self, q: np.ndarray) -> np.ndarray:
-        """Joint frames for ``q`` of shape (n, n_dof): returns (n, n_dof, 4, 4). Assumes checked input.
+    def batch_frames(self, q: np.ndarray) -> np.ndarray:
+        """Joint frames for checked angles ``q``: :meth:`frames` without its checks, for callers whose arrays are in shape.
 
+        Parameters
+        ----------
+        q : ndarray of shape (n, n_dof)
+            Finite joint angles [rad], float64 (not checked).
+
+        Returns
+        -------
+        ndarray of shape (n, n_dof, 4, 4)
+
+        Notes
+        -----
         A controller asks for the frames of one configuration several times in a control step
         (its direction models, its distance): the frames of the last single configuration are
         kept, and a copy returned when the same angles come again.
@@ -325,10 +336,11 @@ class KinematicChain(ChainBase):
             Positions in metres.
         """
         qa, single = self._q(q)
-        frames = self._frames(qa)
+        frames = self.batch_frames(qa)
         return frames[0] if single else frames
 
-    def _end_points(self, frames: np.ndarray) -> np.ndarray:
+    def end_points(self, frames: np.ndarray) -> np.ndarray:
+        """End points [m], shape (n, 3), of joint frames of shape (n, n_dof, 4, 4) (of :meth:`batch_frames`)."""
         last = frames[:, -1]
         return last[:, :3, 3] + last[:, :3, :3] @ self.tool_offset
 
@@ -346,7 +358,7 @@ class KinematicChain(ChainBase):
             End-point positions in the world frame [m].
         """
         qa, single = self._q(q)
-        ends = self._end_points(self._frames(qa))
+        ends = self.end_points(self.batch_frames(qa))
         return ends[0] if single else ends
 
     def joint_positions(self, q) -> np.ndarray:
@@ -357,8 +369,8 @@ class KinematicChain(ChainBase):
         ndarray of shape (n_dof + 1, 3) or (n, n_dof + 1, 3)  [m]
         """
         qa, single = self._q(q)
-        frames = self._frames(qa)
-        pts = np.concatenate([frames[:, :, :3, 3], self._end_points(frames)[:, None]], axis=1)
+        frames = self.batch_frames(qa)
+        pts = np.concatenate([frames[:, :, :3, 3], self.end_points(frames)[:, None]], axis=1)
         return pts[0] if single else pts
 
     def jacobian(self, q) -> np.ndarray:
@@ -395,8 +407,8 @@ class KinematicChain(ChainBase):
             [m/rad], as :meth:`jacobian`.
         """
         qa, single = self._q(q)
-        frames = self._frames(qa)
-        end = self._end_points(frames)
+        frames = self.batch_frames(qa)
+        end = self.end_points(frames)
         axes_world = np.einsum("nijk,ik->nij", frames[:, :, :3, :3], self.axes)  # (n, n_dof, 3)
         lever = end[:, None, :] - frames[:, :, :3, 3]
         jac = cross(axes_world, lever)

@@ -1,7 +1,7 @@
 """Triangle meshes of the character for the live viewer: the figure of the video, in 3D.
 
 The shapes are those the video draws and the controllers keep apart
-(:mod:`asmm.kinematics.volumes`): the fixed body as ellipsoids, the upper arms,
+(:mod:`asmm.character.volumes`): the fixed body as ellipsoids, the upper arms,
 forearms and hands as the limb capsules, the finger segments as the tapered
 capsules of :func:`asmm.render.limbs.limb_segments`, in the colours of
 :data:`asmm.render.shading.COLOURS`.
@@ -20,10 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics.body import Character
-from ..kinematics.hand import PALM_NORMALS
-from ..kinematics.presets import SIDES
-from ..kinematics.volumes import REFERENCE_HEIGHT, body_ellipsoids, limb_capsules
+from ..character.arm import SIDES
+from ..character.body import Character
+from ..character.hand import PALM_NORMALS
+from ..character.volumes import REFERENCE_HEIGHT, body_ellipsoids, limb_capsules
 from ..render.limbs import limb_segments
 from ..render.shading import COLOURS
 
@@ -72,7 +72,7 @@ def _ring_faces(n_rings: int, n_lon: int) -> np.ndarray:
 
 def body_meshes(height: float = REFERENCE_HEIGHT) -> list:
     """The fixed body of a character of ``height`` [m]: one :class:`Mesh` per ellipsoid of
-    :func:`~asmm.kinematics.volumes.body_ellipsoids`, coloured by its material.
+    :func:`~asmm.character.volumes.body_ellipsoids`, coloured by its material.
 
     Examples
     --------

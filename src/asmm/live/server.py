@@ -35,18 +35,18 @@ from pathlib import Path
 
 import numpy as np
 
+from ..character.arm import REFERENCE_HEIGHT, SIDES
+from ..character.body import Character
+from ..character.hand import PALM_NORMALS
 from ..errors import InvalidInputError
 from ..fileio import check_output_folder
 from ..gestures.gesture_file import load_gesture_file
 from ..gestures.program import Expressivity, HandTarget
 from ..gestures.scheduler import Scheduler
-from ..gestures.targets import HAND_SHAPES, PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES
-from ..gestures.targets import hand_shape, palm_direction, place_position
+from ..gestures.targets import (HAND_SHAPES, PALM_ORIENTATIONS, PLACE_DEPTHS, PLACE_HEIGHTS, PLACE_SIDES, hand_shape,
+                                palm_direction, place_position)
 from ..gestures.wall_clock import WallClock
-from ..kinematics.body import Character
-from ..kinematics.presets import REFERENCE_HEIGHT, SIDES
 from ..validation import check_positive
-from ..kinematics.hand import PALM_NORMALS
 from .meshes import LimbMeshes, body_meshes, colour_u8
 from .origins import OneLineErrors, OriginPolicy, guarded_serving, user_updates_only
 

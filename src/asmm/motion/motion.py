@@ -13,11 +13,11 @@ from typing import Mapping
 
 import numpy as np
 
-from ..validation import as_float_array
+from ..character.arm import WRIST_FRAME, chain_name, split_chain_name
+from ..character.body import Character
+from ..character.hand import PALM_NORMALS
 from ..errors import InvalidInputError
-from ..kinematics.body import Character
-from ..kinematics.hand import PALM_NORMALS
-from ..kinematics.presets import WRIST_FRAME, chain_name, split_chain_name
+from ..validation import as_float_array
 
 __all__ = ["Motion", "TargetMark", "Caption"]
 

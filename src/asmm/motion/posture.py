@@ -4,7 +4,7 @@ Each measure reads a :class:`~asmm.motion.Motion` (the skeleton it exports),
 never the controllers that made it:
 
 * :func:`intrusion_frames`: the frames in which an upper arm or forearm is
-  inside the body's core (:func:`~asmm.kinematics.volumes.limb_intrusions`);
+  inside the body's core (:func:`~asmm.character.volumes.limb_intrusions`);
 * :func:`elbow_asymmetry`: how far the left elbow is from the mirror image of
   the right one [m] at a time;
 * :func:`rest_error`: how far each arm joint is from its rest angle at a time;
@@ -15,9 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..character.arm import ARM_REST, SIDES, chain_name
+from ..character.volumes import CORE_MARGIN, capsule_contact, limb_capsules, limb_intrusions
 from ..errors import InvalidInputError
-from ..kinematics.presets import ARM_REST, SIDES, chain_name, mirror_vectors
-from ..kinematics.volumes import CORE_MARGIN, capsule_contact, limb_capsules, limb_intrusions
+from ..kinematics.mirror import mirror_vectors
 from .motion import Motion
 
 __all__ = ["intrusion_frames", "elbow_asymmetry", "rest_error", "hands_gap"]
@@ -74,7 +75,7 @@ def rest_error(motion: Motion, time: float) -> dict:
 
 def hands_gap(motion: Motion) -> np.ndarray:
     """The gap between the two hands' capsules (wrist centre to the middle finger's knuckle, the radii of
-    :func:`~asmm.kinematics.volumes.limb_capsules`), surface to surface, at each frame [m], shape (T,):
+    :func:`~asmm.character.volumes.limb_capsules`), surface to surface, at each frame [m], shape (T,):
     negative where they are inside each other."""
     frames = _check(motion).bone_frames()
     radii = limb_capsules("right")[2].radii(motion.character.height)

@@ -4,7 +4,7 @@ The static layers (:func:`static_layers`) are computed once per camera and
 body height and cached: a backdrop (a vertical gradient), a floor (a checker
 in perspective fading into the distance), and the fixed part of the body
 (legs, hips, torso, neck and head made of the ellipsoids of
-:func:`~asmm.kinematics.volumes.body_ellipsoids`, standing on the floor),
+:func:`~asmm.character.volumes.body_ellipsoids`, standing on the floor),
 ray-traced per pixel with Lambert, hemisphere and specular lighting, 2x2
 supersampled, with a per-pixel depth map.
 
@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from ..kinematics.presets import SIDES
-from ..kinematics.volumes import body_ellipsoids
+from ..character.arm import SIDES
+from ..character.volumes import body_ellipsoids
 from .camera import REFERENCE_HEIGHT, Camera
 from .shading import COLOURS, LIGHT_DIRECTION, shade
 

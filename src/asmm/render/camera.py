@@ -11,12 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..character.body import Character
 from ..errors import InvalidInputError
-from ..kinematics.body import Character
 # REFERENCE_HEIGHT, re-exported: the body height [m] the sizes of the scene (framing, body, limbs,
 # floor tiles) are given for, as are the body's volumes; they scale with it.
-from ..kinematics.presets import REFERENCE_HEIGHT
-from ..kinematics.volumes import body_ellipsoids
+from ..character.arm import REFERENCE_HEIGHT
+from ..character.volumes import body_ellipsoids
 
 __all__ = ["REFERENCE_HEIGHT", "DEFAULT_SIZE", "DEFAULT_VIEW", "Camera", "VIEWS", "VIEW_FOV", "FRAME_MARGINS",
            "check_view", "view_camera"]

@@ -6,7 +6,7 @@ backend is left alone) and written atomically as PNG files.
 Examples
 --------
 >>> import numpy as np, tempfile, pathlib
->>> from asmm.kinematics.body import Character
+>>> from asmm.character.body import Character
 >>> from asmm.motion import Motion
 >>> c = Character()
 >>> q = {n: np.zeros((3, ch.n_dof)) for n, ch in c.chains.items()}
@@ -27,9 +27,9 @@ from matplotlib import colormaps
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..fileio import atomic_write
+from ..character.arm import chain_name, split_chain_name
 from ..errors import InvalidInputError
-from ..kinematics.presets import chain_name, split_chain_name
+from ..fileio import atomic_write
 from ..motion.motion import Motion
 from .checks import check_motion, check_output_path
 from .shading import COLOURS

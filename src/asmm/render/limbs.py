@@ -22,11 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..character.arm import SIDES
+from ..character.body import Character
+from ..character.hand import FINGER_NAMES, HAND_BREADTH_FRACTION, PALM_NORMALS
+from ..character.volumes import limb_capsules
 from ..errors import InvalidInputError
-from ..kinematics.body import Character
-from ..kinematics.hand import FINGER_NAMES, HAND_BREADTH_FRACTION, PALM_NORMALS
-from ..kinematics.presets import SIDES
-from ..kinematics.volumes import limb_capsules
 from .camera import REFERENCE_HEIGHT, Camera
 from .outlines import N_VERTICES, capsule_polygons, convex_hull, pad_polygon
 from .shading import BANDS, COLOURS, LIGHT_DIRECTION, band_colours, shade
@@ -79,7 +79,7 @@ def limb_segments(character: Character) -> list:
     Returns
     -------
     list of (start bone, end bone or None for the limb tip, start radius, end radius, colour name)
-        Radii [m] at :data:`~asmm.kinematics.volumes.REFERENCE_HEIGHT`; colours are keys of
+        Radii [m] at :data:`~asmm.character.volumes.REFERENCE_HEIGHT`; colours are keys of
         :data:`~asmm.render.shading.COLOURS`.
     """
     return [(g.start, g.end, g.r0, g.r1, g.colour) for g in _segments(character)]

@@ -27,8 +27,8 @@ from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.transforms import IdentityTransform
 
-from ..kinematics.body import Character
-from ..kinematics.presets import SIDES
+from ..character.arm import SIDES
+from ..character.body import Character
 from .backdrop import arm_shadow_capsules, paint_background, static_layers
 from .camera import DEFAULT_SIZE, Camera, view_camera
 from .limbs import LimbPainter

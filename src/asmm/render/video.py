@@ -16,7 +16,7 @@ the first or after the last sample gives the picture at that sample.
 Examples
 --------
 >>> import numpy as np
->>> from asmm.kinematics.body import Character
+>>> from asmm.character.body import Character
 >>> from asmm.motion import Motion
 >>> c = Character()
 >>> m = Motion(c, [0.0, 0.02], {n: np.zeros((2, ch.n_dof)) for n, ch in c.chains.items()})
@@ -33,9 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fileio import atomic_path, atomic_write
+from ..character.arm import SIDES, chain_name
 from ..errors import InvalidInputError
-from ..kinematics.presets import SIDES, chain_name
+from ..fileio import atomic_path, atomic_write
 from ..motion.motion import Motion
 from ..parallel import core_count, watch_parent
 from .camera import DEFAULT_SIZE, DEFAULT_VIEW, check_view, view_camera

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .body import LANDMARK_FRACTIONS, Character
-from .presets import REFERENCE_HEIGHT, SIDES
+from .arm import REFERENCE_HEIGHT, SIDES
 
 __all__ = [
     "REFERENCE_HEIGHT",
@@ -41,7 +41,7 @@ __all__ = [
     "CORE_MARGIN",
 ]
 
-# REFERENCE_HEIGHT (of :mod:`~asmm.kinematics.presets`, re-exported): the body height [m] at which the
+# REFERENCE_HEIGHT (of :mod:`~asmm.character.arm`, re-exported): the body height [m] at which the
 # shapes below are written; they scale with the height.
 
 

@@ -1,18 +1,22 @@
-"""The natural posture of the arms: the swivel task, the body avoidance, rest targets (control.posture)."""
+"""The natural posture of the arms: the swivel task, the body avoidance, rest targets (character.swivel)."""
 
 import numpy as np
 import pytest
 
+from asmm.character.arm import arm_wrist_chain, swivel_shoulder
+from asmm.character.arm_controller import ArmController
+from asmm.character.body import Character
+from asmm.character.body_avoidance import BodyAvoidance
+from asmm.character.hand import PALM_NORMALS
+from asmm.character.palm import PalmNormalGradient
+from asmm.character.parameters import REST_TOLERANCE
+from asmm.character.swivel import SwivelPosture
+from asmm.character.volumes import OBSTACLE_PARTS, body_ellipsoids, ellipsoid_gap
 from asmm.control import LearningSettings
-from asmm.control.controllers import REST_TOLERANCE, ArmController
-from asmm.control.direction import JacobianGradient, PalmNormalGradient
-from asmm.control.posture import BodyAvoidance, SwivelPosture
+from asmm.control.direction import JacobianGradient
 from asmm.errors import InvalidInputError
 from asmm.gestures import Gesture, HandTarget, MotorProgram, Scheduler, palm_direction, place_position
-from asmm.kinematics.body import Character
-from asmm.kinematics.hand import PALM_NORMALS
-from asmm.kinematics.presets import arm_wrist_chain, mirror_vectors, swivel_shoulder
-from asmm.kinematics.volumes import OBSTACLE_PARTS, body_ellipsoids, ellipsoid_gap
+from asmm.kinematics.mirror import mirror_vectors
 from asmm.motion.posture import elbow_asymmetry, intrusion_frames, rest_error
 
 CHARACTER = Character()
@@ -99,7 +103,7 @@ def test_a_rest_target_brings_every_arm_joint_back():
 
 @pytest.fixture(scope="module")
 def maps(tmp_path_factory):
-    from asmm.control.cache import wrist_maps
+    from asmm.character.cache import wrist_maps
 
     learned, _ = wrist_maps(CHARACTER, LearningSettings(n_samples=20_000), cache=tmp_path_factory.mktemp("cache"))
     return learned

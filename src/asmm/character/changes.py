@@ -14,7 +14,7 @@ Each change gives a chain that the controllers drive as the body they now have:
   (37.5 to 112.5 deg instead of 0 to 150 deg).
 
 The altered chains are built from the preset's own parameters
-(:func:`~asmm.kinematics.presets.human_arm`).
+(:func:`~asmm.character.arm.human_arm`).
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import InvalidInputError
-from .blackbox import BlackBoxChain
-from .chain import KinematicChain
-from .presets import check_arm
+from ..kinematics.blackbox import BlackBoxChain
+from ..kinematics.chain import KinematicChain
+from .arm import check_arm
 
 __all__ = ["BODY_CHANGES", "changed_arm", "ROTATION_DEG", "FOREARM_GAIN", "TOOL_LENGTH", "ELBOW_RANGE_FACTOR"]
 
@@ -56,7 +56,7 @@ def changed_arm(arm: KinematicChain, change: str):
     Parameters
     ----------
     arm : KinematicChain
-        A 7-DOF arm of :func:`~asmm.kinematics.presets.human_arm`.
+        A 7-DOF arm of :func:`~asmm.character.arm.human_arm`.
     change : str
         One of :data:`BODY_CHANGES`.
 

@@ -23,12 +23,12 @@ import warnings
 from pathlib import Path
 
 
+from ..control.learned_map import FORMAT_VERSION, ASMMMap
+from ..control.learning import learn_asmm_map
+from ..control.settings import LearningSettings
 from ..errors import InvalidInputError, ModelFileError
-from ..kinematics.body import SIDES, Character
-from ..kinematics.presets import arm_wrist_chain
-from .learned_map import FORMAT_VERSION, ASMMMap
-from .learning import learn_asmm_map
-from .settings import LearningSettings
+from .arm import SIDES, arm_wrist_chain
+from .body import Character
 
 __all__ = ["cache_dir", "cached_map", "map_cache_path", "wrist_maps", "WRIST_LEARNING", "CacheRepairWarning"]
 
@@ -132,7 +132,7 @@ def wrist_maps(character: Character, settings: LearningSettings = WRIST_LEARNING
     settings : LearningSettings
     seed : int
     cache : path-like, optional
-        The cache folder (see :func:`asmm.control.cache.cache_dir`).
+        The cache folder (see :func:`cache_dir`).
     progress : callable, optional
         ``progress(side, n_stored, n_samples)`` while learning.
 

@@ -1,9 +1,9 @@
 """The hand-arm character (paper section 6.2): a torso, two mirrored 7-DOF arms, two hands.
 
 Twelve chains: ``right_arm``, ``left_arm`` (see
-:func:`~asmm.kinematics.presets.human_arm`) and, for each side, the five
+:func:`~asmm.character.arm.human_arm`) and, for each side, the five
 fingers ``right_thumb`` ... ``left_little`` of
-:mod:`asmm.kinematics.hand`, whose bases ride on the last wrist frame of
+:mod:`asmm.character.hand`, whose bases ride on the last wrist frame of
 their arm.  The torso does not move.
 
 Landmark heights are fractions of the body height H from Drillis & Contini
@@ -25,9 +25,9 @@ import numpy as np
 
 from ..validation import as_float_array
 from ..errors import InvalidInputError
-from .chain import KinematicChain
+from ..kinematics.chain import KinematicChain
 from .hand import FINGER_NAMES, human_finger
-from .presets import REFERENCE_HEIGHT, SIDES, WRIST_FRAME, chain_name, check_height, human_arm
+from .arm import REFERENCE_HEIGHT, SIDES, WRIST_FRAME, chain_name, check_height, human_arm
 
 __all__ = ["Bone", "Character", "LANDMARK_FRACTIONS", "SIDES"]
 

@@ -1,4 +1,4 @@
-"""Ready-made chains: the 7-DOF human arm of the paper (section 6.2, figure 4).
+"""The 7-DOF human arm of the paper (section 6.2, figure 4), the sides of the body and its height.
 
 Segment lengths are fractions of body height ``H`` from the anthropometric
 table of Drillis & Contini (1966) as reproduced in D. A. Winter,
@@ -34,13 +34,15 @@ import weakref
 
 import numpy as np
 
-from ..validation import as_float_array, check_between
 from ..errors import InvalidInputError
-from .chain import KinematicChain, rotation_matrices
+from ..kinematics.chain import KinematicChain, rotation_matrices
+from ..kinematics.mirror import mirror_chain
+from ..validation import as_float_array, check_between
 
 __all__ = [
     "REFERENCE_HEIGHT",
     "HEIGHT_RANGE",
+    "check_height",
     "human_arm",
     "arm_wrist_chain",
     "check_side",
@@ -48,15 +50,12 @@ __all__ = [
     "other_side",
     "chain_name",
     "split_chain_name",
-    "mirror_vectors",
     "ARM_JOINT_NAMES",
     "ARM_RANGES_DEG",
     "ARM_REST_DEG",
     "ARM_REST",
     "SIDES",
-    "MIRROR",
     "WRIST_FRAME",
-    "mirror_chain",
     "swivel_shoulder",
     "swivel_shoulders",
     "POSITION_JOINTS",
@@ -134,53 +133,6 @@ FOREARM_FRACTION = 0.146
 HAND_FRACTION = 0.108
 SHOULDER_HEIGHT_FRACTION = 0.818
 SHOULDER_WIDTH_FRACTION = 0.259
-
-#: The reflection through the sagittal plane ``x = 0`` (the body's midline): right becomes left.
-MIRROR = np.diag([-1.0, 1.0, 1.0])
-MIRROR.flags.writeable = False
-
-
-def mirror_vectors(vectors) -> np.ndarray:
-    """Points or directions reflected through the sagittal plane ``x = 0`` (``x`` negated).
-
-    Parameters
-    ----------
-    vectors : array_like of shape (..., 3)
-        World points [m] or directions.
-
-    Returns
-    -------
-    ndarray of the same shape
-
-    Examples
-    --------
-    >>> mirror_vectors([0.2, 0.3, 1.0]).tolist()
-    [-0.2, 0.3, 1.0]
-    """
-    return np.asarray(vectors, dtype=np.float64) @ MIRROR
-
-
-def mirror_chain(chain: KinematicChain, name: str) -> KinematicChain:
-    """The mirror image of ``chain`` through the sagittal plane ``x = 0``.
-
-    A reflection reverses the sense of rotations, so each axis ``a`` becomes
-    ``-S a`` with ``S = diag(-1, 1, 1)``: the same joint angle then gives the
-    mirrored posture, and the joint limits are unchanged.
-    """
-    base = chain.base.copy()
-    base[:3, :3] = MIRROR @ base[:3, :3] @ MIRROR
-    base[:3, 3] = MIRROR @ base[:3, 3]
-    return KinematicChain(
-        axes=-(chain.axes @ MIRROR),
-        offsets=chain.offsets @ MIRROR,
-        lower=chain.lower,
-        upper=chain.upper,
-        tool_offset=MIRROR @ chain.tool_offset,
-        base=base,
-        joint_names=chain.joint_names,
-        name=name,
-    )
-
 
 def check_side(side) -> str:
     """``side`` if it is "right" or "left".
@@ -403,8 +355,8 @@ def swivel_shoulders(arm: KinematicChain, q_position, angles) -> np.ndarray:
     wrist_chain = _wrist_chains.get(arm)
     if wrist_chain is None:
         wrist_chain = _wrist_chains[arm] = arm_wrist_chain(arm)
-    frames = wrist_chain._frames(q_position[None])[0]  # checked above; the shoulder's and the elbow's frames
-    axis = wrist_chain._end_points(frames[None])[0] - arm.base[:3, 3]  # to the wrist centre
+    frames = wrist_chain.batch_frames(q_position[None])[0]  # checked above; the shoulder's and the elbow's frames
+    axis = wrist_chain.end_points(frames[None])[0] - arm.base[:3, 3]  # to the wrist centre
     norm = float(np.linalg.norm(axis))
     current = q_position[:3]
     if norm < 1e-9:

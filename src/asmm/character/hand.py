@@ -23,7 +23,7 @@ little     0.295       0.206     0.117   0.093
 =========  ==========  ========  ======  ======
 
 The knuckles are spread over a hand breadth of 0.049 H (8.6 cm at the
-reference height :data:`~asmm.kinematics.presets.REFERENCE_HEIGHT`).  Joint ranges are
+reference height :data:`~asmm.character.arm.REFERENCE_HEIGHT`).  Joint ranges are
 the AAOS average ranges of motion (Greene & Heckman, *The Clinical Measurement
 of Joint Motion*, AAOS 1994): MCP flexion 90 deg and extension 45 deg, PIP
 flexion 100 deg, DIP flexion 90 deg and extension 10 deg; thumb CMC palmar
@@ -32,7 +32,7 @@ IP flexion 80 deg and extension 20 deg.  Finger abduction (not tabulated by
 the AAOS) is limited to 20 deg either way (15 deg for the middle finger).
 
 Frames: every finger chain is expressed in the frame of the last wrist joint
-of its arm (see :func:`~asmm.kinematics.presets.human_arm`): at rest the
+of its arm (see :func:`~asmm.character.arm.human_arm`): at rest the
 fingers point along ``-z``, the palm faces ``-x`` for the right hand and the
 thumb side is ``+y``.  Flexion turns a finger towards the palm.
 """
@@ -41,10 +41,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..validation import check_positive
 from ..errors import InvalidInputError
-from .chain import KinematicChain, rotation_matrices
-from .presets import HAND_FRACTION, REFERENCE_HEIGHT, chain_name, check_side, mirror_chain
+from ..kinematics.chain import KinematicChain, rotation_matrices
+from ..kinematics.mirror import mirror_chain
+from ..validation import check_positive
+from .arm import HAND_FRACTION, REFERENCE_HEIGHT, chain_name, check_side
 
 __all__ = [
     "FINGER_NAMES",
