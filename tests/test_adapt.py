@@ -54,17 +54,55 @@ def test_fit_time_constant_finds_a_decay():
     assert fit_time_constant(np.full(50, 3.0))["tau"] is None  # nothing decays
 
 
-def test_summary_of_a_hand_made_result():
+def hand_made(before, after, washout, change="rotation"):
+    """Records of every controller with the given signed errors per phase (the unsigned ones their size)."""
     records = []
     for controller in CONTROLLERS:
-        for phase, n, value in (("before", 10, 10.0), ("after", 60, None), ("washout", 10, 25.0)):
-            for i in range(n):
-                v = (10.0 + 30.0 * np.exp(-i / 10.0)) if value is None else value
-                records.append({"controller": controller, "change": "rotation", "run": 0, "phase": phase, "reach": i,
-                                "reached": True, "time_to_target": 1.0, "initial_direction_error_deg": v, "path_ratio": 1.1})
-    row = summarise({"records": records})[0]
-    assert row["recovered"] and row["after_effect"] == pytest.approx(15.0)
-    assert row["fit_tau"] == pytest.approx(10.0, rel=1e-3)
+        for phase, values in (("before", before), ("after", after), ("washout", washout)):
+            for i, v in enumerate(values):
+                records.append({"controller": controller, "change": change, "run": 0, "phase": phase, "reach": i,
+                                "reached": True, "time_to_target": 1.0, "initial_direction_error_deg": abs(v),
+                                "initial_direction_signed_deg": v, "path_ratio": 1.1})
+    return {"records": records}
+
+
+def test_summary_of_a_hand_made_result():
+    n = np.arange(200)
+    row = summarise(hand_made(np.full(50, 4.0), 4.0 + 30.0 * np.exp(-n / 40.0), np.full(100, 4.0 - 12.0)))[0]
+    assert row["signed_before"] == pytest.approx(4.0)  # the controller's own level is the biases' zero
+    assert row["bias_after_first"] > 25.0 and row["bias_after_late"] == pytest.approx(0.0, abs=1.0)
+    assert row["recovered"] and row["after_effect_shown"] and row["bias_washout_first"] == pytest.approx(-12.0)
+    assert row["fit_tau"] == pytest.approx(40.0, rel=1e-3) and row["fit_amplitude"] == pytest.approx(30.0, rel=1e-3)
+    assert (row["n_after_first"], row["n_after_late"], row["n_washout_first"]) == (10, 50, 10)
+
+
+def test_the_rules_of_recovery_and_after_effect():
+    from asmm.experiments.adapt_report import render_adapt_report
+
+    kept = summarise(hand_made(np.full(50, 30.0), np.full(200, 60.0), np.full(100, 31.0)))[0]  # the rotation's bias kept
+    assert not kept["recovered"] and not kept["after_effect_shown"] and kept["fit_tau"] is None
+    same_side = summarise(hand_made(np.zeros(50), 30.0 * np.exp(-np.arange(200) / 20.0), np.full(100, 8.0)))[0]
+    assert same_side["recovered"] and not same_side["after_effect_shown"]  # a washout bias on the change's side is none
+    short = summarise(hand_made(np.zeros(8), np.full(30, 5.0), np.full(3, -9.0)))[0]
+    assert (short["n_after_late"], short["n_washout_first"]) == (30, 3) and short["recovered"] and short["after_effect_shown"]
+    result = hand_made(np.full(50, 30.0), np.full(200, 60.0), np.full(100, 31.0))
+    result["settings"] = {"reaches": [50, 200, 100], "runs": 1, "n_samples": 100, "learner": "grnn", "reach_distance": 0.1,
+                          "start_deg": [0], "start_jitter": 0.0, "initial_window": 0.1, "workers": 1, "seconds": 1.0,
+                          "versions": {"asmm": "x", "machine": "y"}, "loop": {"tolerance": 0.01, "max_steps": 10, "dt": 0.02},
+                          "online": {"novelty": "n", "epsilon": 0.1, "contradiction": 0.1, "forget": 1, "min_samples": 1}}
+    report = render_adapt_report(result, "asmm adapt")
+    assert "recovers (" not in report and "does not recover (a bias of +30.0 deg over the last 50 reaches" in report
+    assert "| rotation | asmm-online | +30.0 | +30.0 (10) | +30.0 (50) | no |" in report
+    assert "with no decaying" not in report and "no decaying exponential could be fitted" in report
+
+
+def test_a_rotation_of_the_sensed_hand_gives_a_positive_bias_to_a_controller_that_cannot_adapt():
+    settings = AdaptSettings(changes=("rotation",), reaches=(16, 16, 1), runs=1, n_samples=3000)
+    rows = {r["controller"]: r for r in summarise({"records": run_adaptation(settings).records})}
+    assert 15.0 < rows["gsmm-nominal"]["bias_after_first"] < 45.0  # the sensed hand turned +30 deg, counter-clockwise
+    assert 15.0 < rows["asmm-frozen"]["bias_after_first"] < 45.0
+    assert all(isinstance(r["initial_direction_signed_deg"], float) or r["initial_direction_signed_deg"] is None
+               for r in run_adaptation(AdaptSettings(changes=("rotation",), reaches=(2, 2, 1), runs=1, n_samples=500)).records)
 
 
 @pytest.mark.parametrize(

@@ -1,13 +1,23 @@
 """The adaptation experiment's learning curves (``adapt_curves.png``) and report (``adapt.md``).
 
-The initial-direction error of each reach, averaged over runs, is followed
-through the phases; after the change it is fitted with an exponential
-``e(n) = c + b exp(-n / tau)`` (``n`` the reach after the change, ``tau`` the
-time constant in reaches).  The *after-effect* is the mean error over the
-first :data:`WINDOW` reaches of the washout less the mean over the last
-:data:`WINDOW` reaches before the change; a controller has *recovered* when
-its mean error over the last :data:`LATE` reaches after the change is within
-twice its mean error before the change.
+The measures are those of visuomotor-rotation studies (Krakauer et al., J. Neurosci. 20(23), 2000),
+on the *signed* initial-direction error of each reach (``initial_direction_signed_deg``: positive
+counter-clockwise seen from above, the sense of the rotation), averaged over runs:
+
+* the *bias* of a window of reaches: its mean signed error less the controller's own mean before
+  the change (a controller's scatter and its own systematic error are not the change's);
+* *recovered*: the bias of the last :data:`LATE` reaches after the change is within
+  :data:`RECOVERED_BIAS` (two thirds of a 30 deg rotation compensated);
+* *after-effect*: the bias of the first :data:`WINDOW` reaches of the washout is at least
+  :data:`AFTER_EFFECT` and of the sign opposite to the bias the change caused (its first
+  :data:`WINDOW` reaches; for the rotation, negative);
+* the time constant of ``c + b exp(-n / tau)`` fitted to the bias after the change (``n`` the
+  reach after the change, ``tau`` in reaches), the bias taken with the sign of its start; none where
+  the fitted decay ``b`` is under :data:`AFTER_EFFECT` (a change that hardly disturbs) or ``tau``
+  under one reach (one outlying reach).
+
+A window shorter than asked (a short phase) is named by its true length.  The unsigned error
+(``initial_direction_error_deg``, the angle whatever its side) is reported beside it.
 """
 
 from __future__ import annotations
@@ -23,12 +33,19 @@ from scipy.optimize import OptimizeWarning, curve_fit
 from ..render.figures import save_figure
 from .adaptation import CONTROLLERS, PHASES
 
-__all__ = ["summarise", "write_curves", "render_adapt_report", "WINDOW", "LATE", "fit_time_constant"]
+__all__ = ["summarise", "write_curves", "render_adapt_report", "WINDOW", "LATE", "RECOVERED_BIAS", "AFTER_EFFECT",
+           "fit_time_constant"]
 
-#: Reaches averaged at the start of a phase (and at the end of ``before``) for the after-effect.
+#: Reaches averaged at the start of a phase for the change's first bias and the after-effect.
 WINDOW = 10
 #: Reaches averaged at the end of ``after`` for the recovery test.
 LATE = 50
+#: Largest bias [deg] of the last LATE reaches after the change of a controller that has recovered.
+RECOVERED_BIAS = 10.0
+#: Smallest bias [deg] of the first WINDOW reaches of the washout, against the change's, that is an after-effect.
+AFTER_EFFECT = 5.0
+#: The key of the signed initial-direction error in each record.
+SIGNED = "initial_direction_signed_deg"
 
 _COLOURS = {"asmm-online": "tab:blue", "asmm-frozen": "tab:orange", "gsmm-nominal": "tab:red", "asmm-relearned": "tab:green"}
 
@@ -89,8 +106,22 @@ def _mean(values) -> float | None:
     return float(values.mean()) if values.size else None
 
 
+def _bias(values, reference: float | None) -> float | None:
+    """Mean of ``values`` less ``reference`` [deg], None when either is missing."""
+    mean = _mean(values)
+    return None if mean is None or reference is None else mean - reference
+
+
 def summarise(result: dict) -> list[dict]:
-    """One row per (change, controller): errors per phase, time constant, after-effect, recovery, success."""
+    """One row per (change, controller): signed biases, recovery, after-effect, time constant; unsigned errors; success.
+
+    Keys of a row: ``signed_before`` (the mean signed error before the change [deg]), ``bias_after_first``,
+    ``bias_after_late``, ``bias_washout_first`` [deg] over windows of ``n_after_first``, ``n_after_late`` and
+    ``n_washout_first`` reaches, ``recovered`` and ``after_effect_shown`` (the rules of the module's text),
+    ``fit_tau``, ``fit_plateau``, ``fit_amplitude`` (of the bias, None where no decay can be fitted),
+    ``error_before``, ``error_after_first``, ``error_after_late``, ``error_washout_first`` (the unsigned
+    error), ``success``, ``time_to_target`` and ``path_ratio`` per phase.
+    """
     records = result["records"]
     changes = list(dict.fromkeys(r["change"] for r in records))
     rows = []
@@ -101,7 +132,17 @@ def summarise(result: dict) -> list[dict]:
             washout = _curve(records, controller, change, "washout")
             pre = _mean(before)
             late = _mean(after[-LATE:])
-            fit = fit_time_constant(after)
+            signed = {p: _curve(records, controller, change, p, SIGNED) for p in PHASES}
+            reference = _mean(signed["before"])
+            first_bias = _bias(signed["after"][:WINDOW], reference)
+            late_bias = _bias(signed["after"][-LATE:], reference)
+            washout_bias = _bias(signed["washout"][:WINDOW], reference)
+            sense = 1.0 if first_bias is None or first_bias >= 0 else -1.0  # the sign of the change's own bias
+            fit = fit_time_constant(sense * (signed["after"] - reference) if reference is not None else signed["after"])
+            if fit["tau"] is not None and (fit["amplitude"] < AFTER_EFFECT or fit["tau"] < 1.0):
+                fit = {**fit, "tau": None}  # a few degrees, or one reach: no decay, an outlier
+            if fit["plateau"] is not None:
+                fit = {**fit, "plateau": sense * fit["plateau"], "amplitude": sense * fit["amplitude"]}
             success = {}
             times = {}
             ratio = {}
@@ -110,17 +151,22 @@ def summarise(result: dict) -> list[dict]:
                 success[phase] = float(np.mean([r["reached"] for r in sel])) if sel else None
                 times[phase] = _mean([r["time_to_target"] for r in sel if r["time_to_target"] is not None])
                 ratio[phase] = _mean([r["path_ratio"] for r in sel])
-            late_before = _mean(before[-WINDOW:])
-            first_washout = _mean(washout[:WINDOW])
             rows.append({
                 "change": change,
                 "controller": controller,
+                "signed_before": reference,
+                "bias_after_first": first_bias,
+                "bias_after_late": late_bias,
+                "bias_washout_first": washout_bias,
+                "n_after_first": int(min(WINDOW, signed["after"].size)),
+                "n_after_late": int(min(LATE, signed["after"].size)),
+                "n_washout_first": int(min(WINDOW, signed["washout"].size)),
+                "recovered": bool(late_bias is not None and abs(late_bias) <= RECOVERED_BIAS),
+                "after_effect_shown": bool(washout_bias is not None and -sense * washout_bias >= AFTER_EFFECT),
                 "error_before": pre,
                 "error_after_first": _mean(after[:WINDOW]),
                 "error_after_late": late,
-                "error_washout_first": first_washout,
-                "after_effect": None if first_washout is None or late_before is None else first_washout - late_before,
-                "recovered": bool(pre is not None and late is not None and late <= 2 * pre),
+                "error_washout_first": _mean(washout[:WINDOW]),
                 **{f"fit_{k}": v for k, v in fit.items()},
                 "success": success,
                 "time_to_target": times,
@@ -153,22 +199,25 @@ def write_curves(result: dict, path) -> Path:
         lengths = [len(_curve(records, CONTROLLERS[0], change, p)) for p in PHASES]
         edges = np.cumsum([0, *lengths])
         for controller in CONTROLLERS:
-            full = np.concatenate([_curve(records, controller, change, p) for p in PHASES])
+            full = np.concatenate([_curve(records, controller, change, p, SIGNED) for p in PHASES])
             ax.plot(np.arange(full.size), full, color=_COLOURS[controller], alpha=0.18, lw=0.8)
             ax.plot(np.arange(full.size), _smooth(full, 9), color=_COLOURS[controller], lw=1.6, label=controller)
             row = next(r for r in rows if r["change"] == change and r["controller"] == controller)
+            if row["signed_before"] is not None:  # the controller's own level before the change: the biases' zero
+                ax.axhline(row["signed_before"], color=_COLOURS[controller], lw=0.8, ls=":")
             if row["fit_tau"] is not None:
                 n = np.arange(lengths[1])
-                ax.plot(edges[1] + n, row["fit_plateau"] + row["fit_amplitude"] * np.exp(-n / row["fit_tau"]),
+                ax.plot(edges[1] + n, row["signed_before"] + row["fit_plateau"] + row["fit_amplitude"] * np.exp(-n / row["fit_tau"]),
                         color=_COLOURS[controller], ls="--", lw=1.0)
         for e, name in zip(edges[:-1], PHASES):
             ax.axvline(e, color="0.5", lw=0.8, ls=":")
             ax.text(e + 1, 0.98, name, transform=ax.get_xaxis_transform(), va="top", fontsize=8, color="0.3")
         online = next(r for r in rows if r["change"] == change and r["controller"] == "asmm-online")
         tau = "no decay fitted" if online["fit_tau"] is None else f"tau = {online['fit_tau']:.0f} reaches"
-        effect = "n/a" if online["after_effect"] is None else f"{online['after_effect']:+.1f} deg"
-        ax.set_title(f"{change}: ASMM online {tau}, after-effect {effect} (dashed: exponential fits)", fontsize=10)
-        ax.set_ylabel("initial-direction error [deg]")
+        effect = "n/a" if online["bias_washout_first"] is None else f"{online['bias_washout_first']:+.1f} deg"
+        ax.set_title(f"{change}: ASMM online {tau}, washout bias {effect}\n"
+                     "(dotted: each controller's level before the change; dashed: exponential fits)", fontsize=9)
+        ax.set_ylabel("signed initial-direction error [deg]\n(+: counter-clockwise from above)", fontsize=8)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("reach (mean over runs; thick: running mean of 9)")
     axes[0].legend(fontsize=8, ncol=4, loc="upper right")
@@ -176,22 +225,17 @@ def write_curves(result: dict, path) -> Path:
     return save_figure(fig, Path(path))
 
 
-def _improvement(row: dict) -> float | None:
-    """How much the error fell after the change: first WINDOW reaches less the last LATE [deg]."""
-    first, late = row["error_after_first"], row["error_after_late"]
-    return None if first is None or late is None else first - late
-
-
 def _verdict(row: dict) -> str:
-    """A sentence on whether a controller that cannot learn recovered, and how the test saw it."""
-    name, late, pre, gain = row["controller"], row["error_after_late"], row["error_before"], _improvement(row)
-    if not row["recovered"]:
-        return f"{name} does not recover ({_f(late)} deg against {_f(pre)} deg before)."
-    if gain is None or gain < 3.0:
-        return (f"{name} stays where the change put it ({_f(late)} deg against {_f(pre)} deg before, "
-                f"{_f(gain, '{:+.1f}')} deg after the first reaches): within twice its pre-change error only because "
-                "that error is large, not by improving.")
-    return f"{name} improves too ({_f(late)} deg against {_f(pre)} deg before)."
+    """Whether a controller recovered and shows an after-effect, by the rules of the module's text (no final stop)."""
+    name = row["controller"]
+    late = f"a bias of {_f(row['bias_after_late'], '{:+.1f}')} deg over the last {row['n_after_late']} reaches after the change"
+    first = f"{_f(row['bias_after_first'], '{:+.1f}')} deg over the first {row['n_after_first']}"
+    if row["recovered"]:
+        text = f"{name} recovers ({late}, from {first})"
+    else:
+        text = f"{name} does not recover ({late}, {first})"
+    effect = f"{_f(row['bias_washout_first'], '{:+.1f}')} deg over the first {row['n_washout_first']} reaches of the washout"
+    return text + (f"; an after-effect of {effect}" if row["after_effect_shown"] else f"; no after-effect ({effect})")
 
 
 def _f(x, fmt="{:.1f}"):
@@ -221,26 +265,47 @@ def render_adapt_report(result: dict, command: str) -> str:
         "eight horizontal directions in a shuffled order per cycle of eight; reached within "
         f"{s['loop']['tolerance']} m, at most {s['loop']['max_steps']} steps of {s['loop']['dt']} s.",
         f"- Initial-direction error: the angle between the direction to the target and the sensed hand's "
-        f"displacement over the first {s['initial_window'] * 1000:.0f} ms.",
+        f"displacement over the first {s['initial_window'] * 1000:.0f} ms; signed, both projected on the horizontal "
+        "plane, from the first to the second, positive counter-clockwise seen from above (the sense of the rotation), "
+        "in -180..180 deg.",
         f"- Online learning: novelty test `{o['novelty']}` with epsilon = {o['epsilon']}; the voters of a step "
         f"whose sensory miss exceeds {o['contradiction']} are forgotten ({o['forget']} per step, the memory kept above "
         f"{o['min_samples']} samples).",
         "",
         "## Results",
         "",
-        f"Initial-direction error [deg]: mean before the change, over the first {WINDOW} and the last {LATE} reaches "
-        f"after it and the first {WINDOW} of the washout; the after-effect is the last against the last {WINDOW} "
-        "before the change; tau is the time constant of the exponential fitted to the error after the change.",
+        f"Signed initial-direction error [deg] (positive counter-clockwise seen from above): each controller's mean "
+        f"before the change, then the *bias* (the mean less that level) over the first {WINDOW} and the last {LATE} "
+        f"reaches after the change and the first {WINDOW} of the washout (a shorter phase: all its reaches, the "
+        f"number given). *Recovered*: the last bias within {RECOVERED_BIAS:g} deg. *After-effect*: the washout's bias at "
+        f"least {AFTER_EFFECT:g} deg, of the sign opposite to the change's first bias. tau: the time constant of the "
+        "exponential fitted to the bias after the change.",
         "",
-        "| change | controller | before | after, first | after, last | recovered | tau [reaches] | washout, first | after-effect | success before / after / washout |",
-        "|---|---|---:|---:|---:|:---:|---:|---:|---:|---|",
+        "| change | controller | before (signed) | bias after, first | bias after, last | recovered | tau [reaches] | bias washout, first | after-effect |",
+        "|---|---|---:|---:|---:|:---:|---:|---:|:---:|",
     ]
+    for r in rows:
+        lines.append(
+            f"| {r['change']} | {r['controller']} | {_f(r['signed_before'], '{:+.1f}')} | "
+            f"{_f(r['bias_after_first'], '{:+.1f}')} ({r['n_after_first']}) | {_f(r['bias_after_late'], '{:+.1f}')} "
+            f"({r['n_after_late']}) | {'yes' if r['recovered'] else 'no'} | {_f(r['fit_tau'], '{:.0f}')} | "
+            f"{_f(r['bias_washout_first'], '{:+.1f}')} ({r['n_washout_first']}) | {'yes' if r['after_effect_shown'] else 'no'} |"
+        )
+    short = [r for r in rows if r["n_after_late"] < LATE or r["n_washout_first"] < WINDOW or r["n_after_first"] < WINDOW]
+    if short or before < WINDOW:
+        lines += ["", f"The phases here are shorter than the windows of the rules ({before}/{after}/{washout} reaches; the "
+                      f"rules ask for {LATE} after the change and {WINDOW} of washout): each window is given by its true "
+                      "length, and a verdict on so few reaches, against a level before the change itself taken over "
+                      f"{before} reaches, is a fit of noise as much as of adaptation."]
+    lines += ["", "Unsigned initial-direction error [deg] (the angle whatever its side: the map's scatter and the change's "
+                  "bias together), the same windows, and the share of reaches that reached the target:", "",
+              "| change | controller | before | after, first | after, last | washout, first | success before / after / washout |",
+              "|---|---|---:|---:|---:|---:|---|"]
     for r in rows:
         succ = " / ".join(_f(None if r["success"][p] is None else 100 * r["success"][p], "{:.0f} %") for p in PHASES)
         lines.append(
             f"| {r['change']} | {r['controller']} | {_f(r['error_before'])} | {_f(r['error_after_first'])} | "
-            f"{_f(r['error_after_late'])} | {'yes' if r['recovered'] else 'no'} | {_f(r['fit_tau'], '{:.0f}')} | "
-            f"{_f(r['error_washout_first'])} | {_f(r['after_effect'], '{:+.1f}')} | {succ} |"
+            f"{_f(r['error_after_late'])} | {_f(r['error_washout_first'])} | {succ} |"
         )
     lines += ["", "Time to target [s] and path length over straight distance, after the change:", "",
               "| change | controller | time to target | path ratio |", "|---|---|---:|---:|"]
@@ -262,18 +327,14 @@ def render_adapt_report(result: dict, command: str) -> str:
             continue
         others = [x for x in rows if x["change"] == r["change"] and x["controller"] in ("asmm-frozen", "gsmm-nominal")]
         tau = "no decaying exponential could be fitted" if r["fit_tau"] is None else f"a time constant of {r['fit_tau']:.0f} reaches"
-        lines.append(
-            f"- `{r['change']}`: the online ASMM {'recovers' if r['recovered'] else 'does not recover'} by the test above "
-            f"(last {LATE} reaches {_f(r['error_after_late'])} deg against {_f(r['error_before'])} deg before; "
-            f"{_f(_improvement(r), '{:+.1f}')} deg from the first {WINDOW} reaches after the change), with "
-            f"{tau}; after-effect {_f(r['after_effect'], '{:+.1f}')} deg. "
-            + " ".join(_verdict(x) for x in others)
-        )
+        lines.append(f"- `{r['change']}`: " + _verdict(r) + f"; {tau}. " + " ".join(_verdict(x) + "." for x in others))
     lines += [
         "",
-        "The error here is unsigned, and the learned map's own scatter of the initial direction (tens of degrees "
-        "before any change, the coarse estimate the paper accepts) adds to the rotation's bias, so an after-effect "
-        "shows as a rise of that scatter rather than as a signed error opposite to the rotation.",
+        "The unsigned error mixes the learned map's own scatter of the initial direction (tens of degrees before "
+        "any change, the coarse estimate the paper accepts) with the change's bias: a controller that does not adapt "
+        "can stay within twice its pre-change unsigned error. The signed bias takes each controller's own level "
+        "before the change as its zero, so it shows the change and its compensation, and the after-effect as an "
+        "error the other way.",
     ]
     return "\n".join(lines) + "\n"
 
