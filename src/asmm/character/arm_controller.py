@@ -11,9 +11,8 @@ normal ``n(q)`` to its target ``n_c`` along the gradient of ``E_palm = |n(q) - n
 shoulder by :func:`~asmm.character.arm.swivel_shoulder`.  The arm keeps out of the body
 (:class:`~asmm.character.body_avoidance.BodyAvoidance`) and of the other arm
 (:mod:`asmm.character.contacts`), and turns to a natural posture
-(:class:`~asmm.character.swivel.SwivelPosture`).  The scheduler of :mod:`asmm.gestures` drives one
-controller per chain (:func:`~asmm.character.stepping.step_controllers`).  The constants named in the
-docstrings (:data:`TRACKING_GAIN`, :data:`ARMS_MARGIN`, ...) are those of :mod:`asmm.character.parameters`.
+(:class:`~asmm.character.swivel.SwivelPosture`); the scheduler drives one per chain
+(:func:`~asmm.character.stepping.step_controllers`).  Constants: :mod:`asmm.character.parameters`.
 """
 
 from __future__ import annotations
@@ -195,7 +194,7 @@ class ArmController:
         self.resting = False
         self._posture_best = None
         self.target_position = target
-        self.midline = None if midline is None else float(midline)
+        self.midline = None if midline is None else float(as_float_array(midline, "midline", shape=()))
         params = self._pos.neutral if params is None else params
         self._pos.retarget(params, previous_reached)
         self._path_start = self._pos.elapsed
@@ -527,7 +526,9 @@ class ArmController:
         if size > most and self._path is None:  # (a plan of a fixed target ending far from the wrist: out of reach)
             feedback *= most / size
         wanted = velocity + feedback
-        wanted = keep_apart(wanted, found, gain)  # the other arm: approached ever slower, pushed off inside
+        if self._path is None and not self._plan.moving(self._clock) and distance < p.tolerance:
+            found = [c for c in found if not c[2]]  # at rest at its target: the moving arm keeps off (keep_apart)
+        wanted = keep_apart(wanted, found, gain)
         speed = float(np.sqrt(wanted @ wanted))
         state = self._pos.state
         before = state.q.copy()
