@@ -29,6 +29,17 @@ def test_learn_and_reach(model_file, tmp_path, capsys):
     assert len(rows) >= 2
 
 
+def test_reach_refuses_a_target_in_millimetres_and_a_start_outside_the_limits(capsys):
+    assert main(["reach", "--target", "400", "200", "500", "--gsmm"]) == 2
+    err = capsys.readouterr().err
+    assert "target (--target) is 669.6 m from the chain's base" in err and "in millimetres it would be 0.67 m" in err
+    assert main(["reach", "--target", "0.3", "0.35", "1.2", "--gsmm", "--start", "10", "-60", "0", "30", "0", "0", "0"]) == 2
+    assert "q0 (--start) must be within the joint limits: shoulder_abduction at -60 deg is outside -30 to 180 deg" in (
+        capsys.readouterr().err)
+    assert main(["reach", "--target", "1.5", "0.35", "1.2", "--gsmm"]) == 1  # beyond reach, but not by a unit: tried
+    assert "not reached" in capsys.readouterr().out
+
+
 def test_reach_with_gsmm(capsys):
     assert main(["reach", "--target", "0.3", "0.35", "1.2", "--gsmm", "--start", "10", "10", "0", "30", "0", "0", "0"]) == 0
     assert "GSMM: reached" in capsys.readouterr().out

@@ -6,6 +6,8 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..errors import InvalidInputError
+
 from ..fileio import check_not_input, check_output_file
 from .options import given
 from .support import Progress, check_map_size
@@ -83,17 +85,48 @@ def reach(args) -> int:
     else:
         loop = ASMM(arm, learned, params)
         name = f"ASMM (N={learned.n_samples})"
+    target = np.asarray(args.target, dtype=float)
+    _check_target(arm, target)
     if args.start is not None:
         q0 = np.radians(np.asarray(args.start, dtype=float))
+        _check_start(arm, q0)
     else:
         q0 = arm.random_configurations(1, args.seed)[0]
-    result = loop.reach(np.asarray(args.target, dtype=float), q0)
+    result = loop.reach(target, q0)
     word = "reached" if result.reached else f"not reached ({result.status})"
     print(f"{name}: {word} after {result.steps} steps ({result.steps * result.dt:.2f} s); residual distance {result.residual:.4f} m")
     if args.out:
         write_trajectory(args.out, arm, result)
         print(f"wrote {args.out}")
     return 0 if result.reached else 1
+
+
+#: A target farther than this many times the chain's workspace radius from its base is refused (a unit mistake).
+FAR_TARGET = 3.0
+
+
+def _check_target(arm, target) -> None:
+    """Refuse a target [m] so far beyond the chain's reach that it was surely given in another unit."""
+    base = getattr(arm, "base", None)
+    if target.shape != (3,) or not np.isfinite(target).all() or base is None:
+        return  # (the loop names a malformed target itself)
+    distance, radius = float(np.linalg.norm(target - base[:3, 3])), arm.workspace_radius()
+    if distance > FAR_TARGET * radius:
+        raise InvalidInputError(
+            f"target is {distance:.4g} m from the chain's base, more than {FAR_TARGET:g} times its reach of "
+            f"{radius:.3g} m: give it in metres (in millimetres it would be {distance / 1000:.3g} m away)")
+
+
+def _check_start(arm, q0) -> None:
+    """Refuse a start [rad] outside the chain's joint limits, naming the joint (it was clipped without a word)."""
+    if q0.shape != (arm.n_dof,) or not np.isfinite(q0).all():
+        return  # (the loop names a malformed start itself)
+    names = getattr(arm, "joint_names", None) or [f"joint {i}" for i in range(arm.n_dof)]
+    for name, value, low, high in zip(names, q0, arm.lower, arm.upper):
+        if not low - 1e-9 <= value <= high + 1e-9:
+            raise InvalidInputError(
+                f"q0 must be within the joint limits: {name} at {np.degrees(value):.4g} deg is outside "
+                f"{np.degrees(low):.4g} to {np.degrees(high):.4g} deg")
 
 
 def upgrade_map(args) -> int:
