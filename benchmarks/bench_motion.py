@@ -191,7 +191,7 @@ def human_report(character, scheduler, gsmm, n_random, rng, from_bvh=False, figu
     human reference beside them."""
     import tempfile
 
-    programs = ({f"{Path(f).name}": load_gesture_file(f, character)[0] for f in files} if files
+    programs = ({Path(f).name: load_gesture_file(f, character)[0] for f in files} if files
                 else human_programs(character, n_random, rng))
     pooled, motions = [], {}
     print("## Human-likeness of the reaches (ASMM, neutral expressivity)")
@@ -455,7 +455,8 @@ def main():
     parser.add_argument("--from-bvh", action="store_true", help="measure the wrists read back from each program's BVH file")
     parser.add_argument("--figure", default=None, help="draw the demo's hand paths and speed profiles into this PNG")
     parser.add_argument("--file", action="append", default=[],
-                        help="measure this gesture file instead of the built-in programs in the human section (repeatable)")
+                        help="measure this gesture file instead of the built-in programs in the human section (repeatable; "
+                             "only read with --only human or all sections)")
     parser.add_argument("--only", choices=SECTIONS, nargs="+", default=SECTIONS,
                         help="the sections to run (default: all; the postures' mirror test reuses the human programs' motions)")
     args = parser.parse_args()

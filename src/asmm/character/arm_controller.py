@@ -144,7 +144,7 @@ class ArmController:
         self._leave = None  # the joint-space way out of the rest posture (see tracking.way_out_of_rest)
         self._wrist_velocity = np.zeros(3)  # over the last step [m/s]
         self._last_wrist = None  # the wrist positions at the last two tracking steps [m], the older first
-        self._touching = False  # the other arm within TOUCHING_GAP at the last tracking step
+        self._touching = False  # the other arm or the midline within TOUCHING_GAP at the last tracking step
         self._frames = None  # joint frames of the current q, computed when first asked for after a step
         self._q_now = None  # the current q, made when first asked for after a step
         self.target_palm: np.ndarray | None = None

@@ -103,10 +103,9 @@ def arm_gap(found: list) -> float:
 def keep_apart(wanted: np.ndarray, found: list, gain: float) -> np.ndarray:
     """The wanted wrist velocity [m/s] of shape (3,) with every contact of ``found`` approached ever slower
     (its gap over :data:`~asmm.character.parameters.CONTACT_TIME`) and pushed off inside
-    :data:`~asmm.character.parameters.SKIN` at ``gain`` [1/s].
-
-    A hand at rest at its target leaves the other arm's contacts out: only the moving arm keeps off, so the
-    resting one is not pushed along (two arms that both yielded pushed each other along for seconds).
+    :data:`~asmm.character.parameters.SKIN` at ``gain`` [1/s].  A hand at rest at its target passes no
+    contact of the other arm (the caller leaves them out): only the moving arm keeps off, so the resting one is
+    not pushed along (two arms that both yielded pushed each other along for seconds).
     """
     for gap, normal, _ in found:
         closing = float(wanted @ normal)

@@ -46,9 +46,8 @@ class StepObserver:
     """
 
     def __init__(self):
-        self.sensitivity = ARM_PARAMETERS.sensitivity
-        self.correction = np.zeros(3)
         self.asked = None
+        self.new_movement()
 
     def new_movement(self) -> None:
         """Forget what the last movement's end saw (it says little of a new one)."""
